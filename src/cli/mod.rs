@@ -1,0 +1,29 @@
+//! Subcommands of the `bagnold` binary.
+
+use clap::{Parser, Subcommand};
+
+mod collide;
+
+#[derive(Parser)]
+#[command(
+    name = "bagnold",
+    version,
+    about = "DEM engine for granular shear flows"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one impact (sphere-sphere or sphere-wall) and report the rebound.
+    Collide(collide::Args),
+}
+
+pub fn run() -> bagnold::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Collide(a) => collide::run(a),
+    }
+}

@@ -1,0 +1,195 @@
+//! The seed paper's contact law, Eq. 1–3 (PFC3D v4 Hertz–Mindlin with viscous damping),
+//! as one pure function of the contact's geometry, kinematics and stored shear force.
+//!
+//! Order of operations, as PFC's manual (quoted in the paper's §2) prescribes:
+//! 1. elastic normal force from the secant stiffness (Eq. 1a, 2a);
+//! 2. the stored shear force is turned into the current contact plane, then incremented by
+//!    −ks ΔUs with ks the Mindlin tangent stiffness (Eq. 1b, 2b), ΔUs = vt dt;
+//! 3. Coulomb check |Fs| ≤ μ|Fn| (Eq. 1c): a sliding contact is scaled back to the limit;
+//! 4. viscous damping Dn = −Cn vn, Ds = −Cs vt (Eq. 3, C = 2β√(m k)), computed after the
+//!    slip check: no viscous shear force while sliding; the total normal force
+//!    Fn + Dn is never attractive (Dn ≥ −Fn).
+
+use crate::material::PairCoeffs;
+use crate::store::{dot, norm, scale, sub};
+
+/// What the law needs of one touching pair. `n` points from body j to body i; `vrel` is the
+/// velocity of i's contact point relative to j's.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactInput {
+    pub n: [f64; 3],
+    pub overlap: f64,
+    pub r_eff: f64,
+    pub m_eff: f64,
+    pub vrel: [f64; 3],
+    pub dt: f64,
+}
+
+/// The law's result. `force` acts on i (and −`force` on j), at the contact point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactOutput {
+    pub force: [f64; 3],
+    /// Elastic shear force to store for the next step (lies in the contact plane).
+    pub shear: [f64; 3],
+    /// Elastic normal force magnitude (Eq. 1a), ≥ 0.
+    pub fn_elastic: f64,
+    /// Total normal force magnitude (elastic + viscous), ≥ 0.
+    pub fn_total: f64,
+    pub sliding: bool,
+    /// Power dissipated by the normal and shear dashpots (W, ≥ 0 up to the no-tension cap).
+    pub damping_power_n: f64,
+    pub damping_power_t: f64,
+    /// Energy dissipated by Coulomb slip this step (J, ≥ 0).
+    pub slip_energy: f64,
+    /// Elastic energy stored in the normal and shear springs (J).
+    pub elastic_energy: f64,
+}
+
+/// Which optional parts of the law a scene uses, fixed for a whole run so the pair loop
+/// is specialised once (see [`crate::sim`]) and an unused part costs nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LawParts {
+    pub friction: bool,
+    pub damping: bool,
+}
+
+/// Evaluate the contact law (paper Eq. 1–3). `FRICTION` and `DAMPING` remove the shear
+/// spring and the dashpots at compile time when a scene does not use them.
+#[inline(always)]
+pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
+    c: &PairCoeffs,
+    inp: &ContactInput,
+    shear_old: [f64; 3],
+) -> ContactOutput {
+    let n = inp.n;
+    let delta = inp.overlap;
+    let sqrt_rd = (inp.r_eff * delta).sqrt();
+    // Eq. 1a with the secant stiffness of Eq. 2a: Fn = (4/3)E*√R* δ^{3/2}.
+    let fn_el = c.k_hertz * sqrt_rd * delta;
+    let vn = dot(inp.vrel, n);
+    let vt = sub(inp.vrel, scale(n, vn));
+    let mut out = ContactOutput {
+        fn_elastic: fn_el,
+        // Normal elastic energy ∫Fn dδ = (2/5) Fn δ.
+        elastic_energy: 0.4 * fn_el * delta,
+        ..Default::default()
+    };
+
+    // Dashpot magnitude factor √m* (R*δ)^{1/4} shared by both directions (Eq. 3c).
+    let damp_scale = if DAMPING {
+        inp.m_eff.sqrt() * sqrt_rd.sqrt()
+    } else {
+        0.0
+    };
+
+    // Normal: Eq. 3a, limited so that the total is never attractive.
+    let mut fn_tot = fn_el;
+    if DAMPING {
+        let dn = (-c.gamma_n * damp_scale * vn).max(-fn_el);
+        fn_tot = fn_el + dn;
+        out.damping_power_n = -dn * vn;
+    }
+    out.fn_total = fn_tot;
+    let mut force = scale(n, fn_tot);
+
+    if FRICTION {
+        // Keep the stored force in the current contact plane, with its magnitude.
+        let s_mag = norm(shear_old);
+        let mut fs = sub(shear_old, scale(n, dot(shear_old, n)));
+        let p_mag = norm(fs);
+        if p_mag > 0.0 {
+            fs = scale(fs, s_mag / p_mag);
+        }
+        // Eq. 1b with Eq. 2b: ΔFs = −ks vt dt, ks = 8G*√(R*δ).
+        let ks = c.kt_coef * sqrt_rd;
+        fs = sub(fs, scale(vt, ks * inp.dt));
+        // Eq. 1c: Coulomb limit on the elastic normal force.
+        let limit = c.mu * fn_el;
+        let f_mag = norm(fs);
+        if f_mag > limit {
+            out.sliding = true;
+            let kept = if f_mag > 0.0 { limit / f_mag } else { 0.0 };
+            // Energy lost to slip: what the shear spring sheds, (|Ft|² − (μFn)²)/(2ks),
+            // so that the spring energy |Fs|²/(2ks) balances in the energy audit.
+            out.slip_energy = 0.5 * (f_mag * f_mag - limit * limit) / ks;
+            fs = scale(fs, kept);
+        }
+        if ks > 0.0 {
+            out.elastic_energy += 0.5 * dot(fs, fs) / ks;
+        }
+        out.shear = fs;
+        force = [force[0] + fs[0], force[1] + fs[1], force[2] + fs[2]];
+        // Eq. 3b: shear dashpot only while the contact sticks.
+        if DAMPING && !out.sliding {
+            let ct = c.gamma_t * damp_scale;
+            force = sub(force, scale(vt, ct));
+            out.damping_power_t = ct * dot(vt, vt);
+        }
+    }
+    out.force = force;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{Material, PairCoeffs};
+
+    fn coeffs() -> PairCoeffs {
+        let m = Material::seed_polystyrene();
+        PairCoeffs::mix(&m, &m).unwrap()
+    }
+
+    fn input(vrel: [f64; 3]) -> ContactInput {
+        ContactInput {
+            n: [0.0, 0.0, 1.0],
+            overlap: 1e-5,
+            r_eff: 0.01,
+            m_eff: 0.01,
+            vrel,
+            dt: 1e-6,
+        }
+    }
+
+    #[test]
+    fn normal_force_is_hertz() {
+        let c = coeffs();
+        let out = hertz_mindlin::<true, true>(&c, &input([0.0; 3]), [0.0; 3]);
+        let want = c.k_hertz * (0.01f64).sqrt() * (1e-5f64).powf(1.5);
+        assert!(((out.force[2] - want) / want).abs() < 1e-14);
+    }
+
+    #[test]
+    fn normal_force_never_attractive() {
+        let c = coeffs();
+        // Fast separation: the dashpot would pull; the cap keeps the total at zero.
+        let out = hertz_mindlin::<false, true>(&c, &input([0.0, 0.0, 1e3]), [0.0; 3]);
+        assert_eq!(out.fn_total, 0.0);
+        assert!(out.force[2].abs() < 1e-12);
+    }
+
+    #[test]
+    fn sliding_caps_shear_and_drops_shear_dashpot() {
+        let c = coeffs();
+        let inp = input([10.0, 0.0, 0.0]);
+        let big = [-1e6, 0.0, 0.0];
+        let out = hertz_mindlin::<true, true>(&c, &inp, big);
+        assert!(out.sliding);
+        let limit = c.mu * out.fn_elastic;
+        assert!((norm(out.shear) - limit).abs() < 1e-12 * limit);
+        assert!((out.force[0] - out.shear[0]).abs() < 1e-15);
+        assert_eq!(out.damping_power_t, 0.0);
+    }
+
+    #[test]
+    fn stored_shear_is_rotated_into_plane_keeping_magnitude() {
+        let c = coeffs();
+        let mut inp = input([0.0; 3]);
+        let t = 0.1f64;
+        inp.n = [t.sin(), 0.0, t.cos()];
+        let old = [1e-3, 0.0, 0.0];
+        let out = hertz_mindlin::<true, false>(&c, &inp, old);
+        assert!(dot(out.shear, inp.n).abs() < 1e-18);
+        assert!((norm(out.shear) - 1e-3).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,18 @@
+//! bagnold: a discrete-element engine for granular shear flows.
+//!
+//! The pipeline, one module per stage: [`store`] (structure-of-arrays particles),
+//! [`neighbor`] (Morton-ordered cell grid and Verlet list), [`contact`] (the seed paper's
+//! Hertz–Mindlin law, Eq. 1–3, and its damping calibration), [`integrator`] (velocity
+//! Verlet), [`sim`] (the step), and the experiments built on them ([`collide`]).
+
+pub mod collide;
+pub mod contact;
+pub mod domain;
+pub mod error;
+pub mod integrator;
+pub mod material;
+pub mod neighbor;
+pub mod sim;
+pub mod store;
+
+pub use error::{Error, Result};

@@ -1,0 +1,10 @@
+//! The `bagnold` command line.
+
+mod cli;
+
+fn main() {
+    if let Err(e) = cli::run() {
+        eprintln!("bagnold: {e}");
+        std::process::exit(2);
+    }
+}

@@ -1,0 +1,249 @@
+//! Verlet neighbour list over a cell grid whose cells are visited in Morton order.
+//!
+//! Cells are at least one interaction range (largest diameter + skin) wide; a particle's
+//! candidates are in its own and the 26 adjacent cells (periodic images folded in, each
+//! cell once). The list is a half list: pair (i, j) with i < j in the current particle
+//! order, stored as two index columns so a SIMD kernel can gather from them. It is rebuilt
+//! only when some particle has moved more than half the skin since the last build.
+//!
+//! [`morton_order`] gives the permutation that sorts particles by the Morton code of their
+//! cell; applying it at each rebuild keeps neighbours close in memory.
+
+pub mod morton;
+
+use crate::domain::Domain;
+use crate::error::{Error, Result};
+use crate::store::{Kind, Vec3Cols};
+
+/// Cell grid over the particles.
+#[derive(Clone, Debug)]
+struct Grid {
+    origin: [f64; 3],
+    width: [f64; 3],
+    n: [usize; 3],
+}
+
+impl Grid {
+    fn new(pos: &Vec3Cols, domain: &Domain, range: f64) -> Result<Self> {
+        let mut origin = [0.0; 3];
+        let mut width = [0.0; 3];
+        let mut n = [1usize; 3];
+        for k in 0..3 {
+            let col = pos.cols()[k];
+            if domain.periodic[k] {
+                let l = domain.length(k);
+                // Minimum image needs every interacting pair to have one image in range.
+                if l < 2.0 * range {
+                    return Err(Error::Config(format!(
+                        "periodic length {l:.4e} m along axis {k} is shorter than twice the \
+                         interaction range {range:.4e} m (largest diameter + skin)"
+                    )));
+                }
+                n[k] = ((l / range).floor() as usize).max(1);
+                width[k] = l / n[k] as f64;
+                origin[k] = domain.lo[k];
+            } else {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for &x in col {
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+                if col.is_empty() {
+                    lo = 0.0;
+                    hi = 0.0;
+                }
+                n[k] = (((hi - lo) / range).floor() as usize + 1).min(1 << 20);
+                width[k] = range.max((hi - lo) / n[k] as f64 * (1.0 + 1e-12));
+                origin[k] = lo;
+            }
+        }
+        Ok(Self { origin, width, n })
+    }
+
+    #[inline]
+    fn coord(&self, k: usize, x: f64, domain: &Domain) -> usize {
+        let x = domain.wrap_coord(k, x);
+        let c = ((x - self.origin[k]) / self.width[k]).floor();
+        (c.max(0.0) as usize).min(self.n[k] - 1)
+    }
+
+    fn cell_of(&self, p: [f64; 3], domain: &Domain) -> [usize; 3] {
+        [
+            self.coord(0, p[0], domain),
+            self.coord(1, p[1], domain),
+            self.coord(2, p[2], domain),
+        ]
+    }
+
+    fn linear(&self, c: [usize; 3]) -> usize {
+        c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
+    }
+
+    /// Distinct neighbouring cells of `c` (itself included), periodic wrap applied.
+    fn stencil(&self, c: [usize; 3], domain: &Domain, out: &mut Vec<usize>) {
+        out.clear();
+        for dz in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let mut cc = [0usize; 3];
+                    let mut ok = true;
+                    for (k, d) in [dx, dy, dz].into_iter().enumerate() {
+                        let v = c[k] as i64 + d;
+                        let nk = self.n[k] as i64;
+                        if domain.periodic[k] {
+                            cc[k] = v.rem_euclid(nk) as usize;
+                        } else if v < 0 || v >= nk {
+                            ok = false;
+                        } else {
+                            cc[k] = v as usize;
+                        }
+                    }
+                    if ok {
+                        out.push(self.linear(cc));
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+    }
+}
+
+/// The permutation that sorts particles by the Morton code of their cell (ties by index).
+pub fn morton_order(
+    pos: &Vec3Cols,
+    radius: &[f64],
+    domain: &Domain,
+    skin: f64,
+) -> Result<Vec<usize>> {
+    let range = interaction_range(radius, skin);
+    let grid = Grid::new(pos, domain, range)?;
+    let mut keys: Vec<(u64, usize)> = (0..pos.len())
+        .map(|i| {
+            let c = grid.cell_of(pos.get(i), domain);
+            (morton::encode(c[0] as u32, c[1] as u32, c[2] as u32), i)
+        })
+        .collect();
+    keys.sort_unstable();
+    Ok(keys.into_iter().map(|(_, i)| i).collect())
+}
+
+fn interaction_range(radius: &[f64], skin: f64) -> f64 {
+    2.0 * radius.iter().cloned().fold(0.0, f64::max) + skin
+}
+
+/// Half neighbour list with a Verlet skin.
+#[derive(Clone, Debug, Default)]
+pub struct NeighborList {
+    pub skin: f64,
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    ref_pos: Vec3Cols,
+    pub builds: u64,
+}
+
+impl NeighborList {
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    /// True when some particle has moved more than half the skin since the last build
+    /// (or the list was never built for this many particles).
+    pub fn needs_rebuild(&self, pos: &Vec3Cols, domain: &Domain) -> bool {
+        if self.ref_pos.len() != pos.len() || self.builds == 0 {
+            return true;
+        }
+        let lim2 = 0.25 * self.skin * self.skin;
+        (0..pos.len()).any(|i| {
+            let d = domain.min_image([
+                pos.x[i] - self.ref_pos.x[i],
+                pos.y[i] - self.ref_pos.y[i],
+                pos.z[i] - self.ref_pos.z[i],
+            ]);
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > lim2
+        })
+    }
+
+    /// Rebuild from the current positions. Pairs of two kinematic particles are left out
+    /// (their relative motion is prescribed, so they exert nothing the scene uses).
+    pub fn build(
+        &mut self,
+        pos: &Vec3Cols,
+        radius: &[f64],
+        kind: &[Kind],
+        domain: &Domain,
+    ) -> Result<()> {
+        let np = pos.len();
+        let range = interaction_range(radius, self.skin);
+        let grid = Grid::new(pos, domain, range)?;
+        let ncell = grid.n[0] * grid.n[1] * grid.n[2];
+        // Counting sort of particle indices by cell.
+        let cells: Vec<usize> = (0..np)
+            .map(|i| grid.linear(grid.cell_of(pos.get(i), domain)))
+            .collect();
+        let mut start = vec![0usize; ncell + 1];
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0usize; np];
+        for (i, &c) in cells.iter().enumerate() {
+            members[fill[c]] = i;
+            fill[c] += 1;
+        }
+        self.i.clear();
+        self.j.clear();
+        let mut stencil = Vec::with_capacity(27);
+        let mut cand = Vec::new();
+        for i in 0..np {
+            let pi = pos.get(i);
+            let ci = [
+                grid.coord(0, pi[0], domain),
+                grid.coord(1, pi[1], domain),
+                grid.coord(2, pi[2], domain),
+            ];
+            grid.stencil(ci, domain, &mut stencil);
+            cand.clear();
+            for &c in &stencil {
+                for &j in &members[start[c]..start[c + 1]] {
+                    if j <= i || (kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic) {
+                        continue;
+                    }
+                    let d =
+                        domain.min_image([pos.x[j] - pi[0], pos.y[j] - pi[1], pos.z[j] - pi[2]]);
+                    let cut = radius[i] + radius[j] + self.skin;
+                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                        cand.push(j as u32);
+                    }
+                }
+            }
+            cand.sort_unstable();
+            for &j in &cand {
+                self.i.push(i as u32);
+                self.j.push(j);
+            }
+        }
+        self.ref_pos = pos.clone();
+        self.builds += 1;
+        Ok(())
+    }
+
+    /// Forget the reference positions so the next check forces a rebuild.
+    pub fn invalidate(&mut self) {
+        self.builds = 0;
+    }
+}

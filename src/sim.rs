@@ -1,0 +1,633 @@
+//! The simulation: particle store, walls, neighbour list, contact history and the step.
+//!
+//! All state that determines the future lives in [`Simulation`] (no globals), so a run is a
+//! pure function of its initial state and configuration: the same on every thread count
+//! and resumable from a copy of this struct.
+//!
+//! One step (velocity Verlet, see [`crate::integrator`]):
+//! 1. half kick and drift;
+//! 2. rebuild the neighbour list (with Morton reorder) if some particle moved > skin/2;
+//! 3. forces: particle pairs, then walls, then gravity — each optional part chosen once
+//!    per step outside the loops;
+//! 4. half kick; energy ledger and stability checks.
+
+use std::collections::HashMap;
+
+use crate::contact::{hertz_mindlin, ContactInput, LawParts};
+use crate::domain::Domain;
+use crate::error::{Error, Result};
+use crate::material::{Material, PairTable};
+use crate::neighbor::{morton_order, NeighborList};
+use crate::store::{cross, dot, Kind, Particles, Vec3Cols};
+use crate::{integrator, store};
+
+/// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    pub point: [f64; 3],
+    pub normal: [f64; 3],
+    pub velocity: [f64; 3],
+    pub material: u16,
+}
+
+/// Run-wide choices, fixed for a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    pub dt: f64,
+    /// Verlet skin (m).
+    pub skin: f64,
+    pub rotation: bool,
+    pub parts: LawParts,
+    pub gravity: Option<[f64; 3]>,
+    /// Reorder particles by Morton code at every neighbour rebuild.
+    pub morton_reorder: bool,
+    /// Largest overlap allowed, as a fraction of the smaller radius in contact.
+    pub max_overlap_ratio: f64,
+    /// Allowed energy growth beyond what is injected, relative to the energy scale of the
+    /// run, before the run is declared unstable.
+    pub max_energy_gain: f64,
+    /// Steps between energy-growth checks (0: never).
+    pub check_every: u64,
+}
+
+impl SimConfig {
+    pub fn new(dt: f64, skin: f64) -> Self {
+        Self {
+            dt,
+            skin,
+            rotation: true,
+            parts: LawParts {
+                friction: true,
+                damping: true,
+            },
+            gravity: None,
+            morton_reorder: true,
+            max_overlap_ratio: 0.1,
+            max_energy_gain: 0.05,
+            check_every: 1000,
+        }
+    }
+}
+
+/// Energy bookkeeping since the start of the run (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyLedger {
+    /// Work done on the free particles by kinematic particles, walls and gravity.
+    pub work_in: f64,
+    pub damping_normal: f64,
+    pub damping_tangential: f64,
+    pub friction_slip: f64,
+    /// System energy (free kinetic + elastic) at the start.
+    pub initial_energy: f64,
+}
+
+impl EnergyLedger {
+    pub fn dissipated(&self) -> f64 {
+        self.damping_normal + self.damping_tangential + self.friction_slip
+    }
+}
+
+/// One contact as the measurement sees it: force on `i` at `point`, branch vector
+/// `branch` = x_i − x_j (minimum image). For a wall contact `j` is `u32::MAX - wall`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    pub i: u32,
+    pub j: u32,
+    pub force: [f64; 3],
+    pub point: [f64; 3],
+    pub branch: [f64; 3],
+}
+
+/// Per-step observations of the force pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStats {
+    pub contacts: usize,
+    pub max_overlap_ratio: f64,
+    pub elastic_energy: f64,
+    pub damping_power_n: f64,
+    pub damping_power_t: f64,
+    pub slip_energy: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    pub particles: Particles,
+    pub domain: Domain,
+    pub materials: Vec<Material>,
+    table: PairTable,
+    pub walls: Vec<Wall>,
+    /// Stored shear force per wall, per particle (current order).
+    wall_hist: Vec<Vec3Cols>,
+    pub nlist: NeighborList,
+    /// Stored shear force per neighbour pair, aligned with `nlist`: force on `nlist.i`.
+    hist: Vec3Cols,
+    pub config: SimConfig,
+    pub time: f64,
+    pub steps: u64,
+    pub ledger: EnergyLedger,
+    pub stats: StepStats,
+    /// Total force each wall exerts on the particles, from the last force pass.
+    pub wall_force: Vec<[f64; 3]>,
+    /// When set, the force pass fills `contacts`.
+    pub record_contacts: bool,
+    pub contacts: Vec<ContactRecord>,
+    forces_valid: bool,
+    last_check_energy_budget: f64,
+}
+
+impl Simulation {
+    pub fn new(
+        particles: Particles,
+        domain: Domain,
+        materials: Vec<Material>,
+        walls: Vec<Wall>,
+        config: SimConfig,
+    ) -> Result<Self> {
+        for (k, m) in materials.iter().enumerate() {
+            m.validate(&format!("materials[{k}]"))?;
+        }
+        if !(config.dt.is_finite() && config.dt > 0.0) {
+            return Err(Error::invalid("dt", config.dt, "a finite time step > 0 s"));
+        }
+        if !(config.skin.is_finite() && config.skin >= 0.0) {
+            return Err(Error::invalid(
+                "skin",
+                config.skin,
+                "a finite length >= 0 m",
+            ));
+        }
+        let nmat = materials.len();
+        if let Some(bad) = particles
+            .cold
+            .material
+            .iter()
+            .find(|&&m| m as usize >= nmat)
+        {
+            return Err(Error::invalid(
+                "particle material index",
+                bad,
+                "an index into the material table",
+            ));
+        }
+        for (k, w) in walls.iter().enumerate() {
+            if w.material as usize >= nmat {
+                return Err(Error::invalid(
+                    format!("walls[{k}].material"),
+                    w.material,
+                    "an index into the material table",
+                ));
+            }
+        }
+        let table = PairTable::new(&materials)?;
+        let n = particles.len();
+        let nw = walls.len();
+        let mut sim = Self {
+            particles,
+            domain,
+            materials,
+            table,
+            walls,
+            wall_hist: vec![Vec3Cols::zeros(n); nw],
+            nlist: NeighborList::new(config.skin),
+            hist: Vec3Cols::default(),
+            config,
+            time: 0.0,
+            steps: 0,
+            ledger: EnergyLedger::default(),
+            stats: StepStats::default(),
+            wall_force: vec![[0.0; 3]; nw],
+            record_contacts: false,
+            contacts: Vec::new(),
+            forces_valid: false,
+            last_check_energy_budget: 0.0,
+        };
+        sim.prepare()?;
+        sim.ledger.initial_energy = sim.system_energy();
+        Ok(sim)
+    }
+
+    pub fn pair_table(&self) -> &PairTable {
+        &self.table
+    }
+
+    /// Free kinetic energy (translation + rotation) plus elastic energy of the contacts.
+    pub fn system_energy(&self) -> f64 {
+        let (h, c) = (&self.particles.hot, &self.particles.cold);
+        let mut e = 0.0;
+        for i in 0..self.particles.len() {
+            if c.kind[i] == Kind::Free {
+                let v = h.vel.get(i);
+                let w = h.omega.get(i);
+                e += 0.5 * c.mass[i] * dot(v, v) + 0.5 * c.inertia[i] * dot(w, w);
+            }
+        }
+        e + self.stats.elastic_energy
+    }
+
+    /// Energy closure: (E_now − E_0) − W_in + D, which is zero for an exact integrator.
+    pub fn energy_residual(&self) -> f64 {
+        self.system_energy() - self.ledger.initial_energy - self.ledger.work_in
+            + self.ledger.dissipated()
+    }
+
+    /// Build the neighbour list and compute forces for the current state.
+    fn prepare(&mut self) -> Result<()> {
+        self.rebuild()?;
+        self.compute_forces();
+        self.check_overlap()?;
+        self.forces_valid = true;
+        Ok(())
+    }
+
+    /// Force a neighbour rebuild (and reorder) now, keeping contact history.
+    pub fn rebuild(&mut self) -> Result<()> {
+        let ids = &self.particles.cold.id;
+        // Save history by particle ids: value is the shear force on the lower id.
+        let mut saved: HashMap<(u32, u32), [f64; 3]> = HashMap::new();
+        for k in 0..self.nlist.len() {
+            let s = self.hist.get(k);
+            if s != [0.0; 3] {
+                let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
+                if a < b {
+                    saved.insert((a, b), s);
+                } else {
+                    saved.insert((b, a), store::scale(s, -1.0));
+                }
+            }
+        }
+        // Wrap positions into the periodic box.
+        let dom = self.domain;
+        for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
+            if dom.periodic[k] {
+                for x in col.iter_mut() {
+                    *x = dom.wrap_coord(k, *x);
+                }
+            }
+        }
+        if self.config.morton_reorder {
+            let order = morton_order(
+                &self.particles.hot.pos,
+                &self.particles.cold.radius,
+                &self.domain,
+                self.config.skin,
+            )?;
+            self.apply_order(&order);
+        }
+        let p = &self.particles;
+        self.nlist
+            .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
+        let ids = &self.particles.cold.id;
+        self.hist = Vec3Cols::zeros(self.nlist.len());
+        for k in 0..self.nlist.len() {
+            let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
+            let v = if a < b {
+                saved.get(&(a, b)).copied()
+            } else {
+                saved.get(&(b, a)).map(|&s| store::scale(s, -1.0))
+            };
+            if let Some(s) = v {
+                self.hist.set(k, s);
+            }
+        }
+        Ok(())
+    }
+
+    /// Permute particles (and their wall histories) so new index k holds old `order[k]`.
+    pub fn apply_order(&mut self, order: &[usize]) {
+        self.particles.permute(order);
+        for h in &mut self.wall_hist {
+            let old = h.clone();
+            for (k, &o) in order.iter().enumerate() {
+                h.set(k, old.get(o));
+            }
+        }
+        // Pair indices refer to the old order; the caller rebuilds the list next.
+        self.nlist.invalidate();
+    }
+
+    /// Advance one time step.
+    pub fn step(&mut self) -> Result<()> {
+        if !self.forces_valid {
+            self.prepare()?;
+        }
+        let dt = self.config.dt;
+        let p_before = self.external_power();
+        integrator::kick_drift(&mut self.particles, dt, self.config.rotation);
+        for w in &mut self.walls {
+            for k in 0..3 {
+                w.point[k] += w.velocity[k] * dt;
+            }
+        }
+        if self
+            .nlist
+            .needs_rebuild(&self.particles.hot.pos, &self.domain)
+        {
+            self.rebuild()?;
+        }
+        self.compute_forces();
+        let p_after = self.external_power();
+        integrator::half_kick(&mut self.particles, dt, self.config.rotation);
+        // Trapezoidal work of the prescribed motions and of gravity over the step.
+        self.ledger.work_in += 0.5 * (p_before + p_after) * dt;
+        self.ledger.damping_normal += self.stats.damping_power_n * dt;
+        self.ledger.damping_tangential += self.stats.damping_power_t * dt;
+        self.ledger.friction_slip += self.stats.slip_energy;
+        self.time += dt;
+        self.steps += 1;
+        self.check_finite()?;
+        self.check_overlap()?;
+        if self.config.check_every > 0 && self.steps % self.config.check_every == 0 {
+            self.check_energy()?;
+        }
+        Ok(())
+    }
+
+    /// Advance `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Power put into the free particles by kinematic particles, moving walls and gravity.
+    fn external_power(&self) -> f64 {
+        let mut p = integrator::kinematic_power(&self.particles);
+        for (w, f) in self.walls.iter().zip(&self.wall_force) {
+            // The wall pushes the particles with f; the agent moving it supplies that power.
+            p += dot(*f, w.velocity);
+        }
+        if let Some(g) = self.config.gravity {
+            let (h, c) = (&self.particles.hot, &self.particles.cold);
+            for i in 0..self.particles.len() {
+                if c.kind[i] == Kind::Free {
+                    p += c.mass[i] * dot(g, h.vel.get(i));
+                }
+            }
+        }
+        p
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let h = &self.particles.hot;
+        let s: f64 = h
+            .pos
+            .x
+            .iter()
+            .chain(&h.vel.x)
+            .chain(&h.omega.x)
+            .sum::<f64>()
+            + h.pos.z.iter().chain(&h.vel.z).sum::<f64>()
+            + h.pos.y.iter().chain(&h.vel.y).sum::<f64>();
+        if s.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::Unstable(format!(
+                "non-finite positions or velocities at step {} (t = {:.6e} s); the time step \
+                 dt = {:.3e} s is most likely too large for the contact stiffness and speed",
+                self.steps, self.time, self.config.dt
+            )))
+        }
+    }
+
+    fn check_overlap(&self) -> Result<()> {
+        if self.stats.max_overlap_ratio > self.config.max_overlap_ratio {
+            return Err(Error::Unstable(format!(
+                "overlap reached {:.3} of the smaller radius (limit {:.3}) at step {} \
+                 (t = {:.6e} s): Hertz theory is not valid there; the time step dt = {:.3e} s \
+                 is likely too large for the impact speed, or the imposed stress too high for \
+                 the stiffness",
+                self.stats.max_overlap_ratio,
+                self.config.max_overlap_ratio,
+                self.steps,
+                self.time,
+                self.config.dt
+            )));
+        }
+        Ok(())
+    }
+
+    fn check_energy(&mut self) -> Result<()> {
+        let l = &self.ledger;
+        let scale = l.initial_energy.abs() + l.work_in.abs() + l.dissipated() + 1e-300;
+        let gain = self.energy_residual() / scale;
+        if gain > self.config.max_energy_gain {
+            return Err(Error::Unstable(format!(
+                "energy grew by {:.3e} of the run's energy scale beyond what was injected \
+                 (limit {:.3e}) at step {} (t = {:.6e} s); the time step dt = {:.3e} s is \
+                 likely too large (fewer than ~10 steps per contact)",
+                gain, self.config.max_energy_gain, self.steps, self.time, self.config.dt
+            )));
+        }
+        self.last_check_energy_budget = gain;
+        Ok(())
+    }
+
+    /// Zero forces, then add pair, wall and body forces.
+    fn compute_forces(&mut self) {
+        let h = &mut self.particles.hot;
+        h.force.fill(0.0);
+        h.torque.fill(0.0);
+        self.stats = StepStats::default();
+        self.contacts.clear();
+        let parts = self.config.parts;
+        // Select the law's optional parts once, outside the pair loop.
+        match (parts.friction, parts.damping) {
+            (true, true) => self.pair_forces::<true, true>(),
+            (true, false) => self.pair_forces::<true, false>(),
+            (false, true) => self.pair_forces::<false, true>(),
+            (false, false) => self.pair_forces::<false, false>(),
+        }
+        if !self.walls.is_empty() {
+            match (parts.friction, parts.damping) {
+                (true, true) => self.wall_forces::<true, true>(),
+                (true, false) => self.wall_forces::<true, false>(),
+                (false, true) => self.wall_forces::<false, true>(),
+                (false, false) => self.wall_forces::<false, false>(),
+            }
+        }
+        if let Some(g) = self.config.gravity {
+            let (h, c) = (&mut self.particles.hot, &self.particles.cold);
+            for i in 0..c.mass.len() {
+                if c.kind[i] == Kind::Free {
+                    h.force.add(i, store::scale(g, c.mass[i]));
+                }
+            }
+        }
+    }
+
+    /// The scalar reference pair loop (paper Eq. 1–3 per touching pair).
+    fn pair_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
+        let dt = self.config.dt;
+        let dom = self.domain;
+        let (h, c) = (&mut self.particles.hot, &self.particles.cold);
+        let rotation = self.config.rotation;
+        for k in 0..self.nlist.len() {
+            let i = self.nlist.i[k] as usize;
+            let j = self.nlist.j[k] as usize;
+            let d = dom.min_image([
+                h.pos.x[i] - h.pos.x[j],
+                h.pos.y[i] - h.pos.y[j],
+                h.pos.z[i] - h.pos.z[j],
+            ]);
+            let dist2 = dot(d, d);
+            let (ri, rj) = (c.radius[i], c.radius[j]);
+            let rsum = ri + rj;
+            if dist2 >= rsum * rsum {
+                if FRICTION {
+                    self.hist.set(k, [0.0; 3]);
+                }
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let n = store::scale(d, 1.0 / dist);
+            let overlap = rsum - dist;
+            // Contact point on the plane of the overlap lens, arms from each centre.
+            let ai = ri - 0.5 * overlap;
+            let aj = rj - 0.5 * overlap;
+            let mut vrel = [
+                h.vel.x[i] - h.vel.x[j],
+                h.vel.y[i] - h.vel.y[j],
+                h.vel.z[i] - h.vel.z[j],
+            ];
+            if rotation {
+                let wsum = [
+                    ai * h.omega.x[i] + aj * h.omega.x[j],
+                    ai * h.omega.y[i] + aj * h.omega.y[j],
+                    ai * h.omega.z[i] + aj * h.omega.z[j],
+                ];
+                vrel = store::sub(vrel, cross(wsum, n));
+            }
+            let (mi, mj) = (c.mass[i], c.mass[j]);
+            let inp = ContactInput {
+                n,
+                overlap,
+                r_eff: ri * rj / rsum,
+                m_eff: mi * mj / (mi + mj),
+                vrel,
+                dt,
+            };
+            let coeffs = self.table.get(c.material[i], c.material[j]);
+            let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, self.hist.get(k));
+            if FRICTION {
+                self.hist.set(k, out.shear);
+            }
+            let f = out.force;
+            h.force.add(i, f);
+            h.force.add(j, store::scale(f, -1.0));
+            if FRICTION && rotation {
+                // Torque about each centre: (contact point − centre) × force.
+                let nxf = cross(n, f);
+                h.torque.add(i, store::scale(nxf, -ai));
+                h.torque.add(j, store::scale(nxf, -aj));
+            }
+            let s = &mut self.stats;
+            s.contacts += 1;
+            s.max_overlap_ratio = s.max_overlap_ratio.max(overlap / ri.min(rj));
+            s.elastic_energy += out.elastic_energy;
+            s.damping_power_n += out.damping_power_n;
+            s.damping_power_t += out.damping_power_t;
+            s.slip_energy += out.slip_energy;
+            if self.record_contacts {
+                self.contacts.push(ContactRecord {
+                    i: i as u32,
+                    j: j as u32,
+                    force: f,
+                    point: [
+                        h.pos.x[i] - ai * n[0],
+                        h.pos.y[i] - ai * n[1],
+                        h.pos.z[i] - ai * n[2],
+                    ],
+                    branch: d,
+                });
+            }
+        }
+    }
+
+    /// Sphere–wall contacts: the wall as a body of infinite mass and radius (R* = R, m* = m).
+    fn wall_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
+        let dt = self.config.dt;
+        let rotation = self.config.rotation;
+        let (h, c) = (&mut self.particles.hot, &self.particles.cold);
+        for (wk, w) in self.walls.iter().enumerate() {
+            let mut total = [0.0; 3];
+            let hist = &mut self.wall_hist[wk];
+            let n = w.normal;
+            for i in 0..c.radius.len() {
+                let gap = dot(store::sub(h.pos.get(i), w.point), n);
+                let r = c.radius[i];
+                if gap >= r {
+                    if FRICTION {
+                        hist.set(i, [0.0; 3]);
+                    }
+                    continue;
+                }
+                let overlap = r - gap;
+                // The contact point lies on the wall plane.
+                let a = gap;
+                let mut vrel = store::sub(h.vel.get(i), w.velocity);
+                if rotation {
+                    vrel = store::sub(vrel, cross(store::scale(h.omega.get(i), a), n));
+                }
+                let inp = ContactInput {
+                    n,
+                    overlap,
+                    r_eff: r,
+                    m_eff: c.mass[i],
+                    vrel,
+                    dt,
+                };
+                let coeffs = self.table.get(c.material[i], w.material);
+                let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, hist.get(i));
+                if FRICTION {
+                    hist.set(i, out.shear);
+                }
+                let f = out.force;
+                h.force.add(i, f);
+                total = store::add(total, f);
+                if FRICTION && rotation {
+                    h.torque.add(i, store::scale(cross(n, f), -a));
+                }
+                let s = &mut self.stats;
+                s.contacts += 1;
+                s.max_overlap_ratio = s.max_overlap_ratio.max(overlap / r);
+                s.elastic_energy += out.elastic_energy;
+                s.damping_power_n += out.damping_power_n;
+                s.damping_power_t += out.damping_power_t;
+                s.slip_energy += out.slip_energy;
+                if self.record_contacts {
+                    let p = store::sub(h.pos.get(i), store::scale(n, a));
+                    self.contacts.push(ContactRecord {
+                        i: i as u32,
+                        j: u32::MAX - wk as u32,
+                        force: f,
+                        point: p,
+                        branch: store::scale(n, a),
+                    });
+                }
+            }
+            self.wall_force[wk] = total;
+        }
+    }
+
+    /// Stored shear force of the pair of particles with ids `a` and `b` (force on `a`),
+    /// if they are in the neighbour list.
+    pub fn shear_history(&self, a: u32, b: u32) -> Option<[f64; 3]> {
+        let ids = &self.particles.cold.id;
+        (0..self.nlist.len()).find_map(|k| {
+            let (ia, ib) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
+            if (ia, ib) == (a, b) {
+                Some(self.hist.get(k))
+            } else if (ia, ib) == (b, a) {
+                Some(store::scale(self.hist.get(k), -1.0))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// Index of the particle with stable id `id` in the current order.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.particles.cold.id.iter().position(|&x| x == id)
+    }
+}
