@@ -213,14 +213,32 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
         }
     };
 
+    // End-of-contact indicator χ, in units of length: with F_raw = δ^{1/4} ψ the unclamped
+    // normal force, ψ = K√R* δ^{5/4} − γ√m* R*^{1/4} vn, χ = sign(ψ)|ψ/(K√R*)|^{4/5}. For an
+    // elastic contact χ = δ, linear in time at the contact's end; with damping it crosses
+    // zero where the no-tension rule ends the contact. Both ends are interpolated linearly.
+    let k = coeffs.k_hertz * r_eff.sqrt();
+    let gamma = if mat.restitution < 1.0 {
+        coeffs.gamma_n * m_eff.sqrt() * r_eff.powf(0.25)
+    } else {
+        0.0
+    };
+    let chi = |overlap: f64, vn: f64| {
+        let psi = if overlap > 0.0 {
+            k * overlap.powf(1.25) - gamma * vn
+        } else {
+            -k * (-overlap).powf(1.25)
+        };
+        psi.signum() * (psi.abs() / k).powf(0.8)
+    };
     let max_steps = (200.0 * imp.steps_per_contact) as u64 + 100;
     let (mut max_overlap, mut max_force) = (0.0f64, 0.0f64);
     let (mut t_start, mut t_end) = (None, None);
-    let (mut prev_overlap, mut prev_g) = (relative(&sim).1, 0.0f64);
-    let mut touched = false;
+    let (v0, overlap0) = relative(&sim);
+    let (mut prev_overlap, mut prev_chi) = (overlap0, chi(overlap0, v0[2]));
     while sim.steps < max_steps {
         sim.step()?;
-        let (_, overlap) = relative(&sim);
+        let (v, overlap) = relative(&sim);
         let fn_total = sim
             .contacts
             .first()
@@ -228,20 +246,16 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
             .unwrap_or(0.0);
         max_overlap = max_overlap.max(overlap);
         max_force = max_force.max(fn_total);
-        // Interpolated contact start (overlap crosses 0) and end (force crosses 0, in the
-        // variable F^{2/3}, which is linear in time at a Hertz contact's ends).
+        let c = chi(overlap, v[2]);
         if t_start.is_none() && overlap > 0.0 {
             let w = -prev_overlap / (overlap - prev_overlap);
             t_start = Some(sim.time - dt + w * dt);
-            touched = true;
-        }
-        let g = fn_total.powf(2.0 / 3.0);
-        if touched && t_end.is_none() && fn_total == 0.0 {
-            let w = prev_g / (prev_g - g).max(f64::MIN_POSITIVE);
-            t_end = Some(sim.time - dt + w.min(1.0) * dt);
+        } else if t_start.is_some() && t_end.is_none() && c <= 0.0 && prev_chi > 0.0 {
+            let w = prev_chi / (prev_chi - c);
+            t_end = Some(sim.time - dt + w * dt);
         }
         prev_overlap = overlap;
-        prev_g = g;
+        prev_chi = c;
         if t_end.is_some() && overlap <= 0.0 {
             break;
         }

@@ -12,6 +12,8 @@ pub mod error;
 pub mod integrator;
 pub mod material;
 pub mod neighbor;
+pub mod rng;
+pub mod scene;
 pub mod sim;
 pub mod store;
 

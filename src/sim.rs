@@ -301,8 +301,7 @@ impl Simulation {
                 h.set(k, old.get(o));
             }
         }
-        // Pair indices refer to the old order; the caller rebuilds the list next.
-        self.nlist.invalidate();
+        self.nlist.relabel(order);
     }
 
     /// Advance one time step.
@@ -336,7 +335,7 @@ impl Simulation {
         self.steps += 1;
         self.check_finite()?;
         self.check_overlap()?;
-        if self.config.check_every > 0 && self.steps % self.config.check_every == 0 {
+        if self.config.check_every > 0 && self.steps.is_multiple_of(self.config.check_every) {
             self.check_energy()?;
         }
         Ok(())

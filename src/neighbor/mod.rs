@@ -242,8 +242,22 @@ impl NeighborList {
         Ok(())
     }
 
-    /// Forget the reference positions so the next check forces a rebuild.
-    pub fn invalidate(&mut self) {
-        self.builds = 0;
+    /// Follow a reorder of the particles (new index k holds old `order[k]`): pair indices
+    /// and reference positions are relabelled, so the list and any data aligned with its
+    /// pairs stay valid without a rebuild.
+    pub fn relabel(&mut self, order: &[usize]) {
+        let mut inv = vec![0u32; order.len()];
+        for (k, &o) in order.iter().enumerate() {
+            inv[o] = k as u32;
+        }
+        for idx in self.i.iter_mut().chain(self.j.iter_mut()) {
+            *idx = inv[*idx as usize];
+        }
+        if self.ref_pos.len() == order.len() {
+            let old = self.ref_pos.clone();
+            for (k, &o) in order.iter().enumerate() {
+                self.ref_pos.set(k, old.get(o));
+            }
+        }
     }
 }

@@ -1,0 +1,3 @@
+//! Scenes: initial states and the boundary conditions that drive them.
+
+pub mod gas;

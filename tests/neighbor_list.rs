@@ -1,0 +1,171 @@
+//! The neighbour list and the contact history it carries.
+//!
+//! Contract:
+//! - the Verlet list (Morton-ordered cells, periodic images folded in) holds exactly the
+//!   pairs a brute-force O(N²) minimum-image search finds within rᵢ + rⱼ + skin, on random
+//!   polydisperse packings periodic in all axes, in x and y only, and in none; exact
+//!   equality of the pair sets (no tolerance: both use the same distance test);
+//! - a sliding contact's stored shear force is bitwise identical, step by step, with and
+//!   without a forced rebuild and random reorder of all particles in the middle of the
+//!   contact (history is keyed by particle ids and the law is symmetric under i ↔ j).
+
+use std::collections::BTreeSet;
+
+use bagnold::domain::Domain;
+use bagnold::material::Material;
+use bagnold::neighbor::{morton_order, NeighborList};
+use bagnold::rng::Rng;
+use bagnold::sim::{SimConfig, Simulation};
+use bagnold::store::{Kind, ParticleInit, Particles};
+
+fn random_packing(n: usize, l: f64, seed: u64) -> Particles {
+    let mut rng = Rng::new(seed);
+    let mut p = Particles::new();
+    for _ in 0..n {
+        p.push(ParticleInit {
+            pos: [rng.range(0.0, l), rng.range(0.0, l), rng.range(0.0, l)],
+            vel: [0.0; 3],
+            omega: [0.0; 3],
+            radius: 0.02 * rng.range(0.81, 1.13),
+            density: 1095.0,
+            kind: Kind::Free,
+            material: 0,
+            group: 0,
+        });
+    }
+    p
+}
+
+fn brute_force(p: &Particles, dom: &Domain, skin: f64) -> BTreeSet<(u32, u32)> {
+    let mut out = BTreeSet::new();
+    let h = &p.hot;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let d = dom.min_image([
+                h.pos.x[j] - h.pos.x[i],
+                h.pos.y[j] - h.pos.y[i],
+                h.pos.z[j] - h.pos.z[i],
+            ]);
+            let cut = p.cold.radius[i] + p.cold.radius[j] + skin;
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                out.insert((i as u32, j as u32));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn verlet_list_equals_brute_force() {
+    let l = 0.36;
+    for (seed, periodic) in [
+        (1, [true, true, true]),
+        (2, [true, true, false]),
+        (3, [false, false, false]),
+    ] {
+        for skin in [0.0, 0.006, 0.02] {
+            let mut p = random_packing(1500, l, seed);
+            let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
+            let order = morton_order(&p.hot.pos, &p.cold.radius, &dom, skin).unwrap();
+            p.permute(&order);
+            let mut nl = NeighborList::new(skin);
+            nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+                .unwrap();
+            let got: BTreeSet<(u32, u32)> =
+                nl.i.iter()
+                    .zip(&nl.j)
+                    .map(|(&a, &b)| (a.min(b), a.max(b)))
+                    .collect();
+            assert_eq!(got.len(), nl.len(), "duplicate pairs");
+            let want = brute_force(&p, &dom, skin);
+            assert!(!want.is_empty());
+            assert_eq!(got, want, "periodic {periodic:?} skin {skin}");
+        }
+    }
+}
+
+#[test]
+fn too_small_periodic_box_is_refused() {
+    let p = random_packing(10, 0.05, 4);
+    let dom = Domain::new([0.0; 3], [0.05; 3], [true; 3]).unwrap();
+    let mut nl = NeighborList::new(0.006);
+    let err = nl
+        .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("twice the interaction range"),
+        "{err}"
+    );
+}
+
+/// Two spheres in a sliding oblique contact plus spectators, ids 0 and 1 colliding.
+fn sliding_scene() -> Simulation {
+    let mut p = Particles::new();
+    let r = 0.02;
+    let base = ParticleInit {
+        pos: [0.0; 3],
+        vel: [0.0; 3],
+        omega: [0.0; 3],
+        radius: r,
+        density: 1095.0,
+        kind: Kind::Free,
+        material: 0,
+        group: 0,
+    };
+    p.push(ParticleInit {
+        pos: [0.1, 0.1, 0.1 + 2.0 * r + 1e-6],
+        vel: [3.0, 1.0, -0.3], // tan θ = 10.5 > 3.5μ(1+ε): slides throughout
+        omega: [0.0, 5.0, 0.0],
+        ..base
+    });
+    p.push(ParticleInit {
+        pos: [0.1, 0.1, 0.1],
+        ..base
+    });
+    let mut rng = Rng::new(8);
+    for k in 0..30 {
+        p.push(ParticleInit {
+            pos: [
+                0.25 + 0.05 * (k % 5) as f64,
+                0.2 + 0.05 * (k / 5) as f64,
+                0.3 + rng.range(0.0, 0.01),
+            ],
+            ..base
+        });
+    }
+    let mat = Material::seed_polystyrene();
+    let mut cfg = SimConfig::new(2e-6, 0.004);
+    cfg.morton_reorder = true;
+    let dom = Domain::new([0.0; 3], [0.5; 3], [true, true, false]).unwrap();
+    Simulation::new(p, dom, vec![mat], vec![], cfg).unwrap()
+}
+
+#[test]
+fn history_survives_rebuild_and_reorder_bitwise() {
+    let mut a = sliding_scene();
+    let mut b = sliding_scene();
+    let mut rng = Rng::new(99);
+    let mut in_contact_steps = 0;
+    let mut reordered = false;
+    for step in 0..400 {
+        a.step().unwrap();
+        b.step().unwrap();
+        let ha = a.shear_history(0, 1).unwrap();
+        let hb = b.shear_history(0, 1).unwrap();
+        assert_eq!(ha, hb, "step {step}");
+        if ha != [0.0; 3] {
+            in_contact_steps += 1;
+            if in_contact_steps == 40 {
+                let order = rng.permutation(b.particles.len());
+                b.apply_order(&order);
+                b.rebuild().unwrap();
+                reordered = true;
+                assert_eq!(b.shear_history(0, 1).unwrap(), ha);
+            }
+        }
+    }
+    assert!(reordered && in_contact_steps > 60, "{in_contact_steps}");
+    // The contact slid (the issue asks for a sliding contact).
+    let ia = a.index_of(0).unwrap();
+    assert!(a.particles.hot.omega.get(ia) != [0.0, 5.0, 0.0]);
+}
