@@ -9,6 +9,8 @@
 #   BAGNOLD_BUILD=1    run `cargo build --release` first (default 0: use the binary as is)
 #   FRESH=1            redo the cached preparation runs in work/
 #   LMP=cmd            LAMMPS command (default: lmp)
+#   WAIT_IDLE=S        before each run wait up to S seconds for the other core(s)
+#                      to go idle (default 0: don't wait)
 #
 # For each scene: prepare a steady sheared state once (cached in work/), then run
 # LAMMPS and bagnold alternately, RUNS times each (LAMMPS, bagnold, LAMMPS, ...).
@@ -26,6 +28,7 @@ LMP=${LMP:-lmp}
 BAGNOLD_BIN=${BAGNOLD_BIN:-$ROOT/target/release/bagnold}
 SCENE=${1:-all}
 RUNS=${2:-3}
+NCPU=$(getconf _NPROCESSORS_ONLN)
 export OMP_NUM_THREADS=1
 
 case "$RUNS" in ''|*[!0-9]*) echo "RUNS must be a number" >&2; exit 2;; esac
@@ -56,11 +59,26 @@ stamp=$(date -u +%Y%m%dT%H%M%SZ)
 RESULTS="$WORK/results-$stamp.jsonl"
 : >"$RESULTS"
 
-# warn when the machine is busy: both engines share it and the numbers suffer
-busy_note() {
-  local load
-  load=$(cut -d' ' -f1 /proc/loadavg)
-  awk -v l="$load" 'BEGIN { exit !(l > 0.8) }' && echo "  (note: load average $load before this run; the machine is not idle)"
+# Both engines share the machine with whatever else runs on it.  cpu_jiffies
+# prints "busy total" from /proc/stat; other_cpu turns two samples around a
+# single-threaded run into the cores used by everything else (0 = quiet).
+cpu_jiffies() {
+  awk '/^cpu / { t = 0; for (i = 2; i <= NF; i++) t += $i; print t - $5 - $6, t }' /proc/stat
+}
+other_cpu() {  # $1 $2 = busy total before, $3 $4 = after
+  awk -v b0="$1" -v t0="$2" -v b1="$3" -v t1="$4" -v n="$NCPU" \
+    'BEGIN { d = t1 - t0; if (d <= 0) { print 0; exit } x = n * (b1 - b0) / d - 1; printf "%.2f", (x < 0 ? 0 : x) }'
+}
+wait_idle() {
+  local limit=${WAIT_IDLE:-0} waited=0 a b o
+  while [ "$waited" -lt "$limit" ]; do
+    a=$(cpu_jiffies); sleep 1; b=$(cpu_jiffies)
+    # nothing of ours runs while we wait: everything counts as other
+    o=$(awk -v a="$a" -v b="$b" -v n="$NCPU" 'BEGIN { split(a, x, " "); split(b, y, " ");
+         d = y[2] - x[2]; print (d > 0 ? n * (y[1] - x[1]) / d : 0) }')
+    awk -v o="$o" 'BEGIN { exit !(o < 0.2) }' && return 0
+    waited=$((waited + 1))
+  done
   return 0
 }
 
@@ -90,7 +108,16 @@ prepare() {
   echo "$state"
 }
 
-echo "CPU: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores"
+cpu_desc() {
+  local model fam num isa
+  model=$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)
+  fam=$(lscpu | sed -n 's/^CPU family:[[:space:]]*//p' | head -1)
+  num=$(lscpu | sed -n 's/^Model:[[:space:]]*//p' | head -1)
+  isa=$(grep -qw avx512f /proc/cpuinfo && echo AVX-512 || (grep -qw avx2 /proc/cpuinfo && echo AVX2 || echo SSE))
+  echo "$model (family $fam model $num, $isa), $NCPU cores"
+}
+CPU_DESC=$(cpu_desc)
+echo "CPU: $CPU_DESC"
 echo "$LAMMPS_VERSION"
 echo "runs per engine: $RUNS, alternating; single thread"
 
@@ -103,16 +130,18 @@ for line in "${selected[@]}"; do
   for run in $(seq 1 "$RUNS"); do
     # --- LAMMPS
     log="$WORK/bench-$name-$stamp-$run.log"
-    busy_note
+    wait_idle
+    j0=$(cpu_jiffies)
     if "$LMP" -in "$INC/in.bench" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
          -var data_in "$state" -var tile_x "$tx" -var tile_y "$ty" \
          -var spin "$spin" -var timed "$timed" -var check "$check" \
          -log "$log" -screen none >/dev/null 2>&1; then
-      lam=$(python3 "$HERE/peerlib.py" lammps "$log")
+      other=$(other_cpu $j0 $(cpu_jiffies))
+      lam=$(python3 "$HERE/peerlib.py" lammps "$log" "$other")
       python3 -c 'import json,sys; r=json.loads(sys.argv[1]); c=r.get("check",{});
-print("  LAMMPS  run %s: %.3f M particle-steps/s  (%d atoms x %d steps in %.2f s; %d rebuilds; sigma_bottom/applied %.2f, e_cell %.2f)"
+print("  LAMMPS  run %s: %.3f M particle-steps/s  (%d atoms x %d steps in %.2f s; %d rebuilds; sigma_bottom/applied %.2f, e_cell %.2f; other load %.2f cores)"
  % (sys.argv[2], r["particle_steps_per_s"]/1e6, r["atoms"], r["steps"], r["loop_s"], r.get("neighbor_builds",-1),
-    c.get("sigma_bottom",0)/max(c.get("sigma_applied",1),1), c.get("e_cell",float("nan"))))' "$lam" "$run"
+    c.get("sigma_bottom",0)/max(c.get("sigma_applied",1),1), c.get("e_cell",float("nan")), r["other_cpu"]))' "$lam" "$run"
     else
       echo "  LAMMPS  run $run: FAILED, see $log"; grep -m3 ERROR "$log" || true
       lam=null
@@ -121,12 +150,13 @@ print("  LAMMPS  run %s: %.3f M particle-steps/s  (%d atoms x %d steps in %.2f s
     bag=null
     if [ $bag_ok = 1 ]; then
       out="$WORK/bagnold-$name-$stamp-$run.out"
-      busy_note
+      wait_idle
+      j0=$(cpu_jiffies)
       if [ -x "$BAGNOLD_BIN" ] && \
          "$BAGNOLD_BIN" bench --scene "$name" --threads 1 --json >"$out" 2>"$out.err" && \
-         bag=$(python3 "$HERE/peerlib.py" bagnold "$out"); then
+         bag=$(python3 "$HERE/peerlib.py" bagnold "$out" "$(other_cpu $j0 $(cpu_jiffies))"); then
         python3 -c 'import json,sys; r=json.loads(sys.argv[1]);
-print("  bagnold run %s: %.3f M particle-steps/s" % (sys.argv[2], r["particle_steps_per_s"]/1e6))' "$bag" "$run"
+print("  bagnold run %s: %.3f M particle-steps/s  (other load %.2f cores)" % (sys.argv[2], r["particle_steps_per_s"]/1e6, r["other_cpu"]))' "$bag" "$run"
       else
         bag=null; bag_ok=0
         if [ ! -x "$BAGNOLD_BIN" ]; then
@@ -143,7 +173,7 @@ print("  bagnold run %s: %.3f M particle-steps/s" % (sys.argv[2], r["particle_st
 done
 
 echo
-echo "CPU: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1); $LAMMPS_VERSION; medians of $RUNS runs"
+echo "CPU: $CPU_DESC; $LAMMPS_VERSION; medians of $RUNS runs"
 python3 "$HERE/peerlib.py" table "$RESULTS"
 echo
 echo "results: $RESULTS"

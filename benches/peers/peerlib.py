@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Parsing and reporting helpers for compare.sh (standard library only).
 
-  peerlib.py lammps LOG           -> one JSON line: atoms, steps, loop_s,
-                                     particle_steps_per_s, check {...}
-  peerlib.py bagnold STDOUT_FILE  -> one JSON line: particle_steps_per_s, particles
-                                     (exit 1 when no JSON with that key is found)
+  peerlib.py lammps LOG [OTHER]           -> one JSON line: atoms, steps, loop_s,
+                                             particle_steps_per_s, check {...}
+  peerlib.py bagnold STDOUT_FILE [OTHER]  -> one JSON line: particle_steps_per_s, particles
+                                             (exit 1 when no JSON with that key is found)
+  OTHER: cores used by other processes during the run, stored as other_cpu
   peerlib.py table RESULTS.jsonl  -> the comparison table (medians per scene)
 """
 import json
@@ -68,7 +69,7 @@ def table(path):
         if r["scene"] not in scenes:
             scenes.append(r["scene"])
     head = ("scene", "particles", "LAMMPS p-steps/s", "bagnold p-steps/s", "bagnold/LAMMPS",
-            "runs L/b")
+            "runs L/b", "max other load")
     lines = []
     for s in scenes:
         lam = [r["lammps"]["particle_steps_per_s"] for r in rows
@@ -79,14 +80,19 @@ def table(path):
         lm = statistics.median(lam) if lam else None
         bm = statistics.median(bag) if bag else None
         ratio = "%.2f" % (bm / lm) if (lm and bm) else "-"
+        others = [x[k]["other_cpu"] for x in rows if x["scene"] == s
+                  for k in ("lammps", "bagnold") if x.get(k) and x[k].get("other_cpu") is not None]
         lines.append((s, str(parts[0]) if parts else "?", fmt_rate(lm), fmt_rate(bm), ratio,
-                      "%d/%d" % (len(lam), len(bag))))
+                      "%d/%d" % (len(lam), len(bag)),
+                      "%.2f cores" % max(others) if others else "-"))
     w = [max(len(x[i]) for x in [head] + lines) for i in range(len(head))]
     out = ["  ".join(h.ljust(w[i]) for i, h in enumerate(head))]
     out.append("  ".join("-" * w[i] for i in range(len(head))))
     for ln in lines:
         out.append("  ".join(v.ljust(w[i]) for i, v in enumerate(ln)))
     print("\n".join(out))
+    print("(max other load: cores busy with other processes during the runs; "
+          "above ~0.3 the numbers are suspect)")
     # per-run detail and the flow state LAMMPS reached
     print("\nper run (particle-steps/s, M):")
     for s in scenes:
@@ -114,15 +120,19 @@ def table(path):
 
 
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) not in (3, 4):
         raise SystemExit(__doc__)
     cmd, path = sys.argv[1], sys.argv[2]
+    other = float(sys.argv[3]) if len(sys.argv) == 4 else None
     if cmd == "lammps":
-        print(json.dumps(parse_lammps(path)))
+        r = parse_lammps(path)
+        r["other_cpu"] = other
+        print(json.dumps(r))
     elif cmd == "bagnold":
         r = parse_bagnold(path)
         if r is None:
             sys.exit(1)
+        r["other_cpu"] = other
         print(json.dumps(r))
     elif cmd == "table":
         table(path)

@@ -1,0 +1,158 @@
+//! Measurements in a spherical region of the shear cell (the paper's "measurement
+//! sphere"): void ratio from exact particle–sphere volumes, the stress tensor (contact
+//! and kinetic parts), and the velocity gradient by least squares.
+
+pub mod batch_means;
+pub mod geometry;
+pub mod velocity_gradient;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::scene::shear_cell::ShearCell;
+use crate::store::dot;
+
+/// Centre and radius of the measurement sphere (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasurementSphere {
+    pub center: [f64; 3],
+    pub radius: f64,
+}
+
+/// Where to put the sphere: fixed in units of d, or (each `None`) the default, centred in
+/// the cell at mid-height and as large as stays clear of both platforms' particles and
+/// of its own periodic images.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SpherePlacement {
+    pub center_d: Option<[f64; 3]>,
+    pub radius_d: Option<f64>,
+}
+
+impl SpherePlacement {
+    pub fn resolve(&self, cell: &ShearCell) -> MeasurementSphere {
+        let d = cell.spec.d_m;
+        let rmax = 0.5 * cell.spec.dmax_ratio * d;
+        let center = match self.center_d {
+            Some(c) => [c[0] * d, c[1] * d, c[2] * d],
+            None => [
+                0.5 * cell.lx,
+                0.5 * cell.ly,
+                0.5 * (cell.bottom_z + cell.lid_z),
+            ],
+        };
+        let radius = match self.radius_d {
+            Some(r) => r * d,
+            None => {
+                let clear_platforms =
+                    (center[2] - cell.bottom_z - rmax).min(cell.lid_z - rmax - center[2]);
+                let clear_images = 0.5 * cell.lx.min(cell.ly) - rmax;
+                clear_platforms.min(clear_images)
+            }
+        };
+        MeasurementSphere { center, radius }
+    }
+}
+
+/// One measurement. Stresses are compression positive (Pa), `stress[i][j]` = σ_ij.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Sample {
+    pub time_s: f64,
+    pub strain: f64,
+    pub lid_stress_pa: f64,
+    pub void_ratio: f64,
+    pub solid_fraction: f64,
+    pub stress_contact_pa: [[f64; 3]; 3],
+    pub stress_kinetic_pa: [[f64; 3]; 3],
+    pub grad_per_s: [[f64; 3]; 3],
+    pub shear_rate_per_s: f64,
+    /// σzz, contact + kinetic.
+    pub sigma_n_pa: f64,
+    /// |σxz|, contact + kinetic.
+    pub tau_pa: f64,
+    pub particles_in_sphere: usize,
+}
+
+/// Measure the cell now. The last step must have recorded its contacts
+/// (`cell.sim.record_contacts = true` before it).
+pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
+    let sim = &cell.sim;
+    let (h, c) = (&sim.particles.hot, &sim.particles.cold);
+    let periodic = [Some(cell.lx), Some(cell.ly), None];
+    let dom = &sim.domain;
+    let rel = |p: [f64; 3]| {
+        dom.min_image([
+            p[0] - sphere.center[0],
+            p[1] - sphere.center[1],
+            p[2] - sphere.center[2],
+        ])
+    };
+    let geo_err = |e: geometry::GeometryError| Error::Config(format!("measurement sphere: {e}"));
+    let frac = geometry::region_fraction(
+        sphere.center,
+        sphere.radius,
+        &h.pos.x,
+        &h.pos.y,
+        &h.pos.z,
+        &c.radius,
+        periodic,
+    )
+    .map_err(geo_err)?;
+    let volume = frac.region_volume_m3;
+
+    // Contact stress (1/V) Σ f ⊗ l over contacts whose contact point is in the sphere
+    // (Christoffersen et al. 1981), f the force on i, l = x_i − x_j.
+    let mut sc = [[0.0; 3]; 3];
+    for rec in &sim.contacts {
+        let r = rel(rec.point);
+        if dot(r, r) <= sphere.radius * sphere.radius {
+            for (a, row) in sc.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    *v += rec.force[a] * rec.branch[b] / volume;
+                }
+            }
+        }
+    }
+
+    // Particles touching the sphere, weighted by the fraction of their volume inside.
+    let (mut pos, mut vel, mut mass, mut w) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for i in 0..sim.particles.len() {
+        let r = rel(h.pos.get(i));
+        let dist = dot(r, r).sqrt();
+        let ri = c.radius[i];
+        let inside = geometry::sphere_sphere_intersection_volume(ri, sphere.radius, dist);
+        if inside > 0.0 {
+            // Positions unwrapped next to the centre, so the fit sees no periodic jump.
+            pos.push([
+                sphere.center[0] + r[0],
+                sphere.center[1] + r[1],
+                sphere.center[2] + r[2],
+            ]);
+            vel.push(h.vel.get(i));
+            mass.push(c.mass[i]);
+            w.push((inside / geometry::sphere_volume_m3(ri)).min(1.0));
+        }
+    }
+    let vg_err = |e: velocity_gradient::VelocityGradientError| {
+        Error::Config(format!("measurement sphere velocity fit: {e}"))
+    };
+    let fit = velocity_gradient::fit_velocity_gradient(&pos, &vel, Some(&w), sphere.center)
+        .map_err(vg_err)?;
+    let sk =
+        velocity_gradient::fluctuation_kinetic_stress(&pos, &vel, &mass, Some(&w), &fit, volume)
+            .map_err(vg_err)?;
+    let total = |a: usize, b: usize| sc[a][b] + sk[a][b];
+    Ok(Sample {
+        time_s: sim.time,
+        strain: cell.strain,
+        lid_stress_pa: cell.lid_stress_pa,
+        void_ratio: frac.void_ratio,
+        solid_fraction: frac.solid_fraction,
+        stress_contact_pa: sc,
+        stress_kinetic_pa: sk,
+        grad_per_s: fit.grad,
+        shear_rate_per_s: fit.shear_rate_xz(),
+        sigma_n_pa: total(2, 2),
+        tau_pa: (0.5 * (total(0, 2) + total(2, 0))).abs(),
+        particles_in_sphere: pos.len(),
+    })
+}

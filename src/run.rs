@@ -1,0 +1,250 @@
+//! A steady-state shear-cell run: sampling, transient rejection, batch-means averages,
+//! the stopping rule and the energy audit.
+//!
+//! Rules, stated once:
+//! - a sample is taken every `sample_every_strain` of nominal strain ∫V/h dt;
+//! - the steady window starts at the first sample past `min_strain`; while the window
+//!   fails the trend test ([`batch_means::transient_ended`] on γ̇, e and the lid stress:
+//!   halves agree and no drift, within 3 standard errors over 20 batches) its first
+//!   tenth is dropped and the test repeated at the next sample;
+//! - averages and standard errors are batch means over the window (`batches` batches:
+//!   correlated samples are not independent);
+//! - the run stops when the window is steady and the relative standard errors of γ̇ and
+//!   e are below their tolerances (`stop_reason` "converged"), or at `max_strain`
+//!   ("max_strain").
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::measure::batch_means::{self, SteadyStateCriteria};
+use crate::measure::{sample, Sample, SpherePlacement};
+use crate::scene::shear_cell::ShearCell;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSettings {
+    pub sample_every_strain: f64,
+    pub min_strain: f64,
+    pub batches: usize,
+    pub tol_shear_rate_rel: f64,
+    pub tol_void_ratio_rel: f64,
+    pub max_strain: f64,
+    pub sphere: SpherePlacement,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            sample_every_strain: 0.02,
+            min_strain: 3.0,
+            batches: 10,
+            tol_shear_rate_rel: 0.01,
+            tol_void_ratio_rel: 0.005,
+            max_strain: 40.0,
+            sphere: SpherePlacement::default(),
+        }
+    }
+}
+
+/// What a run reports (`summary.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub sigma_n_pa: f64,
+    pub sigma_n_pa_stderr: f64,
+    pub sigma_n_target_pa: f64,
+    pub lid_stress_pa: f64,
+    pub lid_stress_pa_stderr: f64,
+    pub tau_pa: f64,
+    pub stress_ratio: f64,
+    pub void_ratio: f64,
+    pub void_ratio_stderr: f64,
+    pub solid_fraction: f64,
+    pub shear_rate_per_s: f64,
+    pub shear_rate_per_s_stderr: f64,
+    pub gamma_dot_d_m_per_s: f64,
+    pub inertial_number: f64,
+    pub kinetic_stress_fraction: f64,
+    pub d_m: f64,
+    pub shear_velocity_m_per_s: f64,
+    pub particles: usize,
+    pub steps: u64,
+    pub dt_s: f64,
+    pub strain: f64,
+    pub steady_from_strain: f64,
+    pub samples_averaged: usize,
+    pub steady: bool,
+    pub stop_reason: String,
+    pub energy_closure_rel: f64,
+    pub energy_work_in_j: f64,
+    pub energy_dissipated_damping_j: f64,
+    pub energy_dissipated_friction_j: f64,
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+}
+
+/// Progress shown while running.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub strain: f64,
+    pub max_strain: f64,
+    pub steady: bool,
+    pub rel_err_shear_rate: f64,
+    pub rel_err_void_ratio: f64,
+    pub void_ratio: f64,
+    pub shear_rate_per_s: f64,
+}
+
+/// Energy ledger snapshot for the audit of the steady window.
+#[derive(Clone, Copy, Debug)]
+struct Audit {
+    energy: f64,
+    work_in: f64,
+    damping: f64,
+    friction: f64,
+}
+
+fn audit(cell: &ShearCell) -> Audit {
+    let l = &cell.sim.ledger;
+    Audit {
+        energy: cell.sim.system_energy(),
+        work_in: l.work_in,
+        damping: l.damping_normal + l.damping_tangential,
+        friction: l.friction_slip,
+    }
+}
+
+fn mean_err(xs: &[f64], batches: usize) -> (f64, f64) {
+    match batch_means::batch_means(xs, batches) {
+        Some(m) => (m.mean, m.stderr),
+        None => (f64::NAN, f64::NAN),
+    }
+}
+
+/// Run the cell to a steady answer. `on_sample` sees every sample (for time series and
+/// progress display).
+pub fn run_to_steady(
+    cell: &mut ShearCell,
+    settings: &RunSettings,
+    mut on_sample: impl FnMut(&Sample, &Progress),
+) -> Result<(Summary, Vec<Sample>)> {
+    if settings.batches < 4 {
+        return Err(Error::invalid("measure.batches", settings.batches, ">= 4"));
+    }
+    let wall = std::time::Instant::now();
+    let steps0 = cell.sim.steps;
+    let criteria = SteadyStateCriteria::default();
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut start: Option<usize> = None;
+    let mut window_audit: Option<Audit> = None;
+    let mut steady = false;
+    let mut next = cell.strain + settings.sample_every_strain;
+    let stop_reason;
+    loop {
+        cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= next;
+        cell.step()?;
+        if !cell.sim.record_contacts {
+            continue;
+        }
+        next += settings.sample_every_strain;
+        let sphere = settings.sphere.resolve(cell);
+        let s = sample(cell, &sphere)?;
+        samples.push(s);
+        let k = samples.len() - 1;
+        if start.is_none() && s.strain >= settings.min_strain {
+            start = Some(k);
+            window_audit = Some(audit(cell));
+        }
+        let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
+        if let Some(k0) = start {
+            let w = &samples[k0..];
+            let g: Vec<f64> = w.iter().map(|s| s.shear_rate_per_s).collect();
+            let e: Vec<f64> = w.iter().map(|s| s.void_ratio).collect();
+            let lid: Vec<f64> = w.iter().map(|s| s.lid_stress_pa).collect();
+            steady = [&g, &e, &lid]
+                .iter()
+                .all(|x| batch_means::transient_ended(x, &criteria));
+            if !steady && w.len() >= 2 * criteria.n_batches && k % 10 == 0 {
+                // Drop the first tenth of the window; the audit restarts with it.
+                start = Some(k0 + w.len() / 10);
+                window_audit = Some(audit(cell));
+            }
+            let (gm, ge) = mean_err(&g, settings.batches);
+            let (em, ee) = mean_err(&e, settings.batches);
+            rel_g = (ge / gm).abs();
+            rel_e = (ee / em).abs();
+        }
+        on_sample(
+            &s,
+            &Progress {
+                strain: cell.strain,
+                max_strain: settings.max_strain,
+                steady,
+                rel_err_shear_rate: rel_g,
+                rel_err_void_ratio: rel_e,
+                void_ratio: s.void_ratio,
+                shear_rate_per_s: s.shear_rate_per_s,
+            },
+        );
+        if steady && rel_g < settings.tol_shear_rate_rel && rel_e < settings.tol_void_ratio_rel {
+            stop_reason = "converged";
+            break;
+        }
+        if cell.strain >= settings.max_strain {
+            stop_reason = "max_strain";
+            break;
+        }
+    }
+    let k0 = start.unwrap_or(0);
+    let w = &samples[k0..];
+    let col = |f: fn(&Sample) -> f64| -> Vec<f64> { w.iter().map(f).collect() };
+    let b = settings.batches;
+    let (sig, sig_e) = mean_err(&col(|s| s.sigma_n_pa), b);
+    let (lid, lid_e) = mean_err(&col(|s| s.lid_stress_pa), b);
+    let (tau, _) = mean_err(&col(|s| s.tau_pa), b);
+    let (e, e_e) = mean_err(&col(|s| s.void_ratio), b);
+    let (phi, _) = mean_err(&col(|s| s.solid_fraction), b);
+    let (g, g_e) = mean_err(&col(|s| s.shear_rate_per_s), b);
+    let (kin, _) = mean_err(&col(|s| s.stress_kinetic_pa[2][2]), b);
+    let a0 = window_audit.unwrap_or_else(|| audit(cell));
+    let a1 = audit(cell);
+    let work = a1.work_in - a0.work_in;
+    let dissipated = (a1.damping - a0.damping) + (a1.friction - a0.friction);
+    let closure = ((a1.energy - a0.energy) - work + dissipated) / work.abs().max(f64::MIN_POSITIVE);
+    let d = cell.spec.d_m;
+    let rho = cell.spec.material.density_kg_m3;
+    let wall_s = wall.elapsed().as_secs_f64();
+    let steps = cell.sim.steps - steps0;
+    let summary = Summary {
+        sigma_n_pa: sig,
+        sigma_n_pa_stderr: sig_e,
+        sigma_n_target_pa: cell.target_sigma_pa,
+        lid_stress_pa: lid,
+        lid_stress_pa_stderr: lid_e,
+        tau_pa: tau,
+        stress_ratio: tau / sig,
+        void_ratio: e,
+        void_ratio_stderr: e_e,
+        solid_fraction: phi,
+        shear_rate_per_s: g,
+        shear_rate_per_s_stderr: g_e,
+        gamma_dot_d_m_per_s: g * d,
+        inertial_number: g * d / (sig / rho).sqrt(),
+        kinetic_stress_fraction: kin / sig,
+        d_m: d,
+        shear_velocity_m_per_s: cell.spec.shear_velocity_m_per_s,
+        particles: cell.sim.particles.len(),
+        steps: cell.sim.steps,
+        dt_s: cell.sim.config.dt,
+        strain: cell.strain,
+        steady_from_strain: w.first().map_or(f64::NAN, |s| s.strain),
+        samples_averaged: w.len(),
+        steady,
+        stop_reason: stop_reason.into(),
+        energy_closure_rel: closure,
+        energy_work_in_j: work,
+        energy_dissipated_damping_j: a1.damping - a0.damping,
+        energy_dissipated_friction_j: a1.friction - a0.friction,
+        wall_s,
+        particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
+    };
+    Ok((summary, samples))
+}

@@ -1,0 +1,392 @@
+//! The seed paper's plane-shear cell (its §2 and Figure 1).
+//!
+//! A box periodic in x and y, Lx × Ly, between two platforms of particles:
+//! - the bottom platform (the paper's red particles, group [`BOTTOM`]) is kinematic and
+//!   moves only horizontally, in −x, at the prescribed shear velocity V, without rotation;
+//! - the top platform (green, group [`TOP`]) is one rigid body moving only in z, driven by
+//!   a servo so that the vertical stress it feels equals the target σn;
+//! - the flow particles (group [`FLOW`]) between them; no gravity (after Da Cruz et al.
+//!   2005, as the paper).
+//!
+//! Each platform is one layer of particles of the flow's size distribution on a square
+//! lattice of spacing ≈ d (jittered in the plane for `random` layers), which makes the
+//! platforms bumpy. The flow starts as a random sequential packing at a low solid
+//! fraction with a linear velocity profile; the servo then closes the cell.
+//!
+//! Servo law (a velocity servo with a constant gain, as PFC's wall servo):
+//!   w = clamp(G (σ_lid − σ_target), ±w_max),   G = α A / (k_ref Δt),
+//! with α = `servo_gain`, A = Lx Ly, and k_ref the stiffness of one layer of Hertz contacts
+//! (one per platform particle) carrying σ_target. With this gain the lid moves, in one
+//! step, α times the overlap change that would cancel the stress error if only that
+//! layer were compliant; the packing beneath is softer, so the correction is slower and
+//! never overshoots. The gain is constant, so in a steady state ⟨w⟩ = 0 means
+//! ⟨σ_lid⟩ = σ_target exactly (a contact-count-dependent gain would bias the mean).
+//! w_max = `servo_max_speed_ratio` · V keeps the start-up compression gentle.
+
+use crate::contact::{hertz_contact_time, LawParts};
+use crate::domain::Domain;
+use crate::error::{Error, Result};
+use crate::material::{Material, PairCoeffs};
+use crate::rng::Rng;
+use crate::sim::{SimConfig, Simulation};
+use crate::store::{Kind, ParticleInit, Particles};
+
+pub const FLOW: u16 = 0;
+pub const BOTTOM: u16 = 1;
+pub const TOP: u16 = 2;
+
+/// Everything that defines a shear cell run's physics (a profile maps onto this).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShearCellSpec {
+    pub material: Material,
+    pub d_m: f64,
+    pub dmin_ratio: f64,
+    pub dmax_ratio: f64,
+    /// Diameters uniform by mass (true) or by number (false).
+    pub by_mass: bool,
+    pub seed: u64,
+    pub lx_d: f64,
+    pub ly_d: f64,
+    /// Nominal platform-to-platform height (the start is looser; the servo closes it).
+    pub height_d: f64,
+    /// Total particles, platforms included.
+    pub particles: usize,
+    /// Jitter the platform lattice in the plane.
+    pub random_platform: bool,
+    pub initial_solid_fraction: f64,
+    pub sigma_n_pa: f64,
+    pub shear_velocity_m_per_s: f64,
+    pub servo_gain: f64,
+    pub servo_max_speed_ratio: f64,
+    pub steps_per_contact: f64,
+    /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
+    /// speed the drive imposes.
+    pub impact_speed_m_per_s: Option<f64>,
+    pub skin_d: f64,
+    pub max_overlap_ratio: f64,
+}
+
+impl ShearCellSpec {
+    /// The paper's 9d × 9d × 10d, 912-particle cell of Table 1 polystyrene.
+    pub fn seed(d_m: f64, sigma_n_pa: f64, shear_velocity_m_per_s: f64) -> Self {
+        Self {
+            material: Material::seed_polystyrene(),
+            d_m,
+            dmin_ratio: 0.81,
+            dmax_ratio: 1.13,
+            by_mass: false,
+            seed: 1,
+            lx_d: 9.0,
+            ly_d: 9.0,
+            height_d: 10.0,
+            particles: 912,
+            random_platform: false,
+            initial_solid_fraction: 0.35,
+            sigma_n_pa,
+            shear_velocity_m_per_s,
+            servo_gain: 0.5,
+            servo_max_speed_ratio: 0.2,
+            steps_per_contact: 50.0,
+            impact_speed_m_per_s: None,
+            skin_d: 0.15,
+            max_overlap_ratio: 0.1,
+        }
+    }
+}
+
+/// Draw a diameter ratio in [a, b], uniform by number or by mass (∝ D³ weighting:
+/// the CDF of D by mass is (D⁴ − a⁴)/(b⁴ − a⁴)).
+fn draw_ratio(rng: &mut Rng, a: f64, b: f64, by_mass: bool) -> f64 {
+    let u = rng.uniform();
+    if by_mass {
+        (a.powi(4) + u * (b.powi(4) - a.powi(4))).powf(0.25)
+    } else {
+        a + u * (b - a)
+    }
+}
+
+/// The running cell: the simulation plus the platforms' state and the servo.
+#[derive(Clone, Debug)]
+pub struct ShearCell {
+    pub sim: Simulation,
+    pub spec: ShearCellSpec,
+    pub lx: f64,
+    pub ly: f64,
+    /// z of the bottom and top platform centre planes.
+    pub bottom_z: f64,
+    pub lid_z: f64,
+    pub lid_velocity: f64,
+    /// Servo gain G (m/s per Pa) and speed limit (m/s).
+    pub servo_g: f64,
+    pub servo_w_max: f64,
+    /// Stress the lid felt in the last step (Pa), vertical force over area.
+    pub lid_stress_pa: f64,
+    /// Accumulated nominal shear strain ∫ V/h dt.
+    pub strain: f64,
+    pub target_sigma_pa: f64,
+}
+
+impl ShearCell {
+    pub fn new(spec: &ShearCellSpec) -> Result<Self> {
+        let s = spec;
+        s.material.validate("material")?;
+        let d = s.d_m;
+        let lx = s.lx_d * d;
+        let ly = s.ly_d * d;
+        let mut rng = Rng::new(s.seed);
+        let nx = s.lx_d.round().max(1.0) as usize;
+        let ny = s.ly_d.round().max(1.0) as usize;
+        let n_plat = nx * ny;
+        if s.particles <= 2 * n_plat {
+            return Err(Error::invalid(
+                "cell.particles",
+                s.particles,
+                &format!(
+                    "more than the {} platform particles of a {nx} × {ny} lattice each side",
+                    2 * n_plat
+                ),
+            ));
+        }
+        let n_flow = s.particles - 2 * n_plat;
+        let rmax = 0.5 * s.dmax_ratio * d;
+        let mut radii: Vec<f64> = (0..n_flow)
+            .map(|_| 0.5 * d * draw_ratio(&mut rng, s.dmin_ratio, s.dmax_ratio, s.by_mass))
+            .collect();
+        // Place large particles first: random sequential addition packs them more easily.
+        radii.sort_by(|a, b| b.total_cmp(a));
+        let v_solid: f64 = radii
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+            .sum();
+        // Flow region between the platforms' particle tops; its height sets φ0.
+        let gap = v_solid / (s.initial_solid_fraction * lx * ly);
+        let bottom_z = 0.0;
+        let zlo = bottom_z + 2.0 * rmax;
+        let lid_z = (zlo + gap + 2.0 * rmax).max(s.height_d * d);
+        let zhi = lid_z - 2.0 * rmax;
+
+        let mut p = Particles::new();
+        let base = ParticleInit {
+            pos: [0.0; 3],
+            vel: [0.0; 3],
+            omega: [0.0; 3],
+            radius: 0.5 * d,
+            density: s.material.density_kg_m3,
+            kind: Kind::Kinematic,
+            material: 0,
+            group: BOTTOM,
+        };
+        let v = s.shear_velocity_m_per_s;
+        for (group, z, vel) in [(BOTTOM, bottom_z, [-v, 0.0, 0.0]), (TOP, lid_z, [0.0; 3])] {
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let (mut x, mut y) = (
+                        (ix as f64 + 0.5) * lx / nx as f64,
+                        (iy as f64 + 0.5) * ly / ny as f64,
+                    );
+                    if s.random_platform {
+                        x += rng.range(-0.25, 0.25) * lx / nx as f64;
+                        y += rng.range(-0.25, 0.25) * ly / ny as f64;
+                    }
+                    p.push(ParticleInit {
+                        pos: [x, y, z],
+                        vel,
+                        radius: 0.5
+                            * d
+                            * draw_ratio(&mut rng, s.dmin_ratio, s.dmax_ratio, s.by_mass),
+                        group,
+                        ..base
+                    });
+                }
+            }
+        }
+        let placed = random_sequential(&radii, [lx, ly], zlo, zhi, &mut rng).ok_or_else(|| {
+            Error::invalid(
+                "cell.initial_solid_fraction",
+                s.initial_solid_fraction,
+                "a value random sequential addition reaches for these particles (try <= 0.3)",
+            )
+        })?;
+        for (pos, &r) in placed.iter().zip(&radii) {
+            // A linear shear profile from −V at the bottom to 0 at the lid, plus a little noise.
+            let frac = (pos[2] - bottom_z) / (lid_z - bottom_z);
+            let vel = [
+                -v * (1.0 - frac) + 0.01 * v * rng.normal(),
+                0.01 * v * rng.normal(),
+                0.01 * v * rng.normal(),
+            ];
+            p.push(ParticleInit {
+                pos: *pos,
+                vel,
+                radius: r,
+                kind: Kind::Free,
+                group: FLOW,
+                ..base
+            });
+        }
+
+        let coeffs = PairCoeffs::mix(&s.material, &s.material)?;
+        let rmin = 0.5 * s.dmin_ratio * d;
+        let mmin = s.material.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * rmin.powi(3);
+        let v_imp = s.impact_speed_m_per_s.unwrap_or(v);
+        if !(v_imp.is_finite() && v_imp > 0.0) {
+            return Err(Error::invalid(
+                "time.impact_speed_m_per_s",
+                v_imp,
+                "a speed > 0 (or 0 to use the shear velocity)",
+            ));
+        }
+        let tc = hertz_contact_time(0.5 * mmin, 0.5 * rmin, coeffs.e_star, v_imp);
+        let dt = tc / s.steps_per_contact;
+        let mut cfg = SimConfig::new(dt, s.skin_d * d);
+        cfg.parts = LawParts {
+            friction: s.material.friction > 0.0,
+            damping: s.material.restitution < 1.0,
+        };
+        cfg.max_overlap_ratio = s.max_overlap_ratio;
+        // The platforms inject energy all the time; the ledger is audited by the run.
+        cfg.check_every = 0;
+        let dom = Domain::new([0.0, 0.0, 0.0], [lx, ly, 0.0], [true, true, false])?;
+        let sim = Simulation::new(p, dom, vec![s.material], vec![], cfg)?;
+
+        // Servo gain from one layer of Hertz contacts carrying the target stress.
+        let area = lx * ly;
+        let f_c = s.sigma_n_pa * area / n_plat as f64;
+        let r_eff = 0.25 * d;
+        let delta = (f_c / (coeffs.k_hertz * r_eff.sqrt())).powf(2.0 / 3.0);
+        let k_ref = n_plat as f64 * 1.5 * f_c / delta;
+        let servo_g = s.servo_gain * area / (k_ref * dt);
+        Ok(Self {
+            sim,
+            spec: s.clone(),
+            lx,
+            ly,
+            bottom_z,
+            lid_z,
+            lid_velocity: 0.0,
+            servo_g,
+            servo_w_max: s.servo_max_speed_ratio * v,
+            lid_stress_pa: 0.0,
+            strain: 0.0,
+            target_sigma_pa: s.sigma_n_pa,
+        })
+    }
+
+    pub fn area(&self) -> f64 {
+        self.lx * self.ly
+    }
+
+    /// Platform-to-platform distance (centre planes).
+    pub fn height(&self) -> f64 {
+        self.lid_z - self.bottom_z
+    }
+
+    /// One step: the simulation, then the servo sets the lid velocity for the next one.
+    pub fn step(&mut self) -> Result<()> {
+        let dt = self.sim.config.dt;
+        self.sim.step()?;
+        self.lid_z += self.lid_velocity * dt;
+        self.strain += self.spec.shear_velocity_m_per_s * dt / self.height();
+        let area = self.area();
+        let (h, c) = (&mut self.sim.particles.hot, &self.sim.particles.cold);
+        let mut fz = 0.0;
+        for i in 0..c.group.len() {
+            if c.group[i] == TOP {
+                fz += h.force.z[i];
+            }
+        }
+        // The flow pushes the lid up (fz > 0); compressive stress positive.
+        self.lid_stress_pa = fz / area;
+        let w = (self.servo_g * (self.lid_stress_pa - self.target_sigma_pa))
+            .clamp(-self.servo_w_max, self.servo_w_max);
+        self.lid_velocity = w;
+        for i in 0..c.group.len() {
+            if c.group[i] == TOP {
+                h.vel.z[i] = w;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn run(&mut self, steps: u64) -> Result<()> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+}
+
+/// Random sequential addition of spheres (given radii, largest first) in a box periodic
+/// in x and y, centres in [zlo, zhi]. `None` if some sphere finds no place in 20 000 tries.
+fn random_sequential(
+    radii: &[f64],
+    l: [f64; 2],
+    zlo: f64,
+    zhi: f64,
+    rng: &mut Rng,
+) -> Option<Vec<[f64; 3]>> {
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    let cell = 2.0 * rmax;
+    let n = [
+        ((l[0] / cell).floor() as usize).max(1),
+        ((l[1] / cell).floor() as usize).max(1),
+        (((zhi - zlo) / cell).floor() as usize + 1).max(1),
+    ];
+    let w = [l[0] / n[0] as f64, l[1] / n[1] as f64, cell];
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); n[0] * n[1] * n[2]];
+    let mut out: Vec<[f64; 3]> = Vec::with_capacity(radii.len());
+    let cell_of = |p: [f64; 3]| {
+        [
+            ((p[0] / w[0]) as usize).min(n[0] - 1),
+            ((p[1] / w[1]) as usize).min(n[1] - 1),
+            (((p[2] - zlo) / w[2]) as usize).min(n[2] - 1),
+        ]
+    };
+    for (k, &r) in radii.iter().enumerate() {
+        let mut ok = false;
+        for _ in 0..20_000 {
+            let p = [
+                rng.range(0.0, l[0]),
+                rng.range(0.0, l[1]),
+                rng.range(zlo, zhi),
+            ];
+            let c = cell_of(p);
+            let mut clear = true;
+            'search: for dz in -1i64..=1 {
+                let cz = c[2] as i64 + dz;
+                if cz < 0 || cz >= n[2] as i64 {
+                    continue;
+                }
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let cx = (c[0] as i64 + dx).rem_euclid(n[0] as i64) as usize;
+                        let cy = (c[1] as i64 + dy).rem_euclid(n[1] as i64) as usize;
+                        for &o in &grid[cx + n[0] * (cy + n[1] * cz as usize)] {
+                            let q = out[o];
+                            let mut dd = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                            for a in 0..2 {
+                                dd[a] -= l[a] * (dd[a] / l[a]).round();
+                            }
+                            let s = r + radii[o];
+                            if dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < s * s {
+                                clear = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            if clear {
+                let c = cell_of(p);
+                grid[c[0] + n[0] * (c[1] + n[1] * c[2])].push(k);
+                out.push(p);
+                ok = true;
+                break;
+            }
+        }
+        if !ok {
+            return None;
+        }
+    }
+    Some(out)
+}
