@@ -13,6 +13,8 @@ pub mod integrator;
 pub mod material;
 pub mod measure;
 pub mod neighbor;
+pub mod output;
+pub mod profile;
 pub mod rng;
 pub mod run;
 pub mod scene;

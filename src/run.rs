@@ -9,8 +9,8 @@
 //!   tenth is dropped and the test repeated at the next sample;
 //! - averages and standard errors are batch means over the window (`batches` batches:
 //!   correlated samples are not independent);
-//! - the run stops when the window is steady and the relative standard errors of γ̇ and
-//!   e are below their tolerances (`stop_reason` "converged"), or at `max_strain`
+//! - the run stops when the window is steady, spans at least [`MIN_WINDOW_STRAIN`] of
+//!   strain, and the relative standard errors of γ̇ and e are below their tolerances (`stop_reason` "converged"), or at `max_strain`
 //!   ("max_strain").
 
 use serde::Serialize;
@@ -19,6 +19,10 @@ use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
 use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
+
+/// The shortest steady window (in strain) a run may stop on: a window of a few tenths
+/// of strain can pass the trend test by chance while the lid is still settling.
+pub const MIN_WINDOW_STRAIN: f64 = 2.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunSettings {
@@ -184,7 +188,12 @@ pub fn run_to_steady(
                 shear_rate_per_s: s.shear_rate_per_s,
             },
         );
-        if steady && rel_g < settings.tol_shear_rate_rel && rel_e < settings.tol_void_ratio_rel {
+        let span = start.map_or(0.0, |k0| s.strain - samples[k0].strain);
+        if steady
+            && span >= MIN_WINDOW_STRAIN
+            && rel_g < settings.tol_shear_rate_rel
+            && rel_e < settings.tol_void_ratio_rel
+        {
             stop_reason = "converged";
             break;
         }

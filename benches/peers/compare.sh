@@ -95,16 +95,16 @@ prepare() {
   python3 "$INC/make_packing.py" --n-total "$n_total" --nx "$nx" --ny "$ny" \
     --out "$WORK/pack-$key.data" --csv "$WORK/pack-$key.csv" >&2
   echo "  preparing state $key: sigma=$sigma Pa V=$V m/s, $prep steps (not timed) ..." >&2
-  if ! "$LMP" -in "$INC/in.prep" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
+  if ! "$LMP" -nocite -in "$INC/in.prep" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
         -var steps "$prep" -var nthermo $((prep / 10)) \
         -var data_in "$WORK/pack-$key.data" -var data_out "$state.tmp" \
-        -log "$WORK/prep-$key.log" -screen none >/dev/null 2>&1; then
-    echo "LAMMPS preparation failed; see $WORK/prep-$key.log" >&2
-    grep -m3 ERROR "$WORK/prep-$key.log" >&2 || true
+        -log "$WORK/state-$key.log" -screen none >/dev/null 2>&1; then
+    echo "LAMMPS preparation failed; see $WORK/state-$key.log" >&2
+    grep -m3 ERROR "$WORK/state-$key.log" >&2 || true
     return 1
   fi
   mv "$state.tmp" "$state"
-  grep '^PREP_END' "$WORK/prep-$key.log" | sed 's/^/  /' >&2
+  grep '^PREP_END' "$WORK/state-$key.log" | sed 's/^/  /' >&2
   echo "$state"
 }
 
@@ -126,13 +126,14 @@ for line in "${selected[@]}"; do
   echo
   echo "== $name: $n_total x ${tx}x${ty} particles, sigma=$sigma Pa, V=$V m/s, $timed timed steps"
   state=$(prepare "$n_total" "$nx" "$ny" "$sigma" "$V" "$prep")
+  python3 "$HERE/peerlib.py" prep "${state%.data}.log" 2>/dev/null | sed 's/^/  /' || true
   bag_ok=1
   for run in $(seq 1 "$RUNS"); do
     # --- LAMMPS
     log="$WORK/bench-$name-$stamp-$run.log"
     wait_idle
     j0=$(cpu_jiffies)
-    if "$LMP" -in "$INC/in.bench" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
+    if "$LMP" -nocite -in "$INC/in.bench" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
          -var data_in "$state" -var tile_x "$tx" -var tile_y "$ty" \
          -var spin "$spin" -var timed "$timed" -var check "$check" \
          -log "$log" -screen none >/dev/null 2>&1; then

@@ -5,6 +5,8 @@
                                              particle_steps_per_s, check {...}
   peerlib.py bagnold STDOUT_FILE [OTHER]  -> one JSON line: particle_steps_per_s, particles
                                              (exit 1 when no JSON with that key is found)
+  peerlib.py prep LOG                     -> the flow state over the second half of
+                                             an in.prep run (servo check)
   OTHER: cores used by other processes during the run, stored as other_cpu
   peerlib.py table RESULTS.jsonl  -> the comparison table (medians per scene)
 """
@@ -58,6 +60,32 @@ def parse_bagnold(path):
     return None
 
 
+def prep_summary(path):
+    """Means over the second half of the thermo table of an in.prep log."""
+    text = open(path, errors="replace").read()
+    par = re.search(r"^PARAM sigma (\S+) Pa V (\S+) m/s dt (\S+) s", text, re.M)
+    sigma, v, dt = (float(x) for x in par.groups())
+    table_lines = text[text.index("\nStep Time") + 1:].splitlines()
+    head, lines = table_lines[0].split(), table_lines[1:]
+    rows = []
+    for ln in lines:
+        t = ln.split()
+        if len(t) != len(head) or not t[0].isdigit():
+            break
+        rows.append(dict(zip(head, map(float, t))))
+    half = [r for r in rows if r["Time"] > rows[-1]["Time"] / 2]
+    mean = lambda k: statistics.mean(r[k] for r in half)
+    spread = lambda k: (min(r[k] for r in half), max(r[k] for r in half))
+    s_lo, s_hi = spread("f_avg[1]")
+    g_lo, g_hi = spread("v_gapd")
+    print("prep (second half, %.2f s = %d windows): sigma_bottom/applied %.3f (windows %.2f..%.2f), "
+          "gap %.2f d (%.2f..%.2f), e_cell %.3f, e_bulk %.3f, gdot_bulk %.2f /s, V/gap %.1f /s, "
+          "I %.3f, mu %.3f"
+          % (rows[-1]["Time"] / 2, len(half), mean("f_avg[1]") / sigma, s_lo / sigma, s_hi / sigma,
+             mean("v_gapd"), g_lo, g_hi, mean("f_avg[5]"), mean("f_avg[3]"), mean("f_avg[4]"),
+             mean("v_gdot_wall"), mean("v_I_avg"), mean("f_avg[2]") / mean("f_avg[1]")))
+
+
 def fmt_rate(x):
     return "-" if x is None else "%.2f M" % (x / 1e6)
 
@@ -102,7 +130,8 @@ def table(path):
                if r["scene"] == s and r.get("bagnold")]
         print("  %-18s LAMMPS %s   bagnold %s" % (s, " ".join(lam) or "-", " ".join(bag) or "-"))
     print("\nLAMMPS flow state after the timed run (mean of runs; 'check' phase averages):")
-    keys = [("sigma_bottom", "sigma_bot/applied", lambda c: c["sigma_bottom"] / c["sigma_applied"]),
+    keys = [("contacts_per_flowing", "contacts/sphere", lambda c: c.get("contacts_per_flowing", float("nan"))),
+            ("sigma_bottom", "sigma_bot/applied", lambda c: c["sigma_bottom"] / c["sigma_applied"]),
             ("gap_d", "gap/d", lambda c: c["gap_d"]),
             ("e_cell", "e_cell", lambda c: c["e_cell"]),
             ("e_bulk", "e_bulk", lambda c: c["e_bulk"]),
@@ -134,6 +163,8 @@ def main():
             sys.exit(1)
         r["other_cpu"] = other
         print(json.dumps(r))
+    elif cmd == "prep":
+        prep_summary(path)
     elif cmd == "table":
         table(path)
     else:

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod collide;
+mod run;
 
 #[derive(Parser)]
 #[command(
@@ -19,11 +20,14 @@ struct Cli {
 enum Command {
     /// Simulate one impact (sphere-sphere or sphere-wall) and report the rebound.
     Collide(collide::Args),
+    /// Run a shear-cell profile to a steady state; writes summary.json and timeseries.csv.
+    Run(run::Args),
 }
 
 pub fn run() -> bagnold::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Collide(a) => collide::run(a),
+        Command::Run(a) => run::run(a),
     }
 }

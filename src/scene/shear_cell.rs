@@ -13,15 +13,16 @@
 //! platforms bumpy. The flow starts as a random sequential packing at a low solid
 //! fraction with a linear velocity profile; the servo then closes the cell.
 //!
-//! Servo law (a velocity servo with a constant gain, as PFC's wall servo):
-//!   w = clamp(G (σ_lid − σ_target), ±w_max),   G = α A / (k_ref Δt),
-//! with α = `servo_gain`, A = Lx Ly, and k_ref the stiffness of one layer of Hertz contacts
-//! (one per platform particle) carrying σ_target. With this gain the lid moves, in one
-//! step, α times the overlap change that would cancel the stress error if only that
-//! layer were compliant; the packing beneath is softer, so the correction is slower and
-//! never overshoots. The gain is constant, so in a steady state ⟨w⟩ = 0 means
-//! ⟨σ_lid⟩ = σ_target exactly (a contact-count-dependent gain would bias the mean).
-//! w_max = `servo_max_speed_ratio` · V keeps the start-up compression gentle.
+//! Servo law: the top platform is a damped rigid body under a constant load,
+//!   M dw/dt = F_flow − σ_target A − c w,
+//! with M the platform's own mass, A = Lx Ly, F_flow the vertical force the flow exerts on
+//! it, and c = σ_target A / w_max, w_max = `servo_max_speed_ratio` · V: a lid that meets
+//! nothing sinks at the terminal speed w_max, so the start-up compression is gentle, and
+//! the drag is the only tuning. In a steady state ⟨dw/dt⟩ = ⟨w⟩ = 0, so
+//! ⟨F_flow⟩/A = σ_target exactly. A velocity servo that reacts to the instantaneous
+//! stress every step with PFC's stiffness-based gain was tried first: its feedback shook
+//! a static packing and kept its kinetic energy near its elastic energy; a drag of
+//! 2√(M k) for the stiffness k of one contact layer made the lid crawl.
 
 use crate::contact::{hertz_contact_time, LawParts};
 use crate::domain::Domain;
@@ -56,7 +57,6 @@ pub struct ShearCellSpec {
     pub initial_solid_fraction: f64,
     pub sigma_n_pa: f64,
     pub shear_velocity_m_per_s: f64,
-    pub servo_gain: f64,
     pub servo_max_speed_ratio: f64,
     pub steps_per_contact: f64,
     /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
@@ -84,7 +84,6 @@ impl ShearCellSpec {
             initial_solid_fraction: 0.35,
             sigma_n_pa,
             shear_velocity_m_per_s,
-            servo_gain: 0.5,
             servo_max_speed_ratio: 0.2,
             steps_per_contact: 50.0,
             impact_speed_m_per_s: None,
@@ -116,8 +115,9 @@ pub struct ShearCell {
     pub bottom_z: f64,
     pub lid_z: f64,
     pub lid_velocity: f64,
-    /// Servo gain G (m/s per Pa) and speed limit (m/s).
-    pub servo_g: f64,
+    /// Lid mass (kg), damping (N s/m) and speed limit (m/s).
+    pub lid_mass: f64,
+    pub lid_damping: f64,
     pub servo_w_max: f64,
     /// Stress the lid felt in the last step (Pa), vertical force over area.
     pub lid_stress_pa: f64,
@@ -249,13 +249,13 @@ impl ShearCell {
         let dom = Domain::new([0.0, 0.0, 0.0], [lx, ly, 0.0], [true, true, false])?;
         let sim = Simulation::new(p, dom, vec![s.material], vec![], cfg)?;
 
-        // Servo gain from one layer of Hertz contacts carrying the target stress.
         let area = lx * ly;
-        let f_c = s.sigma_n_pa * area / n_plat as f64;
-        let r_eff = 0.25 * d;
-        let delta = (f_c / (coeffs.k_hertz * r_eff.sqrt())).powf(2.0 / 3.0);
-        let k_ref = n_plat as f64 * 1.5 * f_c / delta;
-        let servo_g = s.servo_gain * area / (k_ref * dt);
+        let lid_mass: f64 = (0..sim.particles.len())
+            .filter(|&i| sim.particles.cold.group[i] == TOP)
+            .map(|i| sim.particles.cold.mass[i])
+            .sum();
+        let servo_w_max = s.servo_max_speed_ratio * v;
+        let lid_damping = s.sigma_n_pa * area / servo_w_max;
         Ok(Self {
             sim,
             spec: s.clone(),
@@ -264,8 +264,9 @@ impl ShearCell {
             bottom_z,
             lid_z,
             lid_velocity: 0.0,
-            servo_g,
-            servo_w_max: s.servo_max_speed_ratio * v,
+            lid_mass,
+            lid_damping,
+            servo_w_max,
             lid_stress_pa: 0.0,
             strain: 0.0,
             target_sigma_pa: s.sigma_n_pa,
@@ -297,8 +298,10 @@ impl ShearCell {
         }
         // The flow pushes the lid up (fz > 0); compressive stress positive.
         self.lid_stress_pa = fz / area;
-        let w = (self.servo_g * (self.lid_stress_pa - self.target_sigma_pa))
-            .clamp(-self.servo_w_max, self.servo_w_max);
+        let accel = ((self.lid_stress_pa - self.target_sigma_pa) * area
+            - self.lid_damping * self.lid_velocity)
+            / self.lid_mass;
+        let w = self.lid_velocity + accel * dt;
         self.lid_velocity = w;
         for i in 0..c.group.len() {
             if c.group[i] == TOP {

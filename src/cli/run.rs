@@ -1,0 +1,92 @@
+//! `bagnold run PROFILE`: one shear-cell run to a steady answer.
+
+use std::path::PathBuf;
+
+use bagnold::output::{timeseries_csv, write_atomic};
+use bagnold::run::run_to_steady;
+use bagnold::scene::shear_cell::ShearCell;
+use indicatif::{ProgressBar, ProgressStyle};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The run profile (TOML), e.g. profiles/table2-a.toml.
+    profile: PathBuf,
+    /// Output folder (default: out/<profile name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a profile value, e.g. --set drive.sigma_n_pa=25000 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn run(a: Args) -> bagnold::Result<()> {
+    let profile = bagnold::profile::load(&a.profile, &a.set)?;
+    let name = profile.name.clone().unwrap_or_else(|| {
+        a.profile
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into())
+    });
+    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let settings = profile.run_settings();
+    let mut cell = ShearCell::new(&profile.cell_spec())?;
+    let bar = if profile.output.progress {
+        ProgressBar::new(1000)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% eta {eta} {msg}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(name.clone());
+    let (summary, samples) = run_to_steady(&mut cell, &settings, |s, p| {
+        bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
+        bar.set_message(format!(
+            "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
+            s.strain,
+            if p.steady { "steady" } else { "transient" },
+            p.void_ratio,
+            p.shear_rate_per_s,
+            p.rel_err_shear_rate,
+            p.rel_err_void_ratio
+        ));
+    })?;
+    bar.finish_and_clear();
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
+    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    if profile.output.timeseries {
+        write_atomic(
+            &out.join("timeseries.csv"),
+            timeseries_csv(&samples).as_bytes(),
+        )?;
+    }
+    write_atomic(
+        &out.join("profile.toml"),
+        profile.to_toml_string().as_bytes(),
+    )?;
+    println!(
+        "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
+         (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \
+         {:.1} s, {:.3e} particle-steps/s -> {}",
+        summary.void_ratio,
+        summary.void_ratio_stderr,
+        summary.shear_rate_per_s,
+        summary.shear_rate_per_s_stderr,
+        summary.gamma_dot_d_m_per_s,
+        summary.sigma_n_pa,
+        summary.sigma_n_pa_stderr,
+        summary.lid_stress_pa,
+        summary.sigma_n_target_pa,
+        summary.inertial_number,
+        summary.stop_reason,
+        summary.strain,
+        summary.energy_closure_rel,
+        summary.wall_s,
+        summary.particle_steps_per_s,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,61 @@
+//! A static compressed packing in the shear cell: servo and stress measurement agree.
+//!
+//! Contract: with the bottom platform at rest, the servo compresses the packing to the
+//! target stress; once it is static (kinetic energy below 1e-3 of the elastic energy),
+//! (a) the lid stress equals the target within 1 %, and (b) the contact stress σzz that
+//! the measurement sphere reports, (1/V) Σ f ⊗ l over contacts inside it, equals the lid
+//! stress within 2 % (the tolerance: without gravity a static packing carries a
+//! uniform σzz, and the Love–Weber average over a sphere that cuts particles differs
+//! from it only by a boundary term, averaged here over 20 samples).
+
+use bagnold::measure::{sample, SpherePlacement};
+use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec, BOTTOM};
+
+#[test]
+fn static_packing_contact_stress_equals_lid_stress() {
+    // V only sets the servo's speed limit here (the bottom is held still).
+    let mut spec = ShearCellSpec::seed(0.01, 2000.0, 2.0);
+    spec.servo_max_speed_ratio = 0.5;
+    spec.impact_speed_m_per_s = Some(1.0);
+    spec.steps_per_contact = 30.0;
+    let mut cell = ShearCell::new(&spec).unwrap();
+    // Hold the bottom platform still: a pure compression.
+    for i in 0..cell.sim.particles.len() {
+        if cell.sim.particles.cold.group[i] == BOTTOM {
+            cell.sim.particles.hot.vel.set(i, [0.0; 3]);
+        }
+    }
+    let mut settled = false;
+    for _ in 0..1000 {
+        cell.run(500).unwrap();
+        let ke = cell.sim.particles.kinetic_energy();
+        if ke < 1e-3 * cell.sim.stats.elastic_energy
+            && (cell.lid_stress_pa / spec.sigma_n_pa - 1.0).abs() < 0.01
+        {
+            settled = true;
+            break;
+        }
+    }
+    assert!(
+        settled,
+        "packing did not settle: lid {} Pa, h {} d, ke/elastic {}",
+        cell.lid_stress_pa,
+        cell.height() / spec.d_m,
+        cell.sim.particles.kinetic_energy() / cell.sim.stats.elastic_energy
+    );
+    let (mut lid, mut szz) = (0.0, 0.0);
+    for _ in 0..20 {
+        cell.run(99).unwrap();
+        cell.sim.record_contacts = true;
+        cell.step().unwrap();
+        cell.sim.record_contacts = false;
+        let s = sample(&cell, &SpherePlacement::default().resolve(&cell)).unwrap();
+        lid += s.lid_stress_pa / 20.0;
+        szz += s.stress_contact_pa[2][2] / 20.0;
+    }
+    assert!((lid / spec.sigma_n_pa - 1.0).abs() < 0.01, "lid {lid}");
+    assert!(
+        (szz / lid - 1.0).abs() < 0.02,
+        "sphere σzz {szz} vs lid {lid}"
+    );
+}
