@@ -166,7 +166,7 @@ pub fn run_to_steady(
             steady = [&g, &e, &lid]
                 .iter()
                 .all(|x| batch_means::transient_ended(x, &criteria));
-            if !steady && w.len() >= 2 * criteria.n_batches && k % 10 == 0 {
+            if !steady && w.len() >= 2 * criteria.n_batches && k.is_multiple_of(10) {
                 // Drop the first tenth of the window; the audit restarts with it.
                 start = Some(k0 + w.len() / 10);
                 window_audit = Some(audit(cell));

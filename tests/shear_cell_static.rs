@@ -4,9 +4,11 @@
 //! target stress; once it is static (kinetic energy below 1e-3 of the elastic energy),
 //! (a) the lid stress equals the target within 1 %, and (b) the contact stress σzz that
 //! the measurement sphere reports, (1/V) Σ f ⊗ l over contacts inside it, equals the lid
-//! stress within 2 % (the tolerance: without gravity a static packing carries a
-//! uniform σzz, and the Love–Weber average over a sphere that cuts particles differs
-//! from it only by a boundary term, averaged here over 20 samples).
+//! stress within 2 % (the tolerance). Without gravity a static packing carries a
+//! σzz whose average over any horizontal slab equals the lid stress, but force chains
+//! make it vary from place to place: one sphere of radius ≈ 3.8 d read 3.7–4.7 % high.
+//! So the sphere is moved over a 3 × 3 grid of centres spanning the periodic cell at
+//! mid-height and the readings averaged, which approximates the slab average.
 
 use bagnold::measure::{sample, SpherePlacement};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec, BOTTOM};
@@ -43,15 +45,18 @@ fn static_packing_contact_stress_equals_lid_stress() {
         cell.height() / spec.d_m,
         cell.sim.particles.kinetic_energy() / cell.sim.stats.elastic_energy
     );
-    let (mut lid, mut szz) = (0.0, 0.0);
-    for _ in 0..20 {
-        cell.run(99).unwrap();
-        cell.sim.record_contacts = true;
-        cell.step().unwrap();
-        cell.sim.record_contacts = false;
-        let s = sample(&cell, &SpherePlacement::default().resolve(&cell)).unwrap();
-        lid += s.lid_stress_pa / 20.0;
-        szz += s.stress_contact_pa[2][2] / 20.0;
+    cell.sim.record_contacts = true;
+    cell.step().unwrap();
+    let base = SpherePlacement::default().resolve(&cell);
+    let (lid, mut szz) = (cell.lid_stress_pa, 0.0);
+    for ix in 0..3 {
+        for iy in 0..3 {
+            let mut sphere = base;
+            sphere.center[0] += ix as f64 * cell.lx / 3.0;
+            sphere.center[1] += iy as f64 * cell.ly / 3.0;
+            let s = sample(&cell, &sphere).unwrap();
+            szz += s.stress_contact_pa[2][2] / 9.0;
+        }
     }
     assert!((lid / spec.sigma_n_pa - 1.0).abs() < 0.01, "lid {lid}");
     assert!(
