@@ -94,13 +94,15 @@ pub struct MaterialSpec {
 }
 
 impl Default for MaterialSpec {
+    /// The paper's Table 1, from the one place that states it.
     fn default() -> Self {
+        let m = crate::material::Material::seed_polystyrene();
         Self {
-            young_pa: 3.25e9,
-            poisson: 0.34,
-            density_kg_m3: 1095.0,
-            friction: 0.6,
-            restitution: 0.75,
+            young_pa: m.young_pa,
+            poisson: m.poisson,
+            density_kg_m3: m.density_kg_m3,
+            friction: m.friction,
+            restitution: m.restitution,
             damping: DampingMode::Restitution,
         }
     }

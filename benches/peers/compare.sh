@@ -33,9 +33,8 @@ export OMP_NUM_THREADS=1
 
 case "$RUNS" in ''|*[!0-9]*) echo "RUNS must be a number" >&2; exit 2;; esac
 
-bash "$HERE/install-lammps.sh" >"$WORK.version.tmp" 2>&1 || { cat "$WORK.version.tmp" >&2; exit 1; }
 mkdir -p "$WORK"
-mv "$WORK.version.tmp" "$WORK/lammps-version.txt"
+bash "$HERE/install-lammps.sh" >"$WORK/lammps-version.txt" 2>&1 || { cat "$WORK/lammps-version.txt" >&2; exit 1; }
 LAMMPS_VERSION=$(tail -1 "$WORK/lammps-version.txt")
 
 # scenes: name n_total nx ny sigma V prep tx ty spin timed check

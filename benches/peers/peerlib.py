@@ -110,7 +110,13 @@ def table(path):
         ratio = "%.2f" % (bm / lm) if (lm and bm) else "-"
         others = [x[k]["other_cpu"] for x in rows if x["scene"] == s
                   for k in ("lammps", "bagnold") if x.get(k) and x[k].get("other_cpu") is not None]
-        lines.append((s, str(parts[0]) if parts else "?", fmt_rate(lm), fmt_rate(bm), ratio,
+        bparts = {r["bagnold"].get("particles") for r in rows
+                  if r["scene"] == s and r.get("bagnold")} - {None}
+        count = str(parts[0]) if parts else "?"
+        if bparts and parts and bparts != {parts[0]}:
+            # the engines did not run the same scene size: say so in the table
+            count += " (bagnold %s!)" % "/".join(str(b) for b in sorted(bparts))
+        lines.append((s, count, fmt_rate(lm), fmt_rate(bm), ratio,
                       "%d/%d" % (len(lam), len(bag)),
                       "%.2f cores" % max(others) if others else "-"))
     w = [max(len(x[i]) for x in [head] + lines) for i in range(len(head))]
