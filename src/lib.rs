@@ -9,6 +9,7 @@ pub mod collide;
 pub mod contact;
 pub mod domain;
 pub mod error;
+pub mod history;
 pub mod integrator;
 pub mod material;
 pub mod measure;

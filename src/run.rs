@@ -81,6 +81,9 @@ pub struct Summary {
     pub energy_work_in_j: f64,
     pub energy_dissipated_damping_j: f64,
     pub energy_dissipated_friction_j: f64,
+    /// Energy created by the shear stiffness changing under stored forces (Eq. 1b's
+    /// incremental law is not conservative).
+    pub energy_mindlin_stiffness_j: f64,
     pub wall_s: f64,
     pub particle_steps_per_s: f64,
 }
@@ -104,6 +107,7 @@ struct Audit {
     work_in: f64,
     damping: f64,
     friction: f64,
+    stiffness: f64,
 }
 
 fn audit(cell: &ShearCell) -> Audit {
@@ -113,6 +117,7 @@ fn audit(cell: &ShearCell) -> Audit {
         work_in: l.work_in,
         damping: l.damping_normal + l.damping_tangential,
         friction: l.friction_slip,
+        stiffness: l.mindlin_stiffness,
     }
 }
 
@@ -216,8 +221,10 @@ pub fn run_to_steady(
     let a0 = window_audit.unwrap_or_else(|| audit(cell));
     let a1 = audit(cell);
     let work = a1.work_in - a0.work_in;
+    let stiffness = a1.stiffness - a0.stiffness;
     let dissipated = (a1.damping - a0.damping) + (a1.friction - a0.friction);
-    let closure = ((a1.energy - a0.energy) - work + dissipated) / work.abs().max(f64::MIN_POSITIVE);
+    let closure = ((a1.energy - a0.energy) - work - stiffness + dissipated)
+        / work.abs().max(f64::MIN_POSITIVE);
     let d = cell.spec.d_m;
     let rho = cell.spec.material.density_kg_m3;
     let wall_s = wall.elapsed().as_secs_f64();
@@ -252,6 +259,7 @@ pub fn run_to_steady(
         energy_work_in_j: work,
         energy_dissipated_damping_j: a1.damping - a0.damping,
         energy_dissipated_friction_j: a1.friction - a0.friction,
+        energy_mindlin_stiffness_j: stiffness,
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
     };

@@ -16,9 +16,10 @@ use std::collections::HashMap;
 use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
+use crate::history::{HistoryCols, ShearState};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, NeighborList};
-use crate::store::{cross, dot, Kind, Particles, Vec3Cols};
+use crate::store::{cross, dot, Kind, Particles};
 use crate::{integrator, store};
 
 /// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
@@ -37,6 +38,10 @@ pub struct SimConfig {
     /// Verlet skin (m).
     pub skin: f64,
     pub rotation: bool,
+    /// Evaluate velocity-dependent forces with the predicted end-of-step velocity
+    /// (see [`crate::integrator`]); off (the default, measured better): the half-step
+    /// velocity, as LAMMPS.
+    pub predict_velocity: bool,
     pub parts: LawParts,
     pub gravity: Option<[f64; 3]>,
     /// Reorder particles by Morton code at every neighbour rebuild.
@@ -56,6 +61,7 @@ impl SimConfig {
             dt,
             skin,
             rotation: true,
+            predict_velocity: false,
             parts: LawParts {
                 friction: true,
                 damping: true,
@@ -77,6 +83,9 @@ pub struct EnergyLedger {
     pub damping_normal: f64,
     pub damping_tangential: f64,
     pub friction_slip: f64,
+    /// Energy created in the shear springs by ks changing under a stored force (the
+    /// incremental Mindlin law is not conservative; see `ContactOutput`).
+    pub mindlin_stiffness: f64,
     /// System energy (free kinetic + elastic) at the start.
     pub initial_energy: f64,
 }
@@ -107,6 +116,7 @@ pub struct StepStats {
     pub damping_power_n: f64,
     pub damping_power_t: f64,
     pub slip_energy: f64,
+    pub stiffness_energy: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -116,11 +126,11 @@ pub struct Simulation {
     pub materials: Vec<Material>,
     table: PairTable,
     pub walls: Vec<Wall>,
-    /// Stored shear force per wall, per particle (current order).
-    wall_hist: Vec<Vec3Cols>,
+    /// Contact history per wall, per particle (current order).
+    wall_hist: Vec<HistoryCols>,
     pub nlist: NeighborList,
-    /// Stored shear force per neighbour pair, aligned with `nlist`: force on `nlist.i`.
-    hist: Vec3Cols,
+    /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
+    hist: HistoryCols,
     pub config: SimConfig,
     pub time: f64,
     pub steps: u64,
@@ -187,9 +197,9 @@ impl Simulation {
             materials,
             table,
             walls,
-            wall_hist: vec![Vec3Cols::zeros(n); nw],
+            wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
-            hist: Vec3Cols::default(),
+            hist: HistoryCols::default(),
             config,
             time: 0.0,
             steps: 0,
@@ -224,14 +234,21 @@ impl Simulation {
         e + self.stats.elastic_energy
     }
 
-    /// Energy closure: (E_now − E_0) − W_in + D, which is zero for an exact integrator.
+    /// Energy closure: (E_now − E_0) − W_in − S + D, zero for an exact integrator
+    /// (S: energy the Mindlin stiffness changes created).
     pub fn energy_residual(&self) -> f64 {
-        self.system_energy() - self.ledger.initial_energy - self.ledger.work_in
+        self.system_energy()
+            - self.ledger.initial_energy
+            - self.ledger.work_in
+            - self.ledger.mindlin_stiffness
             + self.ledger.dissipated()
     }
 
     /// Build the neighbour list and compute forces for the current state.
     fn prepare(&mut self) -> Result<()> {
+        let h = &mut self.particles.hot;
+        h.vel_pred = h.vel.clone();
+        h.omega_pred = h.omega.clone();
         self.rebuild()?;
         self.compute_forces();
         self.check_overlap()?;
@@ -243,16 +260,15 @@ impl Simulation {
     pub fn rebuild(&mut self) -> Result<()> {
         let ids = &self.particles.cold.id;
         // Save history by particle ids: value is the shear force on the lower id.
-        let mut saved: HashMap<(u32, u32), [f64; 3]> = HashMap::new();
+        let mut saved: HashMap<(u32, u32), ShearState> = HashMap::new();
         for k in 0..self.nlist.len() {
-            let s = self.hist.get(k);
-            if s != [0.0; 3] {
+            let mut s = self.hist.get(k);
+            if s != ShearState::default() {
                 let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-                if a < b {
-                    saved.insert((a, b), s);
-                } else {
-                    saved.insert((b, a), store::scale(s, -1.0));
+                if a > b {
+                    s.shear = store::scale(s.shear, -1.0);
                 }
+                saved.insert((a.min(b), a.max(b)), s);
             }
         }
         // Wrap positions into the periodic box.
@@ -277,15 +293,14 @@ impl Simulation {
         self.nlist
             .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
         let ids = &self.particles.cold.id;
-        self.hist = Vec3Cols::zeros(self.nlist.len());
+        self.hist = HistoryCols::zeros(self.nlist.len());
         for k in 0..self.nlist.len() {
             let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-            let v = if a < b {
-                saved.get(&(a, b)).copied()
-            } else {
-                saved.get(&(b, a)).map(|&s| store::scale(s, -1.0))
-            };
-            if let Some(s) = v {
+            if let Some(&s) = saved.get(&(a.min(b), a.max(b))) {
+                let mut s = s;
+                if a > b {
+                    s.shear = store::scale(s.shear, -1.0);
+                }
                 self.hist.set(k, s);
             }
         }
@@ -296,10 +311,7 @@ impl Simulation {
     pub fn apply_order(&mut self, order: &[usize]) {
         self.particles.permute(order);
         for h in &mut self.wall_hist {
-            let old = h.clone();
-            for (k, &o) in order.iter().enumerate() {
-                h.set(k, old.get(o));
-            }
+            h.permute(order);
         }
         self.nlist.relabel(order);
     }
@@ -311,7 +323,12 @@ impl Simulation {
         }
         let dt = self.config.dt;
         let p_before = self.external_power();
-        integrator::kick_drift(&mut self.particles, dt, self.config.rotation);
+        integrator::kick_drift(
+            &mut self.particles,
+            dt,
+            self.config.rotation,
+            self.config.predict_velocity,
+        );
         for w in &mut self.walls {
             for k in 0..3 {
                 w.point[k] += w.velocity[k] * dt;
@@ -331,6 +348,7 @@ impl Simulation {
         self.ledger.damping_normal += self.stats.damping_power_n * dt;
         self.ledger.damping_tangential += self.stats.damping_power_t * dt;
         self.ledger.friction_slip += self.stats.slip_energy;
+        self.ledger.mindlin_stiffness += self.stats.stiffness_energy;
         self.time += dt;
         self.steps += 1;
         self.check_finite()?;
@@ -461,6 +479,11 @@ impl Simulation {
         let dom = self.domain;
         let (h, c) = (&mut self.particles.hot, &self.particles.cold);
         let rotation = self.config.rotation;
+        let (vel, omega) = if self.config.predict_velocity {
+            (&h.vel_pred, &h.omega_pred)
+        } else {
+            (&h.vel, &h.omega)
+        };
         for k in 0..self.nlist.len() {
             let i = self.nlist.i[k] as usize;
             let j = self.nlist.j[k] as usize;
@@ -474,7 +497,7 @@ impl Simulation {
             let rsum = ri + rj;
             if dist2 >= rsum * rsum {
                 if FRICTION {
-                    self.hist.set(k, [0.0; 3]);
+                    self.hist.set(k, ShearState::default());
                 }
                 continue;
             }
@@ -485,15 +508,15 @@ impl Simulation {
             let ai = ri - 0.5 * overlap;
             let aj = rj - 0.5 * overlap;
             let mut vrel = [
-                h.vel.x[i] - h.vel.x[j],
-                h.vel.y[i] - h.vel.y[j],
-                h.vel.z[i] - h.vel.z[j],
+                vel.x[i] - vel.x[j],
+                vel.y[i] - vel.y[j],
+                vel.z[i] - vel.z[j],
             ];
             if rotation {
                 let wsum = [
-                    ai * h.omega.x[i] + aj * h.omega.x[j],
-                    ai * h.omega.y[i] + aj * h.omega.y[j],
-                    ai * h.omega.z[i] + aj * h.omega.z[j],
+                    ai * omega.x[i] + aj * omega.x[j],
+                    ai * omega.y[i] + aj * omega.y[j],
+                    ai * omega.z[i] + aj * omega.z[j],
                 ];
                 vrel = store::sub(vrel, cross(wsum, n));
             }
@@ -509,7 +532,7 @@ impl Simulation {
             let coeffs = self.table.get(c.material[i], c.material[j]);
             let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, self.hist.get(k));
             if FRICTION {
-                self.hist.set(k, out.shear);
+                self.hist.set(k, out.history);
             }
             let f = out.force;
             h.force.add(i, f);
@@ -527,6 +550,7 @@ impl Simulation {
             s.damping_power_n += out.damping_power_n;
             s.damping_power_t += out.damping_power_t;
             s.slip_energy += out.slip_energy;
+            s.stiffness_energy += out.stiffness_energy;
             if self.record_contacts {
                 self.contacts.push(ContactRecord {
                     i: i as u32,
@@ -548,6 +572,11 @@ impl Simulation {
         let dt = self.config.dt;
         let rotation = self.config.rotation;
         let (h, c) = (&mut self.particles.hot, &self.particles.cold);
+        let (vel, omega) = if self.config.predict_velocity {
+            (&h.vel_pred, &h.omega_pred)
+        } else {
+            (&h.vel, &h.omega)
+        };
         for (wk, w) in self.walls.iter().enumerate() {
             let mut total = [0.0; 3];
             let hist = &mut self.wall_hist[wk];
@@ -557,16 +586,16 @@ impl Simulation {
                 let r = c.radius[i];
                 if gap >= r {
                     if FRICTION {
-                        hist.set(i, [0.0; 3]);
+                        hist.set(i, ShearState::default());
                     }
                     continue;
                 }
                 let overlap = r - gap;
                 // The contact point lies on the wall plane.
                 let a = gap;
-                let mut vrel = store::sub(h.vel.get(i), w.velocity);
+                let mut vrel = store::sub(vel.get(i), w.velocity);
                 if rotation {
-                    vrel = store::sub(vrel, cross(store::scale(h.omega.get(i), a), n));
+                    vrel = store::sub(vrel, cross(store::scale(omega.get(i), a), n));
                 }
                 let inp = ContactInput {
                     n,
@@ -579,7 +608,7 @@ impl Simulation {
                 let coeffs = self.table.get(c.material[i], w.material);
                 let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, hist.get(i));
                 if FRICTION {
-                    hist.set(i, out.shear);
+                    hist.set(i, out.history);
                 }
                 let f = out.force;
                 h.force.add(i, f);
@@ -594,6 +623,8 @@ impl Simulation {
                 s.damping_power_n += out.damping_power_n;
                 s.damping_power_t += out.damping_power_t;
                 s.slip_energy += out.slip_energy;
+                s.stiffness_energy += out.stiffness_energy;
+                s.stiffness_energy += out.stiffness_energy;
                 if self.record_contacts {
                     let p = store::sub(h.pos.get(i), store::scale(n, a));
                     self.contacts.push(ContactRecord {
@@ -616,9 +647,9 @@ impl Simulation {
         (0..self.nlist.len()).find_map(|k| {
             let (ia, ib) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
             if (ia, ib) == (a, b) {
-                Some(self.hist.get(k))
+                Some(self.hist.get(k).shear)
             } else if (ia, ib) == (b, a) {
-                Some(store::scale(self.hist.get(k), -1.0))
+                Some(store::scale(self.hist.get(k).shear, -1.0))
             } else {
                 None
             }

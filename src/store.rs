@@ -98,6 +98,10 @@ pub struct Hot {
     pub pos: Vec3Cols,
     pub vel: Vec3Cols,
     pub omega: Vec3Cols,
+    /// Velocity and spin predicted at the end of the step, v(t+dt/2) + F(t) dt/(2m), for
+    /// the velocity-dependent forces (see [`crate::integrator`]).
+    pub vel_pred: Vec3Cols,
+    pub omega_pred: Vec3Cols,
     pub force: Vec3Cols,
     pub torque: Vec3Cols,
 }
@@ -162,6 +166,8 @@ impl Particles {
         self.hot.pos.push(p.pos);
         self.hot.vel.push(p.vel);
         self.hot.omega.push(p.omega);
+        self.hot.vel_pred.push(p.vel);
+        self.hot.omega_pred.push(p.omega);
         self.hot.force.push([0.0; 3]);
         self.hot.torque.push([0.0; 3]);
         let c = &mut self.cold;
@@ -186,6 +192,8 @@ impl Particles {
         h.pos.permute(order, &mut s);
         h.vel.permute(order, &mut s);
         h.omega.permute(order, &mut s);
+        h.vel_pred.permute(order, &mut s);
+        h.omega_pred.permute(order, &mut s);
         h.force.permute(order, &mut s);
         h.torque.permute(order, &mut s);
         let c = &mut self.cold;

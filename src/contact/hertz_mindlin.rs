@@ -10,6 +10,7 @@
 //!    slip check: no viscous shear force while sliding; the total normal force
 //!    Fn + Dn is never attractive (Dn ≥ −Fn).
 
+use crate::history::ShearState;
 use crate::material::PairCoeffs;
 use crate::store::{dot, norm, scale, sub};
 
@@ -29,8 +30,9 @@ pub struct ContactInput {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactOutput {
     pub force: [f64; 3],
-    /// Elastic shear force to store for the next step (lies in the contact plane).
-    pub shear: [f64; 3],
+    /// History to store for the next step: the elastic shear force (in the contact
+    /// plane) and the shear stiffness it was stored with.
+    pub history: ShearState,
     /// Elastic normal force magnitude (Eq. 1a), ≥ 0.
     pub fn_elastic: f64,
     /// Total normal force magnitude (elastic + viscous), ≥ 0.
@@ -43,6 +45,10 @@ pub struct ContactOutput {
     pub slip_energy: f64,
     /// Elastic energy stored in the normal and shear springs (J).
     pub elastic_energy: f64,
+    /// Energy the shear spring gains when ks changes under a stored force (J, signed):
+    /// |Fs|²/2 (1/ks_new − 1/ks_old). The incremental law (Eq. 1b) keeps Fs when the
+    /// overlap, and with it ks, changes, so it is not conservative; this books it.
+    pub stiffness_energy: f64,
 }
 
 /// Which optional parts of the law a scene uses, fixed for a whole run so the pair loop
@@ -59,7 +65,7 @@ pub struct LawParts {
 pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
     c: &PairCoeffs,
     inp: &ContactInput,
-    shear_old: [f64; 3],
+    old: ShearState,
 ) -> ContactOutput {
     let n = inp.n;
     let delta = inp.overlap;
@@ -94,6 +100,7 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
 
     if FRICTION {
         // Keep the stored force in the current contact plane, with its magnitude.
+        let shear_old = old.shear;
         let s_mag = norm(shear_old);
         let mut fs = sub(shear_old, scale(n, dot(shear_old, n)));
         let p_mag = norm(fs);
@@ -102,6 +109,9 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
         }
         // Eq. 1b with Eq. 2b: ΔFs = −ks vt dt, ks = 8G*√(R*δ).
         let ks = c.kt_coef * sqrt_rd;
+        if old.ks > 0.0 && ks > 0.0 {
+            out.stiffness_energy = 0.5 * s_mag * s_mag * (1.0 / ks - 1.0 / old.ks);
+        }
         fs = sub(fs, scale(vt, ks * inp.dt));
         // Eq. 1c: Coulomb limit on the elastic normal force.
         let limit = c.mu * fn_el;
@@ -109,15 +119,18 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
         if f_mag > limit {
             out.sliding = true;
             let kept = if f_mag > 0.0 { limit / f_mag } else { 0.0 };
-            // Energy lost to slip: what the shear spring sheds, (|Ft|² − (μFn)²)/(2ks),
-            // so that the spring energy |Fs|²/(2ks) balances in the energy audit.
-            out.slip_energy = 0.5 * (f_mag * f_mag - limit * limit) / ks;
+            // Energy lost to slip: the friction force μFn times the slip (|Ft| − μFn)/ks.
+            // The force applied this step is the capped one, so in steady sliding this is
+            // exactly μFn vt dt; booking the spring's shed energy (|Ft|² − (μFn)²)/(2ks)
+            // instead over-counts by ks (vt dt)²/2 per step (energy closure 5e-2 at
+            // 50 steps per contact, measured).
+            out.slip_energy = limit * (f_mag - limit) / ks;
             fs = scale(fs, kept);
         }
         if ks > 0.0 {
             out.elastic_energy += 0.5 * dot(fs, fs) / ks;
         }
-        out.shear = fs;
+        out.history = ShearState { shear: fs, ks };
         force = [force[0] + fs[0], force[1] + fs[1], force[2] + fs[2]];
         // Eq. 3b: shear dashpot only while the contact sticks.
         if DAMPING && !out.sliding {
@@ -154,7 +167,7 @@ mod tests {
     #[test]
     fn normal_force_is_hertz() {
         let c = coeffs();
-        let out = hertz_mindlin::<true, true>(&c, &input([0.0; 3]), [0.0; 3]);
+        let out = hertz_mindlin::<true, true>(&c, &input([0.0; 3]), ShearState::default());
         let want = c.k_hertz * (0.01f64).sqrt() * (1e-5f64).powf(1.5);
         assert!(((out.force[2] - want) / want).abs() < 1e-14);
     }
@@ -163,7 +176,7 @@ mod tests {
     fn normal_force_never_attractive() {
         let c = coeffs();
         // Fast separation: the dashpot would pull; the cap keeps the total at zero.
-        let out = hertz_mindlin::<false, true>(&c, &input([0.0, 0.0, 1e3]), [0.0; 3]);
+        let out = hertz_mindlin::<false, true>(&c, &input([0.0, 0.0, 1e3]), ShearState::default());
         assert_eq!(out.fn_total, 0.0);
         assert!(out.force[2].abs() < 1e-12);
     }
@@ -172,12 +185,15 @@ mod tests {
     fn sliding_caps_shear_and_drops_shear_dashpot() {
         let c = coeffs();
         let inp = input([10.0, 0.0, 0.0]);
-        let big = [-1e6, 0.0, 0.0];
+        let big = ShearState {
+            shear: [-1e6, 0.0, 0.0],
+            ks: 0.0,
+        };
         let out = hertz_mindlin::<true, true>(&c, &inp, big);
         assert!(out.sliding);
         let limit = c.mu * out.fn_elastic;
-        assert!((norm(out.shear) - limit).abs() < 1e-12 * limit);
-        assert!((out.force[0] - out.shear[0]).abs() < 1e-15);
+        assert!((norm(out.history.shear) - limit).abs() < 1e-12 * limit);
+        assert!((out.force[0] - out.history.shear[0]).abs() < 1e-15);
         assert_eq!(out.damping_power_t, 0.0);
     }
 
@@ -187,9 +203,12 @@ mod tests {
         let mut inp = input([0.0; 3]);
         let t = 0.1f64;
         inp.n = [t.sin(), 0.0, t.cos()];
-        let old = [1e-3, 0.0, 0.0];
+        let old = ShearState {
+            shear: [1e-3, 0.0, 0.0],
+            ks: 0.0,
+        };
         let out = hertz_mindlin::<true, false>(&c, &inp, old);
-        assert!(dot(out.shear, inp.n).abs() < 1e-18);
-        assert!((norm(out.shear) - 1e-3).abs() < 1e-15);
+        assert!(dot(out.history.shear, inp.n).abs() < 1e-18);
+        assert!((norm(out.history.shear) - 1e-3).abs() < 1e-15);
     }
 }
