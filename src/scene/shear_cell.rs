@@ -14,15 +14,16 @@
 //! fraction with a linear velocity profile; the servo then closes the cell.
 //!
 //! Servo law: the top platform is a damped rigid body under a constant load,
-//!   M dw/dt = F_flow − σ_target A − c w,
+//!   M dw/dt = F_flow − σ_target A − c w,   |w| ≤ w_max,
 //! with M the platform's own mass, A = Lx Ly, F_flow the vertical force the flow exerts on
-//! it, and c = σ_target A / w_max, w_max = `servo_max_speed_ratio` · V: a lid that meets
-//! nothing sinks at the terminal speed w_max, so the start-up compression is gentle, and
-//! the drag is the only tuning. In a steady state ⟨dw/dt⟩ = ⟨w⟩ = 0, so
-//! ⟨F_flow⟩/A = σ_target exactly. A velocity servo that reacts to the instantaneous
-//! stress every step with PFC's stiffness-based gain was tried first: its feedback shook
-//! a static packing and kept its kinetic energy near its elastic energy; a drag of
-//! 2√(M k) for the stiffness k of one contact layer made the lid crawl.
+//! it, c = σ_target A / V (a lid that meets nothing would sink at V) and the speed limit
+//! w_max = `servo_max_speed_ratio` · V, which keeps the start-up compression gentle.
+//! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz)/(A T): the
+//! drag term is the mean lid speed over V, so ⟨F_flow⟩/A → σ_target like 1/T. History:
+//! a velocity servo reacting to the instantaneous stress with PFC's stiffness-based gain
+//! shook a static packing (kinetic energy stayed near the elastic energy); a drag of
+//! 2√(M k), k the stiffness of one contact layer, made the lid crawl; a drag of σA/w_max
+//! biased the mean stress by ±2 % over 4 strain units while the gap breathed.
 
 use crate::contact::{hertz_contact_time, LawParts};
 use crate::domain::Domain;
@@ -124,6 +125,9 @@ pub struct ShearCell {
     /// Accumulated nominal shear strain ∫ V/h dt.
     pub strain: f64,
     pub target_sigma_pa: f64,
+    /// ∫ σ_lid dt since the start (Pa s): its differences give exact time averages of the
+    /// stress the lid felt, every step counted.
+    pub lid_stress_integral: f64,
 }
 
 impl ShearCell {
@@ -255,7 +259,7 @@ impl ShearCell {
             .map(|i| sim.particles.cold.mass[i])
             .sum();
         let servo_w_max = s.servo_max_speed_ratio * v;
-        let lid_damping = s.sigma_n_pa * area / servo_w_max;
+        let lid_damping = s.sigma_n_pa * area / v;
         Ok(Self {
             sim,
             spec: s.clone(),
@@ -270,6 +274,7 @@ impl ShearCell {
             lid_stress_pa: 0.0,
             strain: 0.0,
             target_sigma_pa: s.sigma_n_pa,
+            lid_stress_integral: 0.0,
         })
     }
 
@@ -298,15 +303,40 @@ impl ShearCell {
         }
         // The flow pushes the lid up (fz > 0); compressive stress positive.
         self.lid_stress_pa = fz / area;
+        self.lid_stress_integral += self.lid_stress_pa * dt;
         let accel = ((self.lid_stress_pa - self.target_sigma_pa) * area
             - self.lid_damping * self.lid_velocity)
             / self.lid_mass;
-        let w = self.lid_velocity + accel * dt;
+        let w = (self.lid_velocity + accel * dt).clamp(-self.servo_w_max, self.servo_w_max);
         self.lid_velocity = w;
         for i in 0..c.group.len() {
             if c.group[i] == TOP {
                 h.vel.z[i] = w;
             }
+        }
+        Ok(())
+    }
+
+    /// Change the target stress (a servo step); the lid drag follows so that the free
+    /// terminal speed stays V.
+    pub fn set_target_stress(&mut self, sigma_n_pa: f64) -> Result<()> {
+        if !(sigma_n_pa.is_finite() && sigma_n_pa > 0.0) {
+            return Err(Error::invalid(
+                "drive.sigma_n_pa",
+                sigma_n_pa,
+                "a finite stress > 0 Pa",
+            ));
+        }
+        self.target_sigma_pa = sigma_n_pa;
+        self.lid_damping = sigma_n_pa * self.area() / self.spec.shear_velocity_m_per_s;
+        Ok(())
+    }
+
+    /// Run until the nominal strain has grown by `strain`.
+    pub fn run_strain(&mut self, strain: f64) -> Result<()> {
+        let end = self.strain + strain;
+        while self.strain < end {
+            self.step()?;
         }
         Ok(())
     }

@@ -1,0 +1,66 @@
+//! The top-platform servo (a damped rigid lid under the target load).
+//!
+//! Contract:
+//! - in a sheared steady state, the time average of the stress the lid feels equals the
+//!   target within 1 %. For this lid law the average over a window T is exactly
+//!   σ + (M Δw + c Δz)/(A T) (checked to 1e-3, the discretisation of the integral):
+//!   the deviation is a boundary term that falls like 1/T — momentum and gap stay
+//!   bounded — so 1 % is reached over 8 units of strain (over 4 it was still ±1.3 %);
+//! - after the target doubles, the lid settles within 2 strain units: the average lid
+//!   stress over the following 2 strain units is within 3 % of the new target (3 %:
+//!   over a 2-strain window the boundary term above is ~1 % and the state is still
+//!   relaxing towards the new void ratio), and the packing never flies apart (the
+//!   platform gap stays within 0.5–2× its value before the step).
+
+use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
+
+/// Mean lid stress over the next `strain`, and the same mean predicted from the lid's
+/// momentum and position change, σ + (M Δw + c Δz)/(A T).
+fn window_mean(cell: &mut ShearCell, strain: f64) -> (f64, f64) {
+    let (i0, t0) = (cell.lid_stress_integral, cell.sim.time);
+    let (z0, w0) = (cell.lid_z, cell.lid_velocity);
+    cell.run_strain(strain).unwrap();
+    let t = cell.sim.time - t0;
+    let boundary = (cell.lid_mass * (cell.lid_velocity - w0)
+        + cell.lid_damping * (cell.lid_z - z0))
+        / (cell.area() * t);
+    (
+        (cell.lid_stress_integral - i0) / t,
+        cell.target_sigma_pa + boundary,
+    )
+}
+
+#[test]
+fn lid_holds_the_target_and_settles_after_a_step() {
+    let spec = ShearCellSpec::seed(0.01, 950.0, 4.0);
+    let mut cell = ShearCell::new(&spec).unwrap();
+    cell.run_strain(8.0).unwrap();
+    let (mean, predicted) = window_mean(&mut cell, 8.0);
+    // The lid law itself: exact up to the time discretisation of the integral.
+    assert!(
+        (mean - predicted).abs() < 1e-3 * 950.0,
+        "mean {mean} vs lid-law prediction {predicted}"
+    );
+    assert!(
+        (mean / 950.0 - 1.0).abs() < 0.01,
+        "mean lid stress {mean:.1} Pa vs 950"
+    );
+    let h0 = cell.height();
+    cell.set_target_stress(1900.0).unwrap();
+    let mut hmin = f64::INFINITY;
+    let mut hmax: f64 = 0.0;
+    for _ in 0..20 {
+        cell.run_strain(0.1).unwrap();
+        hmin = hmin.min(cell.height());
+        hmax = hmax.max(cell.height());
+    }
+    let (after, _) = window_mean(&mut cell, 2.0);
+    assert!(
+        (after / 1900.0 - 1.0).abs() < 0.03,
+        "lid stress {after:.1} Pa after the step to 1900"
+    );
+    assert!(
+        hmin > 0.5 * h0 && hmax < 2.0 * h0,
+        "gap {hmin}..{hmax} vs {h0}"
+    );
+}
