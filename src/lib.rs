@@ -11,6 +11,7 @@ pub mod domain;
 pub mod error;
 pub mod history;
 pub mod integrator;
+pub mod kernel;
 pub mod material;
 pub mod measure;
 pub mod neighbor;

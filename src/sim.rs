@@ -17,6 +17,7 @@ use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::history::{HistoryCols, ShearState};
+use crate::kernel::{self, PairOut, PairView};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, NeighborList};
 use crate::store::{cross, dot, Kind, Particles};
@@ -53,6 +54,8 @@ pub struct SimConfig {
     pub max_energy_gain: f64,
     /// Steps between energy-growth checks (0: never).
     pub check_every: u64,
+    /// Passes over fewer items than this run serially (results are identical either way).
+    pub parallel_min: usize,
 }
 
 impl SimConfig {
@@ -71,6 +74,7 @@ impl SimConfig {
             max_overlap_ratio: 0.1,
             max_energy_gain: 0.05,
             check_every: 1000,
+            parallel_min: 4096,
         }
     }
 }
@@ -131,6 +135,10 @@ pub struct Simulation {
     pub nlist: NeighborList,
     /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
     hist: HistoryCols,
+    /// Scratch of the force passes (no state: rebuilt every step).
+    hist_next: HistoryCols,
+    touching: Vec<u32>,
+    pair_out: Vec<PairOut>,
     pub config: SimConfig,
     pub time: f64,
     pub steps: u64,
@@ -200,6 +208,9 @@ impl Simulation {
             wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
             hist: HistoryCols::default(),
+            hist_next: HistoryCols::default(),
+            touching: Vec::new(),
+            pair_out: Vec::new(),
             config,
             time: 0.0,
             steps: 0,
@@ -473,95 +484,83 @@ impl Simulation {
         }
     }
 
-    /// The scalar reference pair loop (paper Eq. 1–3 per touching pair).
+    /// Particle pairs: filter, force and scatter passes (see [`crate::kernel`]).
     fn pair_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
-        let dt = self.config.dt;
-        let dom = self.domain;
-        let (h, c) = (&mut self.particles.hot, &self.particles.cold);
-        let rotation = self.config.rotation;
-        let (vel, omega) = if self.config.predict_velocity {
+        let Simulation {
+            particles,
+            nlist,
+            hist,
+            hist_next,
+            touching,
+            pair_out,
+            table,
+            domain,
+            config,
+            stats,
+            contacts,
+            record_contacts,
+            ..
+        } = self;
+        let (h, c) = (&particles.hot, &particles.cold);
+        let (vel, omega) = if config.predict_velocity {
             (&h.vel_pred, &h.omega_pred)
         } else {
             (&h.vel, &h.omega)
         };
-        for k in 0..self.nlist.len() {
-            let i = self.nlist.i[k] as usize;
-            let j = self.nlist.j[k] as usize;
-            let d = dom.min_image([
-                h.pos.x[i] - h.pos.x[j],
-                h.pos.y[i] - h.pos.y[j],
-                h.pos.z[i] - h.pos.z[j],
-            ]);
-            let dist2 = dot(d, d);
-            let (ri, rj) = (c.radius[i], c.radius[j]);
-            let rsum = ri + rj;
-            if dist2 >= rsum * rsum {
-                if FRICTION {
-                    self.hist.set(k, ShearState::default());
-                }
-                continue;
+        let view = PairView {
+            pos: &h.pos,
+            vel,
+            omega,
+            radius: &c.radius,
+            mass: &c.mass,
+            material: &c.material,
+            table,
+            domain,
+            dt: config.dt,
+            rotation: config.rotation,
+            parallel_min: config.parallel_min,
+        };
+        kernel::filter(
+            nlist,
+            &h.pos,
+            &c.radius,
+            domain,
+            config.parallel_min,
+            touching,
+        );
+        kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
+        if FRICTION {
+            // Pairs not touching now lose their history.
+            hist_next.reset(nlist.len());
+            for (o, &k) in pair_out.iter().zip(touching.iter()) {
+                hist_next.set(k as usize, o.history);
             }
-            let dist = dist2.sqrt();
-            let n = store::scale(d, 1.0 / dist);
-            let overlap = rsum - dist;
-            // Contact point on the plane of the overlap lens, arms from each centre.
-            let ai = ri - 0.5 * overlap;
-            let aj = rj - 0.5 * overlap;
-            let mut vrel = [
-                vel.x[i] - vel.x[j],
-                vel.y[i] - vel.y[j],
-                vel.z[i] - vel.z[j],
-            ];
-            if rotation {
-                let wsum = [
-                    ai * omega.x[i] + aj * omega.x[j],
-                    ai * omega.y[i] + aj * omega.y[j],
-                    ai * omega.z[i] + aj * omega.z[j],
-                ];
-                vrel = store::sub(vrel, cross(wsum, n));
-            }
-            let (mi, mj) = (c.mass[i], c.mass[j]);
-            let inp = ContactInput {
-                n,
-                overlap,
-                r_eff: ri * rj / rsum,
-                m_eff: mi * mj / (mi + mj),
-                vrel,
-                dt,
-            };
-            let coeffs = self.table.get(c.material[i], c.material[j]);
-            let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, self.hist.get(k));
-            if FRICTION {
-                self.hist.set(k, out.history);
-            }
-            let f = out.force;
+            std::mem::swap(hist, hist_next);
+        }
+        let h = &mut particles.hot;
+        for (o, &k) in pair_out.iter().zip(touching.iter()) {
+            let (i, j) = (nlist.i[k as usize] as usize, nlist.j[k as usize] as usize);
+            let f = o.force;
             h.force.add(i, f);
             h.force.add(j, store::scale(f, -1.0));
-            if FRICTION && rotation {
-                // Torque about each centre: (contact point − centre) × force.
-                let nxf = cross(n, f);
-                h.torque.add(i, store::scale(nxf, -ai));
-                h.torque.add(j, store::scale(nxf, -aj));
+            if FRICTION && config.rotation {
+                h.torque.add(i, o.torque_i);
+                h.torque.add(j, o.torque_j);
             }
-            let s = &mut self.stats;
-            s.contacts += 1;
-            s.max_overlap_ratio = s.max_overlap_ratio.max(overlap / ri.min(rj));
-            s.elastic_energy += out.elastic_energy;
-            s.damping_power_n += out.damping_power_n;
-            s.damping_power_t += out.damping_power_t;
-            s.slip_energy += out.slip_energy;
-            s.stiffness_energy += out.stiffness_energy;
-            if self.record_contacts {
-                self.contacts.push(ContactRecord {
+            stats.contacts += 1;
+            stats.max_overlap_ratio = stats.max_overlap_ratio.max(o.overlap_ratio);
+            stats.elastic_energy += o.elastic_energy;
+            stats.damping_power_n += o.damping_power_n;
+            stats.damping_power_t += o.damping_power_t;
+            stats.slip_energy += o.slip_energy;
+            stats.stiffness_energy += o.stiffness_energy;
+            if *record_contacts {
+                contacts.push(ContactRecord {
                     i: i as u32,
                     j: j as u32,
                     force: f,
-                    point: [
-                        h.pos.x[i] - ai * n[0],
-                        h.pos.y[i] - ai * n[1],
-                        h.pos.z[i] - ai * n[2],
-                    ],
-                    branch: d,
+                    point: o.point,
+                    branch: o.branch,
                 });
             }
         }
