@@ -7,6 +7,10 @@ pub struct Domain {
     pub lo: [f64; 3],
     pub hi: [f64; 3],
     pub periodic: [bool; 3],
+    /// hi − lo and its inverse on periodic axes (0 on open ones), precomputed: the
+    /// minimum image runs for every candidate pair every step.
+    len: [f64; 3],
+    inv_len: [f64; 3],
 }
 
 impl Domain {
@@ -21,7 +25,21 @@ impl Domain {
                 ));
             }
         }
-        Ok(Self { lo, hi, periodic })
+        let mut len = [0.0; 3];
+        let mut inv_len = [0.0; 3];
+        for k in 0..3 {
+            if periodic[k] {
+                len[k] = hi[k] - lo[k];
+                inv_len[k] = 1.0 / len[k];
+            }
+        }
+        Ok(Self {
+            lo,
+            hi,
+            periodic,
+            len,
+            inv_len,
+        })
     }
 
     /// An open box (no periodic axis), e.g. an isolated cluster.
@@ -30,6 +48,8 @@ impl Domain {
             lo: [0.0; 3],
             hi: [0.0; 3],
             periodic: [false; 3],
+            len: [0.0; 3],
+            inv_len: [0.0; 3],
         }
     }
 
@@ -38,16 +58,15 @@ impl Domain {
         self.hi[k] - self.lo[k]
     }
 
-    /// Minimum-image separation vector.
-    #[inline]
-    pub fn min_image(&self, mut d: [f64; 3]) -> [f64; 3] {
-        for (k, dk) in d.iter_mut().enumerate() {
-            if self.periodic[k] {
-                let l = self.length(k);
-                *dk -= l * (*dk / l).round();
-            }
-        }
-        d
+    /// Minimum-image separation vector. Branch free: on an open axis len = inv_len = 0
+    /// and the correction vanishes.
+    #[inline(always)]
+    pub fn min_image(&self, d: [f64; 3]) -> [f64; 3] {
+        [
+            d[0] - self.len[0] * (d[0] * self.inv_len[0]).round(),
+            d[1] - self.len[1] * (d[1] * self.inv_len[1]).round(),
+            d[2] - self.len[2] * (d[2] * self.inv_len[2]).round(),
+        ]
     }
 
     /// Map a coordinate into [lo, hi) along the periodic axes.

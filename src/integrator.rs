@@ -19,7 +19,7 @@
 //!
 //! Spheres need no orientation: only the angular velocity ω is integrated.
 
-use crate::store::{Kind, Particles};
+use crate::store::Particles;
 
 /// First half: v += F/m dt/2, ω += T/I dt/2 (free particles), then x += v dt (all);
 /// with `predict`, also the end-of-step prediction v + F/m dt/2 for the force pass.
@@ -82,17 +82,17 @@ pub fn half_kick(p: &mut Particles, dt: f64, rotation: bool) {
 }
 
 /// Power the prescribed motion of kinematic particles puts into the rest, −Σ (F·v + T·ω)
-/// over kinematic particles (the agent holding them on their path supplies −F).
-pub fn kinematic_power(p: &Particles) -> f64 {
-    let (h, c) = (&p.hot, &p.cold);
+/// over the kinematic particles listed in `kinematic` (the agent holding them on their
+/// path supplies −F).
+pub fn kinematic_power(p: &Particles, kinematic: &[u32]) -> f64 {
+    let h = &p.hot;
     let mut w = 0.0;
-    for i in 0..p.len() {
-        if c.kind[i] == Kind::Kinematic {
-            w -= h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i];
-            w -= h.torque.x[i] * h.omega.x[i]
-                + h.torque.y[i] * h.omega.y[i]
-                + h.torque.z[i] * h.omega.z[i];
-        }
+    for &i in kinematic {
+        let i = i as usize;
+        w -= h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i];
+        w -= h.torque.x[i] * h.omega.x[i]
+            + h.torque.y[i] * h.omega.y[i]
+            + h.torque.z[i] * h.omega.z[i];
     }
     w
 }

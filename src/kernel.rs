@@ -78,7 +78,18 @@ pub fn filter(
     out.clear();
     let n = nl.len();
     if n < parallel_min {
-        out.extend((0..n).filter(|&k| test(k)).map(|k| k as u32));
+        for (k, (&i, &j)) in nl.i.iter().zip(&nl.j).enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            let d = dom.min_image([
+                pos.x[i] - pos.x[j],
+                pos.y[i] - pos.y[j],
+                pos.z[i] - pos.z[j],
+            ]);
+            let rsum = radius[i] + radius[j];
+            if dot(d, d) < rsum * rsum {
+                out.push(k as u32);
+            }
+        }
     } else {
         let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()

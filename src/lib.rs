@@ -5,6 +5,7 @@
 //! Hertz–Mindlin law, Eq. 1–3, and its damping calibration), [`integrator`] (velocity
 //! Verlet), [`sim`] (the step), and the experiments built on them ([`collide`]).
 
+pub mod bench;
 pub mod collide;
 pub mod contact;
 pub mod domain;

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::history::{HistoryCols, ShearState};
 use crate::kernel::{self, PairOut, PairView};
 use crate::material::{Material, PairTable};
-use crate::neighbor::{morton_order, NeighborList};
+use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::store::{cross, dot, Kind, Particles};
 use crate::{integrator, store};
 
@@ -146,6 +146,11 @@ pub struct Simulation {
     pub stats: StepStats,
     /// Total force each wall exerts on the particles, from the last force pass.
     pub wall_force: Vec<[f64; 3]>,
+    /// The flow the scene imposes, used only to rebuild the neighbour list less often.
+    pub reference_flow: Option<HorizontalFlow>,
+    built_at: f64,
+    /// Indices of the kinematic particles (refreshed at every reorder).
+    kinematic: Vec<u32>,
     /// When set, the force pass fills `contacts`.
     pub record_contacts: bool,
     pub contacts: Vec<ContactRecord>,
@@ -217,11 +222,15 @@ impl Simulation {
             ledger: EnergyLedger::default(),
             stats: StepStats::default(),
             wall_force: vec![[0.0; 3]; nw],
+            reference_flow: None,
+            kinematic: Vec::new(),
+            built_at: 0.0,
             record_contacts: false,
             contacts: Vec::new(),
             forces_valid: false,
             last_check_energy_budget: 0.0,
         };
+        sim.refresh_kinematic();
         sim.prepare()?;
         sim.ledger.initial_energy = sim.system_energy();
         Ok(sim)
@@ -303,6 +312,7 @@ impl Simulation {
         let p = &self.particles;
         self.nlist
             .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
+        self.built_at = self.time;
         let ids = &self.particles.cold.id;
         self.hist = HistoryCols::zeros(self.nlist.len());
         for k in 0..self.nlist.len() {
@@ -325,6 +335,14 @@ impl Simulation {
             h.permute(order);
         }
         self.nlist.relabel(order);
+        self.refresh_kinematic();
+    }
+
+    fn refresh_kinematic(&mut self) {
+        let kind = &self.particles.cold.kind;
+        self.kinematic = (0..kind.len() as u32)
+            .filter(|&i| kind[i as usize] == Kind::Kinematic)
+            .collect();
     }
 
     /// Advance one time step.
@@ -345,10 +363,14 @@ impl Simulation {
                 w.point[k] += w.velocity[k] * dt;
             }
         }
-        if self
-            .nlist
-            .needs_rebuild(&self.particles.hot.pos, &self.domain)
-        {
+        // Positions are now at t + dt.
+        self.time += dt;
+        if self.nlist.needs_rebuild(
+            &self.particles.hot.pos,
+            &self.domain,
+            self.reference_flow.as_ref(),
+            self.time - self.built_at,
+        ) {
             self.rebuild()?;
         }
         self.compute_forces();
@@ -360,9 +382,12 @@ impl Simulation {
         self.ledger.damping_tangential += self.stats.damping_power_t * dt;
         self.ledger.friction_slip += self.stats.slip_energy;
         self.ledger.mindlin_stiffness += self.stats.stiffness_energy;
-        self.time += dt;
         self.steps += 1;
-        self.check_finite()?;
+        // Every 64 steps: a non-finite value propagates to all columns within a few
+        // steps, and the sums cost a pass over the hot columns.
+        if self.steps.is_multiple_of(64) {
+            self.check_finite()?;
+        }
         self.check_overlap()?;
         if self.config.check_every > 0 && self.steps.is_multiple_of(self.config.check_every) {
             self.check_energy()?;
@@ -380,7 +405,7 @@ impl Simulation {
 
     /// Power put into the free particles by kinematic particles, moving walls and gravity.
     fn external_power(&self) -> f64 {
-        let mut p = integrator::kinematic_power(&self.particles);
+        let mut p = integrator::kinematic_power(&self.particles, &self.kinematic);
         for (w, f) in self.walls.iter().zip(&self.wall_force) {
             // The wall pushes the particles with f; the agent moving it supplies that power.
             p += dot(*f, w.velocity);

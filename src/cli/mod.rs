@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod collide;
 mod run;
 
@@ -22,6 +23,8 @@ enum Command {
     Collide(collide::Args),
     /// Run a shear-cell profile to a steady state; writes summary.json and timeseries.csv.
     Run(run::Args),
+    /// Time the standard benchmark scenes (particle-steps per second).
+    Bench(bench::Args),
 }
 
 pub fn run() -> bagnold::Result<()> {
@@ -29,5 +32,6 @@ pub fn run() -> bagnold::Result<()> {
     match cli.command {
         Command::Collide(a) => collide::run(a),
         Command::Run(a) => run::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

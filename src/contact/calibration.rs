@@ -38,7 +38,8 @@ fn restitution_with_step(beta: f64, s: f64, no_tension: bool, h: f64) -> f64 {
     // Raw force (positive repulsive) for state (x, u = x').
     let force = |x: f64, u: f64| {
         let xp = x.max(0.0);
-        xp.powf(1.5) + c * xp.powf(0.25) * u
+        let q = xp.sqrt();
+        xp * q + c * q.sqrt() * u
     };
     let accel = |x: f64, u: f64| {
         let f = force(x, u);

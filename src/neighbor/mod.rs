@@ -132,6 +132,16 @@ fn interaction_range(radius: &[f64], skin: f64) -> f64 {
     2.0 * radius.iter().cloned().fold(0.0, f64::max) + skin
 }
 
+/// An expected horizontal flow u(z) = u0 + g (z − z0) (x and y components only), e.g.
+/// the shear a cell's platforms impose. It changes only how often the list is rebuilt,
+/// never which pairs it holds (see [`NeighborList::needs_rebuild`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HorizontalFlow {
+    pub u0: [f64; 2],
+    pub z0: f64,
+    pub gradient: [f64; 2],
+}
+
 /// Half neighbour list with a Verlet skin.
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
@@ -140,6 +150,8 @@ pub struct NeighborList {
     pub j: Vec<u32>,
     ref_pos: Vec3Cols,
     pub builds: u64,
+    /// Largest radius at the last build.
+    rmax: f64,
 }
 
 impl NeighborList {
@@ -158,21 +170,43 @@ impl NeighborList {
         self.i.is_empty()
     }
 
-    /// True when some particle has moved more than half the skin since the last build
-    /// (or the list was never built for this many particles).
-    pub fn needs_rebuild(&self, pos: &Vec3Cols, domain: &Domain) -> bool {
+    /// True when a pair outside the list may have come into contact since the last build
+    /// (or the list was never built for these particles).
+    ///
+    /// Without a flow: when some particle has moved more than half the skin. With a
+    /// horizontal flow u(z) and `elapsed` time since the build, each particle's excess
+    /// displacement e = Δx − u(z_build) t is bounded by e_max; a pair not listed was at
+    /// least rᵢ + rⱼ + skin apart, it can only touch while |Δz| < 2 r_max, so the flow
+    /// moved it by at most |g| t (2 r_max + 2 e_max) relative to its partner, and it is
+    /// safe while 2 e_max + |g| t (2 r_max + 2 e_max) < skin. In a sheared cell most of a
+    /// particle's motion is the imposed flow, so this rebuilds several times less often.
+    pub fn needs_rebuild(
+        &self,
+        pos: &Vec3Cols,
+        domain: &Domain,
+        flow: Option<&HorizontalFlow>,
+        elapsed: f64,
+    ) -> bool {
         if self.ref_pos.len() != pos.len() || self.builds == 0 {
             return true;
         }
-        let lim2 = 0.25 * self.skin * self.skin;
-        (0..pos.len()).any(|i| {
+        let (u0, g, z0) = match flow {
+            Some(f) => (f.u0, f.gradient, f.z0),
+            None => ([0.0; 2], [0.0; 2], 0.0),
+        };
+        let mut e2max: f64 = 0.0;
+        for i in 0..pos.len() {
+            let zr = self.ref_pos.z[i] - z0;
             let d = domain.min_image([
-                pos.x[i] - self.ref_pos.x[i],
-                pos.y[i] - self.ref_pos.y[i],
+                pos.x[i] - self.ref_pos.x[i] - (u0[0] + g[0] * zr) * elapsed,
+                pos.y[i] - self.ref_pos.y[i] - (u0[1] + g[1] * zr) * elapsed,
                 pos.z[i] - self.ref_pos.z[i],
             ]);
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > lim2
-        })
+            e2max = e2max.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        }
+        let emax = e2max.sqrt();
+        let gt = (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed;
+        2.0 * emax + gt * (2.0 * self.rmax + 2.0 * emax) >= self.skin
     }
 
     /// Rebuild from the current positions. Pairs of two kinematic particles are left out
@@ -238,6 +272,7 @@ impl NeighborList {
             }
         }
         self.ref_pos = pos.clone();
+        self.rmax = radius.iter().cloned().fold(0.0, f64::max);
         self.builds += 1;
         Ok(())
     }

@@ -29,6 +29,7 @@ use crate::contact::{hertz_contact_time, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::material::{Material, PairCoeffs};
+use crate::neighbor::HorizontalFlow;
 use crate::rng::Rng;
 use crate::sim::{SimConfig, Simulation};
 use crate::store::{Kind, ParticleInit, Particles};
@@ -251,7 +252,14 @@ impl ShearCell {
         // The platforms inject energy all the time; the ledger is audited by the run.
         cfg.check_every = 0;
         let dom = Domain::new([0.0, 0.0, 0.0], [lx, ly, 0.0], [true, true, false])?;
-        let sim = Simulation::new(p, dom, vec![s.material], vec![], cfg)?;
+        let mut sim = Simulation::new(p, dom, vec![s.material], vec![], cfg)?;
+        // The platforms impose u = −V at the bottom and 0 at the lid; with it the
+        // neighbour list is rebuilt for the flow's departures from that shear only.
+        sim.reference_flow = Some(HorizontalFlow {
+            u0: [-v, 0.0],
+            z0: bottom_z,
+            gradient: [v / (lid_z - bottom_z), 0.0],
+        });
 
         let area = lx * ly;
         let lid_mass: f64 = (0..sim.particles.len())
@@ -330,6 +338,58 @@ impl ShearCell {
         self.target_sigma_pa = sigma_n_pa;
         self.lid_damping = sigma_n_pa * self.area() / self.spec.shear_velocity_m_per_s;
         Ok(())
+    }
+
+    /// The cell copied `nx` × `ny` times in x and y (platforms and lid included, the lid
+    /// still one body): a large scene with the same state. Contact history starts afresh.
+    pub fn tiled(&self, nx: usize, ny: usize) -> Result<ShearCell> {
+        if nx == 0 || ny == 0 {
+            return Err(Error::invalid(
+                "tiles",
+                format!("{nx} x {ny}"),
+                "at least 1 x 1",
+            ));
+        }
+        let src = &self.sim.particles;
+        let mut p = Particles::new();
+        for ty in 0..ny {
+            for tx in 0..nx {
+                for i in 0..src.len() {
+                    let mut pos = src.hot.pos.get(i);
+                    pos[0] += tx as f64 * self.lx;
+                    pos[1] += ty as f64 * self.ly;
+                    let c = &src.cold;
+                    p.push(ParticleInit {
+                        pos,
+                        vel: src.hot.vel.get(i),
+                        omega: src.hot.omega.get(i),
+                        radius: c.radius[i],
+                        density: self.spec.material.density_kg_m3,
+                        kind: c.kind[i],
+                        material: c.material[i],
+                        group: c.group[i],
+                    });
+                }
+            }
+        }
+        let (lx, ly) = (self.lx * nx as f64, self.ly * ny as f64);
+        let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
+        let mut sim = Simulation::new(p, dom, self.sim.materials.clone(), vec![], self.sim.config)?;
+        sim.reference_flow = self.sim.reference_flow;
+        let k = (nx * ny) as f64;
+        let mut spec = self.spec.clone();
+        spec.lx_d *= nx as f64;
+        spec.ly_d *= ny as f64;
+        spec.particles *= nx * ny;
+        Ok(ShearCell {
+            sim,
+            spec,
+            lx,
+            ly,
+            lid_mass: self.lid_mass * k,
+            lid_damping: self.lid_damping * k,
+            ..self.clone()
+        })
     }
 
     /// Run until the nominal strain has grown by `strain`.

@@ -1,0 +1,81 @@
+//! The standard benchmark scenes, each a steady sheared state, and their timing.
+//!
+//! The scenes match the LAMMPS peer (`benches/peers/scenes.conf`): the seed cell
+//! (912 particles, d = 4 cm, Table 1 polystyrene) at 950 Pa and V = 3 m/s
+//! (`seed-dense`), at 25 kPa and V = 58 m/s (`seed-collisional`), and the collisional
+//! cell tiled 11 × 10 (`tiled-100k`, 100 320 particles). The time step is the peer's,
+//! tc/50 for two mean spheres at 1 m/s (5.73e-6 s), so both engines rebuild their lists
+//! as often. A scene is prepared by running it to a steady state (4 strain units), which
+//! is not timed.
+
+use serde::Serialize;
+
+use crate::contact::hertz_contact_time;
+use crate::error::{Error, Result};
+use crate::material::PairCoeffs;
+use crate::scene::shear_cell::{ShearCell, ShearCellSpec};
+
+pub const SCENES: [&str; 3] = ["seed-dense", "seed-collisional", "tiled-100k"];
+
+/// Build and prepare a scene.
+pub fn prepare(name: &str) -> Result<ShearCell> {
+    let (sigma, v, tiles) = match name {
+        "seed-dense" => (950.0, 3.0, (1, 1)),
+        "seed-collisional" => (25_000.0, 58.0, (1, 1)),
+        "tiled-100k" => (25_000.0, 58.0, (11, 10)),
+        _ => {
+            return Err(Error::invalid(
+                "--scene",
+                name,
+                "seed-dense, seed-collisional or tiled-100k",
+            ))
+        }
+    };
+    let spec = ShearCellSpec::seed(0.04, sigma, v);
+    let mut cell = ShearCell::new(&spec)?;
+    let m = &spec.material;
+    let c = PairCoeffs::mix(m, m)?;
+    let r = 0.5 * spec.d_m * 0.5 * (spec.dmin_ratio + spec.dmax_ratio);
+    let mass = m.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    cell.sim.config.dt = hertz_contact_time(0.5 * mass, 0.5 * r, c.e_star, 1.0) / 50.0;
+    cell.run_strain(4.0)?;
+    if tiles != (1, 1) {
+        cell = cell.tiled(tiles.0, tiles.1)?;
+        cell.run(200)?;
+    }
+    Ok(cell)
+}
+
+/// One timing, the `bagnold bench --json` object.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    pub scene: String,
+    pub particles: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+    pub kernel: String,
+    pub contacts_per_particle: f64,
+    pub neighbor_builds: u64,
+}
+
+/// Time `steps` steps of a prepared scene on the current rayon pool.
+pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchResult> {
+    let builds0 = cell.sim.nlist.builds;
+    let t = std::time::Instant::now();
+    cell.run(steps)?;
+    let wall_s = t.elapsed().as_secs_f64();
+    let n = cell.sim.particles.len();
+    Ok(BenchResult {
+        scene: name.into(),
+        particles: n,
+        threads: rayon::current_num_threads(),
+        steps,
+        wall_s,
+        particle_steps_per_s: n as f64 * steps as f64 / wall_s,
+        kernel: "scalar".into(),
+        contacts_per_particle: cell.sim.stats.contacts as f64 / n as f64,
+        neighbor_builds: cell.sim.nlist.builds - builds0,
+    })
+}

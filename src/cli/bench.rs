@@ -1,0 +1,57 @@
+//! `bagnold bench`: time the standard scenes outside criterion.
+
+use bagnold::bench::{prepare, time_steps, SCENES};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// seed-dense, seed-collisional or tiled-100k (default: all).
+    #[arg(long)]
+    scene: Option<String>,
+    /// Worker threads (default: 1).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Timed steps (default: 20000 for the seed cells, 1000 for tiled-100k).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Print one JSON object per scene.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> bagnold::Result<()> {
+    if a.threads == 0 {
+        return Err(bagnold::Error::invalid("--threads", 0, ">= 1"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()
+        .map_err(|e| bagnold::Error::Config(format!("thread pool: {e}")))?;
+    let scenes: Vec<String> = match a.scene {
+        Some(s) => vec![s],
+        None => SCENES.iter().map(|s| s.to_string()).collect(),
+    };
+    for name in scenes {
+        let r = pool.install(|| -> bagnold::Result<_> {
+            let mut cell = prepare(&name)?;
+            let steps = a.steps.unwrap_or(if cell.sim.particles.len() > 10_000 {
+                1000
+            } else {
+                20_000
+            });
+            time_steps(&name, &mut cell, steps)
+        })?;
+        if a.json {
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?
+            );
+        } else {
+            println!(
+                "{:<17} {:>7} particles  {} thread(s)  {:>7} steps  {:>8.3} s  {:.3e} particle-steps/s  ({:.2} contacts/particle, {} rebuilds)",
+                r.scene, r.particles, r.threads, r.steps, r.wall_s, r.particle_steps_per_s,
+                r.contacts_per_particle, r.neighbor_builds
+            );
+        }
+    }
+    Ok(())
+}
