@@ -84,6 +84,25 @@ fn verlet_list_equals_brute_force() {
     }
 }
 
+/// A periodic box only two cells wide, where forward and backward neighbour cells
+/// coincide and the list must fall back to the full stencil without double counting.
+#[test]
+fn two_cell_periodic_box_equals_brute_force() {
+    let (l, skin) = (0.14, 0.006);
+    let p = random_packing(120, l, 7);
+    let dom = Domain::new([0.0; 3], [l; 3], [true; 3]).unwrap();
+    let mut nl = NeighborList::new(skin);
+    nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+        .unwrap();
+    let got: BTreeSet<(u32, u32)> =
+        nl.i.iter()
+            .zip(&nl.j)
+            .map(|(&a, &b)| (a.min(b), a.max(b)))
+            .collect();
+    assert_eq!(got.len(), nl.len(), "duplicate pairs");
+    assert_eq!(got, brute_force(&p, &dom, skin));
+}
+
 #[test]
 fn too_small_periodic_box_is_refused() {
     let p = random_packing(10, 0.05, 4);

@@ -79,6 +79,23 @@ impl Grid {
         c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
     }
 
+    /// The cell at offset `o` from `c`, wrapped on periodic axes; `None` off an open edge.
+    fn offset(&self, c: [usize; 3], o: [i64; 3], domain: &Domain) -> Option<usize> {
+        let mut cc = [0usize; 3];
+        for k in 0..3 {
+            let v = c[k] as i64 + o[k];
+            let nk = self.n[k] as i64;
+            if domain.periodic[k] {
+                cc[k] = v.rem_euclid(nk) as usize;
+            } else if v < 0 || v >= nk {
+                return None;
+            } else {
+                cc[k] = v as usize;
+            }
+        }
+        Some(self.linear(cc))
+    }
+
     /// Distinct neighbouring cells of `c` (itself included), periodic wrap applied.
     fn stencil(&self, c: [usize; 3], domain: &Domain, out: &mut Vec<usize>) {
         out.clear();
@@ -241,34 +258,75 @@ impl NeighborList {
         }
         self.i.clear();
         self.j.clear();
-        let mut stencil = Vec::with_capacity(27);
-        let mut cand = Vec::new();
-        for i in 0..np {
-            let pi = pos.get(i);
-            let ci = [
-                grid.coord(0, pi[0], domain),
-                grid.coord(1, pi[1], domain),
-                grid.coord(2, pi[2], domain),
-            ];
-            grid.stencil(ci, domain, &mut stencil);
-            cand.clear();
-            for &c in &stencil {
-                for &j in &members[start[c]..start[c + 1]] {
-                    if j <= i || (kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic) {
-                        continue;
-                    }
-                    let d =
-                        domain.min_image([pos.x[j] - pi[0], pos.y[j] - pi[1], pos.z[j] - pi[2]]);
-                    let cut = radius[i] + radius[j] + self.skin;
-                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
-                        cand.push(j as u32);
+        let skin = self.skin;
+        let push_if_near = |i: usize, j: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+            if kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic {
+                return;
+            }
+            let d = domain.min_image([
+                pos.x[j] - pos.x[i],
+                pos.y[j] - pos.y[i],
+                pos.z[j] - pos.z[i],
+            ]);
+            let cut = radius[i] + radius[j] + skin;
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                out_i.push(i as u32);
+                out_j.push(j as u32);
+            }
+        };
+        let half_ok = (0..3).all(|k| !domain.periodic[k] || grid.n[k] >= 3);
+        if half_ok {
+            // Half stencil: each cell with itself (j after i) and its 13 forward
+            // neighbours, so every pair is visited once without a j > i test.
+            let forward: Vec<[i64; 3]> = (-1i64..=1)
+                .flat_map(|dz| {
+                    (-1i64..=1).flat_map(move |dy| (-1i64..=1).map(move |dx| [dx, dy, dz]))
+                })
+                .filter(|o| (o[2], o[1], o[0]) > (0, 0, 0))
+                .collect();
+            for cz in 0..grid.n[2] {
+                for cy in 0..grid.n[1] {
+                    for cx in 0..grid.n[0] {
+                        let c = grid.linear([cx, cy, cz]);
+                        let mine = &members[start[c]..start[c + 1]];
+                        for (a, &i) in mine.iter().enumerate() {
+                            for &j in &mine[a + 1..] {
+                                push_if_near(i, j, &mut self.i, &mut self.j);
+                            }
+                        }
+                        for o in &forward {
+                            let Some(cn) = grid.offset([cx, cy, cz], *o, domain) else {
+                                continue;
+                            };
+                            let theirs = &members[start[cn]..start[cn + 1]];
+                            for &i in mine {
+                                for &j in theirs {
+                                    push_if_near(i, j, &mut self.i, &mut self.j);
+                                }
+                            }
+                        }
                     }
                 }
             }
-            cand.sort_unstable();
-            for &j in &cand {
-                self.i.push(i as u32);
-                self.j.push(j);
+        } else {
+            // Fewer than three cells along a periodic axis: neighbours coincide, so use
+            // the distinct cells of the full stencil and keep j > i.
+            let mut stencil = Vec::with_capacity(27);
+            for i in 0..np {
+                let pi = pos.get(i);
+                let ci = [
+                    grid.coord(0, pi[0], domain),
+                    grid.coord(1, pi[1], domain),
+                    grid.coord(2, pi[2], domain),
+                ];
+                grid.stencil(ci, domain, &mut stencil);
+                for &c in &stencil {
+                    for &j in &members[start[c]..start[c + 1]] {
+                        if j > i {
+                            push_if_near(i, j, &mut self.i, &mut self.j);
+                        }
+                    }
+                }
             }
         }
         self.ref_pos = pos.clone();
