@@ -58,14 +58,43 @@ pub struct BenchResult {
     pub kernel: String,
     pub contacts_per_particle: f64,
     pub neighbor_builds: u64,
+    /// Share of the timed wall time per stage of the step.
+    pub stages: StageShares,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StageShares {
+    pub integrate: f64,
+    pub neighbor: f64,
+    pub filter: f64,
+    pub force: f64,
+    pub scatter: f64,
+    pub servo_and_checks: f64,
 }
 
 /// Time `steps` steps of a prepared scene on the current rayon pool.
 pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchResult> {
     let builds0 = cell.sim.nlist.builds;
+    let t0 = cell.sim.times;
     let t = std::time::Instant::now();
     cell.run(steps)?;
     let wall_s = t.elapsed().as_secs_f64();
+    let t1 = cell.sim.times;
+    let share = |a: f64, b: f64| (a - b) / wall_s;
+    let staged = share(t1.integrate_s, t0.integrate_s)
+        + share(t1.neighbor_s, t0.neighbor_s)
+        + share(t1.filter_s, t0.filter_s)
+        + share(t1.force_s, t0.force_s)
+        + share(t1.scatter_s, t0.scatter_s);
+    let stages = StageShares {
+        integrate: share(t1.integrate_s, t0.integrate_s),
+        neighbor: share(t1.neighbor_s, t0.neighbor_s),
+        filter: share(t1.filter_s, t0.filter_s),
+        force: share(t1.force_s, t0.force_s),
+        scatter: share(t1.scatter_s, t0.scatter_s),
+        // The rest of the wall time: walls, energy ledger, checks, the lid servo.
+        servo_and_checks: 1.0 - staged,
+    };
     let n = cell.sim.particles.len();
     Ok(BenchResult {
         scene: name.into(),
@@ -77,5 +106,6 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         kernel: "scalar".into(),
         contacts_per_particle: cell.sim.stats.contacts as f64 / n as f64,
         neighbor_builds: cell.sim.nlist.builds - builds0,
+        stages,
     })
 }

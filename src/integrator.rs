@@ -19,65 +19,104 @@
 //!
 //! Spheres need no orientation: only the angular velocity ω is integrated.
 
+use rayon::prelude::*;
+
 use crate::store::Particles;
+
+/// Chunk length of the parallel column updates; below `parallel_min` particles they run
+/// serially. Each element is updated independently, so the result is the same.
+const CHUNK: usize = 4096;
+
+/// dst[i] += a[i] · b[i] · s.
+fn fma_cols(dst: &mut [f64], a: &[f64], b: &[f64], s: f64, par: bool) {
+    let body = |(d, (a, b)): (&mut [f64], (&[f64], &[f64]))| {
+        for ((di, ai), bi) in d.iter_mut().zip(a).zip(b) {
+            *di += ai * bi * s;
+        }
+    };
+    if par {
+        dst.par_chunks_mut(CHUNK)
+            .zip(a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)))
+            .for_each(body);
+    } else {
+        body((dst, (a, b)));
+    }
+}
+
+/// dst[i] = v[i] + a[i] · b[i] · s.
+fn predict_cols(dst: &mut [f64], v: &[f64], a: &[f64], b: &[f64], s: f64) {
+    for (((di, vi), ai), bi) in dst.iter_mut().zip(v).zip(a).zip(b) {
+        *di = vi + ai * bi * s;
+    }
+}
+
+/// dst[i] += v[i] · dt.
+fn drift_col(dst: &mut [f64], v: &[f64], dt: f64, par: bool) {
+    let body = |(d, v): (&mut [f64], &[f64])| {
+        for (di, vi) in d.iter_mut().zip(v) {
+            *di += vi * dt;
+        }
+    };
+    if par {
+        dst.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks(CHUNK))
+            .for_each(body);
+    } else {
+        body((dst, v));
+    }
+}
 
 /// First half: v += F/m dt/2, ω += T/I dt/2 (free particles), then x += v dt (all);
 /// with `predict`, also the end-of-step prediction v + F/m dt/2 for the force pass.
-pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool) {
-    half_kick(p, dt, rotation);
+pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool, par: bool) {
+    half_kick(p, dt, rotation, par);
     let hdt = 0.5 * dt;
     let (h, c) = (&mut p.hot, &p.cold);
-    for (x, v, vp, f) in [
-        (&mut h.pos.x, &h.vel.x, &mut h.vel_pred.x, &h.force.x),
-        (&mut h.pos.y, &h.vel.y, &mut h.vel_pred.y, &h.force.y),
-        (&mut h.pos.z, &h.vel.z, &mut h.vel_pred.z, &h.force.z),
-    ] {
-        for (xi, vi) in x.iter_mut().zip(v.iter()) {
-            *xi += vi * dt;
-        }
-        if predict {
-            for (((pi, vi), fi), im) in vp.iter_mut().zip(v).zip(f).zip(&c.inv_mass) {
-                *pi = vi + fi * im * hdt;
-            }
-        }
-    }
-    if predict && rotation {
-        for (w, wp, t) in [
-            (&h.omega.x, &mut h.omega_pred.x, &h.torque.x),
-            (&h.omega.y, &mut h.omega_pred.y, &h.torque.y),
-            (&h.omega.z, &mut h.omega_pred.z, &h.torque.z),
-        ] {
-            for (((pi, wi), ti), ii) in wp.iter_mut().zip(w).zip(t).zip(&c.inv_inertia) {
-                *pi = wi + ti * ii * hdt;
-            }
+    drift_col(&mut h.pos.x, &h.vel.x, dt, par);
+    drift_col(&mut h.pos.y, &h.vel.y, dt, par);
+    drift_col(&mut h.pos.z, &h.vel.z, dt, par);
+    if predict {
+        predict_cols(&mut h.vel_pred.x, &h.vel.x, &h.force.x, &c.inv_mass, hdt);
+        predict_cols(&mut h.vel_pred.y, &h.vel.y, &h.force.y, &c.inv_mass, hdt);
+        predict_cols(&mut h.vel_pred.z, &h.vel.z, &h.force.z, &c.inv_mass, hdt);
+        if rotation {
+            predict_cols(
+                &mut h.omega_pred.x,
+                &h.omega.x,
+                &h.torque.x,
+                &c.inv_inertia,
+                hdt,
+            );
+            predict_cols(
+                &mut h.omega_pred.y,
+                &h.omega.y,
+                &h.torque.y,
+                &c.inv_inertia,
+                hdt,
+            );
+            predict_cols(
+                &mut h.omega_pred.z,
+                &h.omega.z,
+                &h.torque.z,
+                &c.inv_inertia,
+                hdt,
+            );
         }
     }
 }
 
 /// v += F/m dt/2 and ω += T/I dt/2. Kinematic particles have inv_mass = inv_inertia = 0,
 /// so they keep their prescribed velocity without a branch.
-pub fn half_kick(p: &mut Particles, dt: f64, rotation: bool) {
+pub fn half_kick(p: &mut Particles, dt: f64, rotation: bool, par: bool) {
     let hdt = 0.5 * dt;
     let (h, c) = (&mut p.hot, &p.cold);
-    for (v, f) in [
-        (&mut h.vel.x, &h.force.x),
-        (&mut h.vel.y, &h.force.y),
-        (&mut h.vel.z, &h.force.z),
-    ] {
-        for ((vi, fi), im) in v.iter_mut().zip(f.iter()).zip(c.inv_mass.iter()) {
-            *vi += fi * im * hdt;
-        }
-    }
+    fma_cols(&mut h.vel.x, &h.force.x, &c.inv_mass, hdt, par);
+    fma_cols(&mut h.vel.y, &h.force.y, &c.inv_mass, hdt, par);
+    fma_cols(&mut h.vel.z, &h.force.z, &c.inv_mass, hdt, par);
     if rotation {
-        for (w, t) in [
-            (&mut h.omega.x, &h.torque.x),
-            (&mut h.omega.y, &h.torque.y),
-            (&mut h.omega.z, &h.torque.z),
-        ] {
-            for ((wi, ti), ii) in w.iter_mut().zip(t.iter()).zip(c.inv_inertia.iter()) {
-                *wi += ti * ii * hdt;
-            }
-        }
+        fma_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
+        fma_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
+        fma_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
     }
 }
 

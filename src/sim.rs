@@ -123,6 +123,24 @@ pub struct StepStats {
     pub stiffness_energy: f64,
 }
 
+/// Wall time spent in each stage of the step since the start (s), from `Instant` timers
+/// around each stage (cheap next to a step: a few tens of ns each).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StageTimes {
+    /// Kicks and drift.
+    pub integrate_s: f64,
+    /// Rebuild checks and rebuilds (Morton reorder, cell grid, history remap).
+    pub neighbor_s: f64,
+    /// Distance filter over candidate pairs.
+    pub filter_s: f64,
+    /// Contact law over touching pairs.
+    pub force_s: f64,
+    /// Scatter of forces and torques, energy sums, zeroing.
+    pub scatter_s: f64,
+    /// Walls, gravity, energy ledger, stability checks.
+    pub other_s: f64,
+}
+
 #[derive(Clone, Debug)]
 pub struct Simulation {
     pub particles: Particles,
@@ -144,6 +162,7 @@ pub struct Simulation {
     pub steps: u64,
     pub ledger: EnergyLedger,
     pub stats: StepStats,
+    pub times: StageTimes,
     /// Total force each wall exerts on the particles, from the last force pass.
     pub wall_force: Vec<[f64; 3]>,
     /// The flow the scene imposes, used only to rebuild the neighbour list less often.
@@ -221,6 +240,7 @@ impl Simulation {
             steps: 0,
             ledger: EnergyLedger::default(),
             stats: StepStats::default(),
+            times: StageTimes::default(),
             wall_force: vec![[0.0; 3]; nw],
             reference_flow: None,
             kinematic: Vec::new(),
@@ -351,12 +371,16 @@ impl Simulation {
             self.prepare()?;
         }
         let dt = self.config.dt;
+        let t0 = std::time::Instant::now();
         let p_before = self.external_power();
+        let t1 = std::time::Instant::now();
+        let par = self.particles.len() >= self.config.parallel_min;
         integrator::kick_drift(
             &mut self.particles,
             dt,
             self.config.rotation,
             self.config.predict_velocity,
+            par,
         );
         for w in &mut self.walls {
             for k in 0..3 {
@@ -365,6 +389,7 @@ impl Simulation {
         }
         // Positions are now at t + dt.
         self.time += dt;
+        let t2 = std::time::Instant::now();
         if self.nlist.needs_rebuild(
             &self.particles.hot.pos,
             &self.domain,
@@ -373,9 +398,13 @@ impl Simulation {
         ) {
             self.rebuild()?;
         }
+        let t3 = std::time::Instant::now();
         self.compute_forces();
+        let t4 = std::time::Instant::now();
         let p_after = self.external_power();
-        integrator::half_kick(&mut self.particles, dt, self.config.rotation);
+        let t5 = std::time::Instant::now();
+        integrator::half_kick(&mut self.particles, dt, self.config.rotation, par);
+        let t6 = std::time::Instant::now();
         // Trapezoidal work of the prescribed motions and of gravity over the step.
         self.ledger.work_in += 0.5 * (p_before + p_after) * dt;
         self.ledger.damping_normal += self.stats.damping_power_n * dt;
@@ -392,7 +421,20 @@ impl Simulation {
         if self.config.check_every > 0 && self.steps.is_multiple_of(self.config.check_every) {
             self.check_energy()?;
         }
+        let t7 = std::time::Instant::now();
+        let tm = &mut self.times;
+        tm.integrate_s += ((t2 - t1) + (t6 - t5)).as_secs_f64();
+        tm.neighbor_s += (t3 - t2).as_secs_f64();
+        // compute_forces booked filter, force and scatter itself.
+        tm.other_s += ((t1 - t0) + (t5 - t4) + (t7 - t6)).as_secs_f64();
         Ok(())
+    }
+
+    /// Recompute the forces of the current state (no time advance): the force pass alone,
+    /// for benchmarks and for callers that changed positions or velocities by hand.
+    /// Contact history advances as in a step.
+    pub fn recompute_forces(&mut self) {
+        self.compute_forces();
     }
 
     /// Advance `n` steps.
@@ -478,12 +520,14 @@ impl Simulation {
 
     /// Zero forces, then add pair, wall and body forces.
     fn compute_forces(&mut self) {
+        let t0 = std::time::Instant::now();
         let h = &mut self.particles.hot;
         h.force.fill(0.0);
         h.torque.fill(0.0);
         self.stats = StepStats::default();
         self.contacts.clear();
         let parts = self.config.parts;
+        self.times.scatter_s += t0.elapsed().as_secs_f64();
         // Select the law's optional parts once, outside the pair loop.
         match (parts.friction, parts.damping) {
             (true, true) => self.pair_forces::<true, true>(),
@@ -491,6 +535,7 @@ impl Simulation {
             (false, true) => self.pair_forces::<false, true>(),
             (false, false) => self.pair_forces::<false, false>(),
         }
+        let t1 = std::time::Instant::now();
         if !self.walls.is_empty() {
             match (parts.friction, parts.damping) {
                 (true, true) => self.wall_forces::<true, true>(),
@@ -507,6 +552,7 @@ impl Simulation {
                 }
             }
         }
+        self.times.other_s += t1.elapsed().as_secs_f64();
     }
 
     /// Particle pairs: filter, force and scatter passes (see [`crate::kernel`]).
@@ -524,8 +570,10 @@ impl Simulation {
             stats,
             contacts,
             record_contacts,
+            times,
             ..
         } = self;
+        let ta = std::time::Instant::now();
         let (h, c) = (&particles.hot, &particles.cold);
         let (vel, omega) = if config.predict_velocity {
             (&h.vel_pred, &h.omega_pred)
@@ -553,7 +601,11 @@ impl Simulation {
             config.parallel_min,
             touching,
         );
+        let tb = std::time::Instant::now();
         kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
+        let tc = std::time::Instant::now();
+        times.filter_s += (tb - ta).as_secs_f64();
+        times.force_s += (tc - tb).as_secs_f64();
         if FRICTION {
             // Pairs not touching now lose their history.
             hist_next.reset(nlist.len());
@@ -589,6 +641,7 @@ impl Simulation {
                 });
             }
         }
+        times.scatter_s += tc.elapsed().as_secs_f64();
     }
 
     /// Sphere–wall contacts: the wall as a body of infinite mass and radius (R* = R, m* = m).

@@ -51,6 +51,12 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 r.scene, r.particles, r.threads, r.steps, r.wall_s, r.particle_steps_per_s,
                 r.contacts_per_particle, r.neighbor_builds
             );
+            let s = &r.stages;
+            println!(
+                "    time: integrate {:.0} %, neighbour {:.0} %, filter {:.0} %, force {:.0} %, scatter {:.0} %, servo+checks {:.0} %",
+                100.0 * s.integrate, 100.0 * s.neighbor, 100.0 * s.filter, 100.0 * s.force,
+                100.0 * s.scatter, 100.0 * s.servo_and_checks
+            );
         }
     }
     Ok(())

@@ -1,0 +1,27 @@
+//! The neighbour build alone (Morton-ordered cells, half stencil) on the prepared seed
+//! collisional cell and its 100 000-particle tiling, in particles per second.
+
+use bagnold::bench::prepare;
+use bagnold::neighbor::NeighborList;
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+fn build(c: &mut Criterion) {
+    let mut g = c.benchmark_group("neighbor_build");
+    g.sample_size(10);
+    for name in ["seed-collisional", "tiled-100k"] {
+        let cell = prepare(name).expect("scene");
+        let p = &cell.sim.particles;
+        let mut nl = NeighborList::new(cell.sim.config.skin);
+        g.throughput(Throughput::Elements(p.len() as u64));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &cell.sim.domain)
+                    .expect("build")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, build);
+criterion_main!(benches);
