@@ -23,5 +23,6 @@ pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod store;
+pub mod target;
 
 pub use error::{Error, Result};

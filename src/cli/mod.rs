@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod collide;
 mod run;
+mod target;
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +26,8 @@ enum Command {
     Run(run::Args),
     /// Time the standard benchmark scenes (particle-steps per second).
     Bench(bench::Args),
+    /// Find the shear velocity that gives a target void ratio at the profile's stress.
+    Target(target::Args),
 }
 
 pub fn run() -> bagnold::Result<()> {
@@ -33,5 +36,6 @@ pub fn run() -> bagnold::Result<()> {
         Command::Collide(a) => collide::run(a),
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Target(a) => target::run(a),
     }
 }

@@ -1,0 +1,72 @@
+//! `bagnold target PROFILE --void-ratio E`: find the shear velocity that gives e.
+
+use std::path::PathBuf;
+
+use bagnold::output::write_atomic;
+use bagnold::scene::shear_cell::ShearCell;
+use bagnold::target::{target_void_ratio, TargetSettings};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The run profile (TOML); its shear velocity is the first trial.
+    profile: PathBuf,
+    /// Target void ratio.
+    #[arg(long, allow_negative_numbers = true)]
+    void_ratio: f64,
+    /// Accept |e − target| up to this.
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
+    tolerance: f64,
+    /// Give up after this many trials.
+    #[arg(long, default_value_t = 8)]
+    max_trials: usize,
+    /// Output folder for target.json (default: out/<profile name>-target).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override a profile value (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn run(a: Args) -> bagnold::Result<()> {
+    let profile = bagnold::profile::load(&a.profile, &a.set)?;
+    if a.max_trials == 0 {
+        return Err(bagnold::Error::invalid("--max-trials", 0, ">= 1"));
+    }
+    let name = profile.name.clone().unwrap_or_else(|| "run".into());
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{name}-target")));
+    let mut cell = ShearCell::new(&profile.cell_spec())?;
+    let t = TargetSettings {
+        void_ratio: a.void_ratio,
+        tolerance: a.tolerance,
+        max_trials: a.max_trials,
+    };
+    let r = target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
+        println!(
+            "trial V = {:.4} m/s: e = {:.4} ± {:.4}, γ̇d = {:.4} m/s{}",
+            tr.shear_velocity_m_per_s,
+            tr.void_ratio,
+            tr.void_ratio_stderr,
+            tr.gamma_dot_d_m_per_s,
+            if tr.steady { "" } else { " (not steady)" }
+        );
+    })?;
+    let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
+    write_atomic(&out.join("target.json"), json.as_bytes())?;
+    println!(
+        "{}: V = {:.4} m/s gives e = {:.4} (target {} ± {}) after {} trials -> {}",
+        if r.converged {
+            "converged"
+        } else {
+            "not converged"
+        },
+        r.shear_velocity_m_per_s,
+        r.summary.void_ratio,
+        r.target_void_ratio,
+        r.tolerance,
+        r.trials.len(),
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,114 @@
+//! Void-ratio targeting: the shear velocity V that gives a target void ratio at the
+//! profile's stress (the paper found it by trial and error).
+//!
+//! Each trial runs the cell to a steady answer (the run rules of [`crate::run`]),
+//! continuing from the previous trial's state so the start-up is paid once. e rises with
+//! V at fixed σn, so the search is a Newton step in log V with the slope de/dln V fitted
+//! by least squares over all trials (single windows are noisy), started by a
+//! factor-1.5 step and limited to a factor 2 per trial; it stops when |e − target| is
+//! within the tolerance, or after `max_trials`.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::run::{run_to_steady, RunSettings, Summary};
+use crate::scene::shear_cell::ShearCell;
+
+#[derive(Clone, Copy, Debug)]
+pub struct TargetSettings {
+    pub void_ratio: f64,
+    pub tolerance: f64,
+    pub max_trials: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Trial {
+    pub shear_velocity_m_per_s: f64,
+    pub void_ratio: f64,
+    pub void_ratio_stderr: f64,
+    pub gamma_dot_d_m_per_s: f64,
+    pub steady: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetResult {
+    pub target_void_ratio: f64,
+    pub tolerance: f64,
+    pub converged: bool,
+    pub shear_velocity_m_per_s: f64,
+    pub trials: Vec<Trial>,
+    pub summary: Summary,
+}
+
+/// Search V for `t.void_ratio`, starting from the cell's current V.
+pub fn target_void_ratio(
+    cell: &mut ShearCell,
+    run: &RunSettings,
+    t: &TargetSettings,
+    mut on_trial: impl FnMut(&Trial),
+) -> Result<TargetResult> {
+    if !(t.void_ratio.is_finite() && t.void_ratio > 0.0) {
+        return Err(Error::invalid(
+            "--void-ratio",
+            t.void_ratio,
+            "a void ratio > 0",
+        ));
+    }
+    if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
+        return Err(Error::invalid("--tolerance", t.tolerance, "a value > 0"));
+    }
+    let mut trials: Vec<Trial> = Vec::new();
+    let mut points: Vec<(f64, f64)> = Vec::new(); // (ln V, e)
+    loop {
+        let v = cell.spec.shear_velocity_m_per_s;
+        // Later trials continue from the previous state: the transient to discard is
+        // the change of V, not the start-up.
+        let mut settings = *run;
+        if !trials.is_empty() {
+            settings.min_strain = cell.strain + run.min_strain;
+            settings.max_strain = cell.strain + run.max_strain;
+        }
+        let (summary, _) = run_to_steady(cell, &settings, |_, _| {})?;
+        let trial = Trial {
+            shear_velocity_m_per_s: v,
+            void_ratio: summary.void_ratio,
+            void_ratio_stderr: summary.void_ratio_stderr,
+            gamma_dot_d_m_per_s: summary.gamma_dot_d_m_per_s,
+            steady: summary.steady,
+        };
+        on_trial(&trial);
+        trials.push(trial);
+        points.push((v.ln(), summary.void_ratio));
+        let miss = t.void_ratio - summary.void_ratio;
+        if miss.abs() <= t.tolerance || trials.len() >= t.max_trials {
+            return Ok(TargetResult {
+                target_void_ratio: t.void_ratio,
+                tolerance: t.tolerance,
+                converged: miss.abs() <= t.tolerance,
+                shear_velocity_m_per_s: v,
+                trials,
+                summary,
+            });
+        }
+        // Slope de/dln V by least squares over all trials so far (a two-point secant
+        // chases the noise of single windows), then a Newton step from the last point.
+        let step = {
+            let n = points.len() as f64;
+            let (ml, me) = points
+                .iter()
+                .fold((0.0, 0.0), |(a, b), &(l, e)| (a + l / n, b + e / n));
+            let sxx: f64 = points.iter().map(|&(l, _)| (l - ml).powi(2)).sum();
+            let sxy: f64 = points.iter().map(|&(l, e)| (l - ml) * (e - me)).sum();
+            let slope = sxy / sxx;
+            if points.len() >= 2 && sxx > 0.0 && slope.is_finite() && slope > 0.0 {
+                miss / slope
+            } else {
+                miss.signum() * 1.5f64.ln()
+            }
+        };
+        // At most a factor 2 per trial: e(V) is noisy and flattens at high V, where a
+        // long secant step would throw the cell into violent impacts.
+        let step = step.clamp(-(2.0f64.ln()), 2.0f64.ln());
+        cell.set_shear_velocity(v * step.exp())?;
+    }
+}
