@@ -31,20 +31,6 @@ impl HistoryCols {
         self.ks.len()
     }
 
-    /// `n` empty entries, reusing the allocation.
-    pub fn reset(&mut self, n: usize) {
-        for c in self.shear.cols_mut_vecs() {
-            c.clear();
-            c.resize(n, 0.0);
-        }
-        self.ks.clear();
-        self.ks.resize(n, 0.0);
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.ks.is_empty()
-    }
-
     #[inline]
     pub fn get(&self, k: usize) -> ShearState {
         ShearState {

@@ -153,8 +153,9 @@ pub struct Simulation {
     pub nlist: NeighborList,
     /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
     hist: HistoryCols,
-    /// Scratch of the force passes (no state: rebuilt every step).
-    hist_next: HistoryCols,
+    /// Pairs that touched in the last force pass (their history entries are the only
+    /// nonzero ones), and scratch of the force passes.
+    prev_touching: Vec<u32>,
     touching: Vec<u32>,
     pair_out: Vec<PairOut>,
     pub config: SimConfig,
@@ -232,7 +233,7 @@ impl Simulation {
             wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
             hist: HistoryCols::default(),
-            hist_next: HistoryCols::default(),
+            prev_touching: Vec::new(),
             touching: Vec::new(),
             pair_out: Vec::new(),
             config,
@@ -335,6 +336,8 @@ impl Simulation {
         self.built_at = self.time;
         let ids = &self.particles.cold.id;
         self.hist = HistoryCols::zeros(self.nlist.len());
+        // Pair indices changed: the restored entries are now the nonzero ones.
+        self.prev_touching.clear();
         for k in 0..self.nlist.len() {
             let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
             if let Some(&s) = saved.get(&(a.min(b), a.max(b))) {
@@ -343,6 +346,7 @@ impl Simulation {
                     s.shear = store::scale(s.shear, -1.0);
                 }
                 self.hist.set(k, s);
+                self.prev_touching.push(k as u32);
             }
         }
         Ok(())
@@ -561,7 +565,7 @@ impl Simulation {
             particles,
             nlist,
             hist,
-            hist_next,
+            prev_touching,
             touching,
             pair_out,
             table,
@@ -607,12 +611,16 @@ impl Simulation {
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
         if FRICTION {
-            // Pairs not touching now lose their history.
-            hist_next.reset(nlist.len());
-            for (o, &k) in pair_out.iter().zip(touching.iter()) {
-                hist_next.set(k as usize, o.history);
+            // Pairs that touched last step lose their history unless they touch now: clear
+            // last step's entries, then write this step's (no pass over all pairs).
+            for &k in prev_touching.iter() {
+                hist.set(k as usize, ShearState::default());
             }
-            std::mem::swap(hist, hist_next);
+            for (o, &k) in pair_out.iter().zip(touching.iter()) {
+                hist.set(k as usize, o.history);
+            }
+            prev_touching.clear();
+            prev_touching.extend_from_slice(touching);
         }
         let h = &mut particles.hot;
         for (o, &k) in pair_out.iter().zip(touching.iter()) {

@@ -70,11 +70,6 @@ impl Vec3Cols {
         [&mut self.x, &mut self.y, &mut self.z]
     }
 
-    /// The three columns as vectors (to resize them).
-    pub fn cols_mut_vecs(&mut self) -> [&mut Vec<f64>; 3] {
-        [&mut self.x, &mut self.y, &mut self.z]
-    }
-
     pub fn cols(&self) -> [&[f64]; 3] {
         [&self.x, &self.y, &self.z]
     }
