@@ -31,6 +31,10 @@ impl HistoryCols {
         self.ks.len()
     }
 
+    pub fn is_empty(&self) -> bool {
+        self.ks.is_empty()
+    }
+
     #[inline]
     pub fn get(&self, k: usize) -> ShearState {
         ShearState {
