@@ -1,7 +1,8 @@
 //! A static compressed packing in the shear cell: servo and stress measurement agree.
 //!
 //! Contract: with the bottom platform at rest, the servo compresses the packing to the
-//! target stress; once it is static (kinetic energy below 1e-3 of the elastic energy),
+//! target stress; once it is static (kinetic pressure below 1e-5 of the target and the lid
+//! within 0.2 % of it for 5000 steps),
 //! (a) the lid stress equals the target within 1 %, and (b) the contact stress σzz that
 //! the measurement sphere reports, (1/V) Σ f ⊗ l over contacts inside it, equals the lid
 //! stress within 2 % (the tolerance). Without gravity a static packing carries a
@@ -15,9 +16,10 @@ use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec, BOTTOM};
 
 #[test]
 fn static_packing_contact_stress_equals_lid_stress() {
-    // V only sets the servo's speed limit here (the bottom is held still).
-    let mut spec = ShearCellSpec::seed(0.01, 2000.0, 2.0);
-    spec.servo_max_speed_ratio = 0.5;
+    // V only sets the lid's drag σA/V and speed limit here (the bottom is held still):
+    // 1 m/s, a drag that settles the packing within the step budget.
+    let mut spec = ShearCellSpec::seed(0.01, 2000.0, 1.0);
+    spec.servo_max_speed_ratio = 1.0;
     spec.impact_speed_m_per_s = Some(1.0);
     spec.steps_per_contact = 30.0;
     let mut cell = ShearCell::new(&spec).unwrap();
@@ -28,12 +30,22 @@ fn static_packing_contact_stress_equals_lid_stress() {
         }
     }
     let mut settled = false;
+    let mut quiet = 0;
     for _ in 0..1000 {
         cell.run(500).unwrap();
         let ke = cell.sim.particles.kinetic_energy();
-        if ke < 1e-3 * cell.sim.stats.elastic_energy
-            && (cell.lid_stress_pa / spec.sigma_n_pa - 1.0).abs() < 0.01
+        // Static: the kinetic pressure 2KE/(3V) is below 1e-5 of the target (rattlers
+        // in their cages keep some kinetic energy without a contact to lose it to) and
+        // the lid stress within 0.2 % of it, for ten checks (5000 steps) in a row.
+        let volume = cell.area() * cell.height();
+        if 2.0 * ke / (3.0 * volume) < 1e-5 * spec.sigma_n_pa
+            && (cell.lid_stress_pa / spec.sigma_n_pa - 1.0).abs() < 0.002
         {
+            quiet += 1;
+        } else {
+            quiet = 0;
+        }
+        if quiet == 10 {
             settled = true;
             break;
         }
@@ -58,6 +70,10 @@ fn static_packing_contact_stress_equals_lid_stress() {
             szz += s.stress_contact_pa[2][2] / 9.0;
         }
     }
+    eprintln!(
+        "lid {lid:.2} Pa, sphere σzz {szz:.2} Pa, ratio {:.4}",
+        szz / lid
+    );
     assert!((lid / spec.sigma_n_pa - 1.0).abs() < 0.01, "lid {lid}");
     assert!(
         (szz / lid - 1.0).abs() < 0.02,
