@@ -243,26 +243,7 @@ pub fn transient_ended(samples: &[f64], criteria: &SteadyStateCriteria) -> bool 
 mod tests {
     use super::*;
 
-    /// splitmix64 (Steele, Lea & Flood 2014) with Box–Muller normals: a seeded,
-    /// dependency-free source so every run sees the same numbers.
-    struct Rng(u64);
-    impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in (0, 1].
-        fn uniform(&mut self) -> f64 {
-            ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
-        }
-        fn normal(&mut self) -> f64 {
-            let (u1, u2) = (self.uniform(), self.uniform());
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        }
-    }
+    use crate::rng::Rng;
 
     /// Stationary AR(1): x₀ ~ N(0, σ²), x_t = ρ x_{t−1} + σ √(1 − ρ²) ε_t, so every
     /// x_t ~ N(0, σ²) and corr(x_t, x_{t+k}) = ρ^k.
@@ -289,7 +270,7 @@ mod tests {
     /// the blocking stderr estimates, and the SD of the replica means.
     fn replica_stderrs(seed: u64, rho: f64, replicas: usize) -> (f64, f64, f64) {
         let (n, sigma) = (1 << 15, 2.0);
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let (mut batch_ss, mut block_ss, mut means) = (0.0, 0.0, Vec::new());
         for _ in 0..replicas {
             let x = ar1(&mut rng, n, rho, sigma);
@@ -346,7 +327,7 @@ mod tests {
             "replica spread / analytic = {spread}"
         );
         // A single series: naive σ/√N is right for white noise, within its 4σ of 1.6%.
-        let x = ar1(&mut Rng(13), 1 << 15, 0.0, 1.0);
+        let x = ar1(&mut Rng::new(13), 1 << 15, 0.0, 1.0);
         let naive = blocking_levels(&x)[0].stderr;
         assert!((naive * (x.len() as f64).sqrt() - 1.0).abs() < 0.016);
     }
@@ -357,7 +338,7 @@ mod tests {
         // (256), g = 19 (ρ = 0.9) needs B > 290 (512). Estimated g scatters, so allow
         // one level either side.
         for (rho, expected) in [(0.0, 64), (0.8, 256), (0.9, 512)] {
-            let x = ar1(&mut Rng(14), 1 << 15, rho, 1.0);
+            let x = ar1(&mut Rng::new(14), 1 << 15, rho, 1.0);
             let b = blocking_mean_stderr(&x).expect("long enough").batch_len;
             assert!(
                 [expected / 2, expected, expected * 2].contains(&b),
@@ -366,7 +347,7 @@ mod tests {
         }
         // Far too short for ρ = 0.999 (g ≈ 2000): no level passes with 8 blocks.
         assert_eq!(
-            blocking_mean_stderr(&ar1(&mut Rng(15), 4096, 0.999, 1.0)),
+            blocking_mean_stderr(&ar1(&mut Rng::new(15), 4096, 0.999, 1.0)),
             None
         );
     }
@@ -375,7 +356,7 @@ mod tests {
     fn blocking_levels_agree_with_batch_means() {
         // For N = 2^k, level l is batch means with N / 2^l batches: same numbers up to
         // the round-off of repeated pair averaging (1e-12 relative).
-        let x = ar1(&mut Rng(16), 1 << 12, 0.5, 1.0);
+        let x = ar1(&mut Rng::new(16), 1 << 12, 0.5, 1.0);
         let levels = blocking_levels(&x);
         assert_eq!(levels.len(), 12);
         for l in &levels {
@@ -415,7 +396,7 @@ mod tests {
         // alone fails by chance with P(|t₁₈| > 3) ≈ 0.8%, so about 1.5% of windows fail
         // one of them; binomial SD over 200 windows ≈ 0.9%. Bound: ≤ 6% (12 windows).
         let criteria = SteadyStateCriteria::default();
-        let mut rng = Rng(21);
+        let mut rng = Rng::new(21);
         let failures = (0..200)
             .filter(|_| !transient_ended(&ar1(&mut rng, 20_000, 0.9, 1.0), &criteria))
             .count();
@@ -437,7 +418,7 @@ mod tests {
         // AR(1) (σ = 1, ρ = 0.9) plus a drift of 1.0 over 20 000 samples: the drift's
         // standard error is ≈ 0.11, so a 3σ test misses it with negligible probability.
         // Require ≥ 98% of 200 windows flagged.
-        let mut rng = Rng(22);
+        let mut rng = Rng::new(22);
         let flagged = (0..200)
             .filter(|_| {
                 let x = ar1(&mut rng, 20_000, 0.9, 1.0);
@@ -453,7 +434,7 @@ mod tests {
         // A start-up relaxation A e^{−t/τ} with τ = 2000 samples on top of the noise:
         // a window from t = 0 still holds it; one starting at 15τ (e^{−15} ≈ 3e-7 of
         // A = 5) does not.
-        let x = ar1(&mut Rng(23), 50_000, 0.9, 1.0);
+        let x = ar1(&mut Rng::new(23), 50_000, 0.9, 1.0);
         let relaxing: Vec<f64> = x
             .iter()
             .enumerate()

@@ -293,32 +293,14 @@ pub fn fluctuation_kinetic_stress(
 mod tests {
     use super::*;
 
-    /// splitmix64 (Steele, Lea & Flood 2014) with Box–Muller normals: a seeded,
-    /// dependency-free source so every run sees the same numbers.
-    struct Rng(u64);
-    impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in (0, 1].
-        fn uniform(&mut self) -> f64 {
-            ((self.next_u64() >> 11) + 1) as f64 / (1u64 << 53) as f64
-        }
-        fn normal(&mut self) -> f64 {
-            let (u1, u2) = (self.uniform(), self.uniform());
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        }
-        /// Uniform in the ball of radius `r` about `c`, by rejection.
-        fn in_ball(&mut self, c: [f64; 3], r: f64) -> [f64; 3] {
-            loop {
-                let p: [f64; 3] = std::array::from_fn(|_| 2.0 * self.uniform() - 1.0);
-                if p.iter().map(|x| x * x).sum::<f64>() <= 1.0 {
-                    return std::array::from_fn(|k| c[k] + r * p[k]);
-                }
+    use crate::rng::Rng;
+
+    /// A point uniform in the ball of centre `c` and radius `r` (rejection sampling).
+    fn in_ball(rng: &mut Rng, c: [f64; 3], r: f64) -> [f64; 3] {
+        loop {
+            let p: [f64; 3] = std::array::from_fn(|_| 2.0 * rng.uniform() - 1.0);
+            if p.iter().map(|x| x * x).sum::<f64>() <= 1.0 {
+                return std::array::from_fn(|k| c[k] + r * p[k]);
             }
         }
     }
@@ -357,8 +339,8 @@ mod tests {
         // Tolerance 1e-10 relative to |L|max = 25 1/s and |v0|: the data are exactly
         // affine, so only round-off (~1e-16 times the condition number of the scaled
         // design, here < 10) separates fit and truth.
-        let mut rng = Rng(1);
-        let mut x: Vec<[f64; 3]> = (0..60).map(|_| rng.in_ball(C, RM)).collect();
+        let mut rng = Rng::new(1);
+        let mut x: Vec<[f64; 3]> = (0..60).map(|_| in_ball(&mut rng, C, RM)).collect();
         let mut v: Vec<[f64; 3]> = x.iter().map(|&p| affine(p)).collect();
         let mut w: Vec<f64> = (0..60).map(|_| rng.uniform()).collect();
         // A wild outlier of weight 0 must not count: n stays 60.
@@ -419,8 +401,8 @@ mod tests {
         // with covariance σ² (AᵀA)⁻¹, so every one of the 12 coefficients lies within
         // 5 standard deviations except with probability ≈ 12 × 5.7e-7.
         let (n, sigma) = (2000, 0.02);
-        let mut rng = Rng(3);
-        let x: Vec<[f64; 3]> = (0..n).map(|_| rng.in_ball(C, RM)).collect();
+        let mut rng = Rng::new(3);
+        let x: Vec<[f64; 3]> = (0..n).map(|_| in_ball(&mut rng, C, RM)).collect();
         let v: Vec<[f64; 3]> = x
             .iter()
             .map(|&p| affine(p).map(|vi| vi + sigma * rng.normal()))
@@ -453,8 +435,8 @@ mod tests {
         // mean has sd 1/√400 = 0.05 and its mean square has sd √(2/400) = 0.071.
         // Bounds of 4 of those catch a biased or mis-scaled estimator.
         let (n, sigma, replicas) = (200, 0.05, 400);
-        let mut rng = Rng(4);
-        let x: Vec<[f64; 3]> = (0..n).map(|_| rng.in_ball(C, RM)).collect();
+        let mut rng = Rng::new(4);
+        let x: Vec<[f64; 3]> = (0..n).map(|_| in_ball(&mut rng, C, RM)).collect();
         let sd = coefficient_sd(&x, sigma)[3];
         let z: Vec<f64> = (0..replicas)
             .map(|_| {
@@ -473,8 +455,8 @@ mod tests {
 
     #[test]
     fn degenerate_input_is_an_error_not_a_panic() {
-        let mut rng = Rng(5);
-        let cloud: Vec<[f64; 3]> = (0..50).map(|_| rng.in_ball(C, RM)).collect();
+        let mut rng = Rng::new(5);
+        let cloud: Vec<[f64; 3]> = (0..50).map(|_| in_ball(&mut rng, C, RM)).collect();
         let v = vec![[0.0; 3]; 50];
         let err = |x: &[[f64; 3]]| fit_velocity_gradient(x, &v[..x.len()], None, C).err();
         assert_eq!(
@@ -554,8 +536,8 @@ mod tests {
     fn kinetic_stress_vanishes_for_an_affine_field() {
         // Residuals are round-off, ~1e-15 of |v| ≈ 3 m/s, so the stress is ~1e-30 of the
         // scale m|v|²/V; 1e-20 of that scale is a loose bound.
-        let mut rng = Rng(6);
-        let x: Vec<[f64; 3]> = (0..40).map(|_| rng.in_ball(C, RM)).collect();
+        let mut rng = Rng::new(6);
+        let x: Vec<[f64; 3]> = (0..40).map(|_| in_ball(&mut rng, C, RM)).collect();
         let v: Vec<[f64; 3]> = x.iter().map(|&p| affine(p)).collect();
         let m: Vec<f64> = (0..40).map(|_| 0.01 + 0.02 * rng.uniform()).collect();
         let f = fit(&x, &v, None);
@@ -571,11 +553,14 @@ mod tests {
         // quadruples c ± a (with +u) and c ± b (with −u), so Σu = 0 and Σ u (x − c)ᵀ = 0.
         // The fit then returns the affine field exactly and the stress must equal
         // (1/V) Σ f m u ⊗ u, to round-off (1e-12 relative).
-        let mut rng = Rng(7);
+        let mut rng = Rng::new(7);
         let (mut x, mut v, mut u) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..15 {
             let uk: [f64; 3] = std::array::from_fn(|_| 0.1 * rng.normal());
-            let (a, b) = (rng.in_ball([0.0; 3], RM), rng.in_ball([0.0; 3], RM));
+            let (a, b) = (
+                in_ball(&mut rng, [0.0; 3], RM),
+                in_ball(&mut rng, [0.0; 3], RM),
+            );
             for (d, sign) in [
                 (a, 1.0),
                 (a.map(|q| -q), 1.0),
