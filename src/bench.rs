@@ -103,7 +103,11 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         steps,
         wall_s,
         particle_steps_per_s: n as f64 * steps as f64 / wall_s,
-        kernel: "scalar".into(),
+        kernel: if cell.sim.config.simd {
+            format!("simd filter ({} lanes), scalar force", crate::kernel::LANES)
+        } else {
+            "scalar".into()
+        },
         contacts_per_particle: cell.sim.stats.contacts as f64 / n as f64,
         neighbor_builds: cell.sim.nlist.builds - builds0,
         stages,

@@ -69,6 +69,12 @@ impl Domain {
         ]
     }
 
+    /// Lengths of the periodic axes and their inverses (0 on open axes), for kernels
+    /// that apply the minimum image lane-wise.
+    pub fn image_lengths(&self) -> ([f64; 3], [f64; 3]) {
+        (self.len, self.inv_len)
+    }
+
     /// Map a coordinate into [lo, hi) along the periodic axes.
     #[inline]
     pub fn wrap_coord(&self, k: usize, x: f64) -> f64 {

@@ -106,6 +106,73 @@ pub fn filter(
     }
 }
 
+/// Lanes of the SIMD filter: f64x8 (AVX-512; `wide` falls back to narrower
+/// instructions on other CPUs with the same results).
+pub const LANES: usize = 8;
+
+/// Pass 1, SIMD: the same test as [`filter`] on `LANES` pairs at a time, the same
+/// arithmetic in the same order per pair, so the touching list is identical (held to the
+/// scalar path by `tests/simd_parity.rs`). The gathers are scalar loads into lanes
+/// (`wide` has no gather); the remainder runs through the scalar test.
+pub fn filter_simd(
+    nl: &NeighborList,
+    pos: &Vec3Cols,
+    radius: &[f64],
+    dom: &Domain,
+    out: &mut Vec<u32>,
+) {
+    use wide::f64x8;
+    let (len, inv) = dom.image_lengths();
+    let (lx, ly, lz) = (
+        f64x8::splat(len[0]),
+        f64x8::splat(len[1]),
+        f64x8::splat(len[2]),
+    );
+    let (ix, iy, iz) = (
+        f64x8::splat(inv[0]),
+        f64x8::splat(inv[1]),
+        f64x8::splat(inv[2]),
+    );
+    out.clear();
+    let n = nl.len();
+    let full = n - n % LANES;
+    let mut k0 = 0;
+    while k0 < full {
+        let gi = &nl.i[k0..k0 + LANES];
+        let gj = &nl.j[k0..k0 + LANES];
+        let lane = |col: &[f64], g: &[u32]| -> f64x8 {
+            f64x8::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l] as usize]))
+        };
+        let dx = lane(&pos.x, gi) - lane(&pos.x, gj);
+        let dy = lane(&pos.y, gi) - lane(&pos.y, gj);
+        let dz = lane(&pos.z, gi) - lane(&pos.z, gj);
+        let dx = dx - lx * (dx * ix).round();
+        let dy = dy - ly * (dy * iy).round();
+        let dz = dz - lz * (dz * iz).round();
+        let rsum = lane(radius, gi) + lane(radius, gj);
+        let d2 = dx * dx + dy * dy + dz * dz;
+        let mut mask = d2.simd_lt(rsum * rsum).to_bitmask();
+        while mask != 0 {
+            let l = mask.trailing_zeros() as usize;
+            out.push((k0 + l) as u32);
+            mask &= mask - 1;
+        }
+        k0 += LANES;
+    }
+    for k in full..n {
+        let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
+        let d = dom.min_image([
+            pos.x[i] - pos.x[j],
+            pos.y[i] - pos.y[j],
+            pos.z[i] - pos.z[j],
+        ]);
+        let rsum = radius[i] + radius[j];
+        if dot(d, d) < rsum * rsum {
+            out.push(k as u32);
+        }
+    }
+}
+
 /// The contact law for one touching pair `k` (scalar reference).
 #[inline(always)]
 fn pair_force<const FRICTION: bool, const DAMPING: bool>(

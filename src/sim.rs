@@ -56,6 +56,8 @@ pub struct SimConfig {
     pub check_every: u64,
     /// Passes over fewer items than this run serially (results are identical either way).
     pub parallel_min: usize,
+    /// Use the SIMD filter (`kernel::filter_simd`); off forces the scalar reference.
+    pub simd: bool,
 }
 
 impl SimConfig {
@@ -75,6 +77,7 @@ impl SimConfig {
             max_energy_gain: 0.05,
             check_every: 1000,
             parallel_min: 4096,
+            simd: true,
         }
     }
 }
@@ -597,14 +600,18 @@ impl Simulation {
             rotation: config.rotation,
             parallel_min: config.parallel_min,
         };
-        kernel::filter(
-            nlist,
-            &h.pos,
-            &c.radius,
-            domain,
-            config.parallel_min,
-            touching,
-        );
+        if config.simd && nlist.len() < config.parallel_min {
+            kernel::filter_simd(nlist, &h.pos, &c.radius, domain, touching);
+        } else {
+            kernel::filter(
+                nlist,
+                &h.pos,
+                &c.radius,
+                domain,
+                config.parallel_min,
+                touching,
+            );
+        }
         let tb = std::time::Instant::now();
         kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
         let tc = std::time::Instant::now();

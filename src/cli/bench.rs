@@ -16,6 +16,9 @@ pub struct Args {
     /// Print one JSON object per scene.
     #[arg(long)]
     json: bool,
+    /// Force the scalar reference kernel.
+    #[arg(long)]
+    scalar: bool,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -33,6 +36,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     for name in scenes {
         let r = pool.install(|| -> bagnold::Result<_> {
             let mut cell = prepare(&name)?;
+            cell.sim.config.simd = !a.scalar;
             let steps = a.steps.unwrap_or(if cell.sim.particles.len() > 10_000 {
                 1000
             } else {
