@@ -10,6 +10,7 @@ pub mod collide;
 pub mod contact;
 pub mod domain;
 pub mod error;
+pub mod figures;
 pub mod history;
 pub mod integrator;
 pub mod kernel;
