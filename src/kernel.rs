@@ -119,6 +119,44 @@ pub fn filter_simd(
     pos: &Vec3Cols,
     radius: &[f64],
     dom: &Domain,
+    parallel_min: usize,
+    out: &mut Vec<u32>,
+) {
+    out.clear();
+    let n = nl.len();
+    if n < parallel_min {
+        filter_simd_range(nl, pos, radius, dom, 0, n, out);
+    } else {
+        let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut v = Vec::new();
+                filter_simd_range(
+                    nl,
+                    pos,
+                    radius,
+                    dom,
+                    c * CHUNK,
+                    ((c + 1) * CHUNK).min(n),
+                    &mut v,
+                );
+                v
+            })
+            .collect();
+        for p in parts {
+            out.extend_from_slice(&p);
+        }
+    }
+}
+
+/// The SIMD test on pairs `start..end`, appending touching indices to `out`.
+fn filter_simd_range(
+    nl: &NeighborList,
+    pos: &Vec3Cols,
+    radius: &[f64],
+    dom: &Domain,
+    start: usize,
+    end: usize,
     out: &mut Vec<u32>,
 ) {
     use wide::f64x8;
@@ -133,10 +171,8 @@ pub fn filter_simd(
         f64x8::splat(inv[1]),
         f64x8::splat(inv[2]),
     );
-    out.clear();
-    let n = nl.len();
-    let full = n - n % LANES;
-    let mut k0 = 0;
+    let full = start + (end - start) / LANES * LANES;
+    let mut k0 = start;
     while k0 < full {
         let gi = &nl.i[k0..k0 + LANES];
         let gj = &nl.j[k0..k0 + LANES];
@@ -159,7 +195,7 @@ pub fn filter_simd(
         }
         k0 += LANES;
     }
-    for k in full..n {
+    for k in full..end {
         let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
         let d = dom.min_image([
             pos.x[i] - pos.x[j],

@@ -600,8 +600,15 @@ impl Simulation {
             rotation: config.rotation,
             parallel_min: config.parallel_min,
         };
-        if config.simd && nlist.len() < config.parallel_min {
-            kernel::filter_simd(nlist, &h.pos, &c.radius, domain, touching);
+        if config.simd {
+            kernel::filter_simd(
+                nlist,
+                &h.pos,
+                &c.radius,
+                domain,
+                config.parallel_min,
+                touching,
+            );
         } else {
             kernel::filter(
                 nlist,

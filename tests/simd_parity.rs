@@ -44,9 +44,12 @@ fn touching_lists_are_identical() {
             .unwrap();
         let (mut a, mut b) = (Vec::new(), Vec::new());
         filter(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut a);
-        filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, &mut b);
+        filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut b);
         assert!(!a.is_empty());
         assert_eq!(a, b, "seed {seed}");
+        // The parallel chunked path (chunks of 1024 pairs, tails inside each chunk).
+        filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, 1, &mut b);
+        assert_eq!(a, b, "seed {seed}, parallel chunks");
     }
 }
 
