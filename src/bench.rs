@@ -1,9 +1,11 @@
 //! The standard benchmark scenes, each a steady sheared state, and their timing.
 //!
-//! The scenes match the LAMMPS peer (`benches/peers/scenes.conf`): the seed cell
-//! (912 particles, d = 4 cm, Table 1 polystyrene) at 950 Pa and V = 3 m/s
-//! (`seed-dense`), at 25 kPa and V = 58 m/s (`seed-collisional`), and the collisional
-//! cell tiled 11 × 10 (`tiled-100k`, 100 320 particles). The time step is the peer's,
+//! The scenes are the profiles `profiles/bench-seed-dense.toml` and
+//! `profiles/bench-seed-collisional.toml` and match the LAMMPS peer
+//! (`benches/peers/scenes.conf`): the seed cell (912 particles, d = 4 cm, Table 1
+//! polystyrene) at 950 Pa and V = 3 m/s (`seed-dense`), at 25 kPa and V = 58 m/s
+//! (`seed-collisional`), and the collisional cell tiled 11 × 10 (`tiled-100k`,
+//! 100 320 particles). The time step is the peer's,
 //! tc/50 for two mean spheres at 1 m/s (5.73e-6 s), so both engines rebuild their lists
 //! as often. A scene is prepared by running it to a steady state (4 strain units), which
 //! is not timed.
@@ -13,16 +15,20 @@ use serde::Serialize;
 use crate::contact::hertz_contact_time;
 use crate::error::{Error, Result};
 use crate::material::PairCoeffs;
-use crate::scene::shear_cell::{ShearCell, ShearCellSpec};
+use crate::scene::shear_cell::ShearCell;
 
 pub const SCENES: [&str; 3] = ["seed-dense", "seed-collisional", "tiled-100k"];
 
+/// The scenes' profiles, compiled in so the benches run from any folder.
+const SEED_DENSE: &str = include_str!("../profiles/bench-seed-dense.toml");
+const SEED_COLLISIONAL: &str = include_str!("../profiles/bench-seed-collisional.toml");
+
 /// Build and prepare a scene.
 pub fn prepare(name: &str) -> Result<ShearCell> {
-    let (sigma, v, tiles) = match name {
-        "seed-dense" => (950.0, 3.0, (1, 1)),
-        "seed-collisional" => (25_000.0, 58.0, (1, 1)),
-        "tiled-100k" => (25_000.0, 58.0, (11, 10)),
+    let (text, tiles) = match name {
+        "seed-dense" => (SEED_DENSE, (1, 1)),
+        "seed-collisional" => (SEED_COLLISIONAL, (1, 1)),
+        "tiled-100k" => (SEED_COLLISIONAL, (11, 10)),
         _ => {
             return Err(Error::invalid(
                 "--scene",
@@ -31,7 +37,7 @@ pub fn prepare(name: &str) -> Result<ShearCell> {
             ))
         }
     };
-    let spec = ShearCellSpec::seed(0.04, sigma, v);
+    let spec = crate::profile::parse(text, &[])?.cell_spec();
     let mut cell = ShearCell::new(&spec)?;
     let m = &spec.material;
     let c = PairCoeffs::mix(m, m)?;
