@@ -190,7 +190,8 @@ pub struct TimeSpec {
     pub impact_speed_m_per_s: f64,
     /// Verlet skin in units of d.
     pub skin_d: f64,
-    /// Largest overlap tolerated, as a fraction of d, before the run is called unstable.
+    /// Largest overlap tolerated, as a fraction of the smaller radius in contact, before
+    /// the run is called unstable.
     pub max_overlap_ratio: f64,
 }
 
@@ -558,7 +559,7 @@ impl Profile {
                 "m/s (0: the shear velocity)"),
             ("time.skin_d", t.skin_d, OpenClosed(0.0, 1.0), "skin", "(in d)"),
             ("time.max_overlap_ratio", t.max_overlap_ratio, OpenClosed(0.0, 0.5), "fraction",
-                "of d"),
+                "of the smaller radius"),
             ("measure.sample_every_strain", s.sample_every_strain, Above(0.0), "strain", ""),
             ("measure.min_strain", s.min_strain, AtLeast(0.0), "strain", ""),
             ("measure.tol_shear_rate_rel", s.tol_shear_rate_rel, Above(0.0), "relative error", ""),

@@ -6,7 +6,9 @@
 //! - the steady window starts at the first sample past `min_strain`; while the window
 //!   fails the trend test ([`batch_means::transient_ended`] on γ̇, e and the lid stress:
 //!   halves agree and no drift, within 3 standard errors over 20 batches) its first
-//!   tenth is dropped and the test repeated at the next sample;
+//!   tenth is dropped and the test repeated, but the window always keeps the later half
+//!   of the run since `min_strain` (without that floor a long noisy run was trimmed to
+//!   its last 3–10 strain units);
 //! - averages and standard errors are batch means over the window (`batches` batches:
 //!   correlated samples are not independent);
 //! - the run stops when the window is steady, spans at least [`MIN_WINDOW_STRAIN`] of
@@ -171,8 +173,15 @@ pub fn run_to_steady(
             steady = [&g, &e, &lid]
                 .iter()
                 .all(|x| batch_means::transient_ended(x, &criteria));
-            if !steady && w.len() >= 2 * criteria.n_batches && k.is_multiple_of(10) {
-                // Drop the first tenth of the window; the audit restarts with it.
+            // Drop the first tenth of the window while it fails the trend test, but keep at
+            // least the later half of the run since min_strain: a long run must not be
+            // trimmed down to a few strain units that pass by being short.
+            let keep_from = 0.5 * (settings.min_strain + s.strain);
+            if !steady
+                && w.len() >= 2 * criteria.n_batches
+                && k.is_multiple_of(10)
+                && samples[k0 + w.len() / 10].strain <= keep_from
+            {
                 start = Some(k0 + w.len() / 10);
                 window_audit = Some(audit(cell));
             }
