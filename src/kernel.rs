@@ -56,7 +56,46 @@ pub struct PairOut {
     pub stiffness_energy: f64,
 }
 
-/// Pass 1: indices of the neighbour pairs that overlap now.
+/// The scalar overlap test of pair `k`: the reference the SIMD lanes reproduce.
+#[inline(always)]
+fn touches(nl: &NeighborList, pos: &Vec3Cols, radius: &[f64], dom: &Domain, k: usize) -> bool {
+    let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
+    let d = dom.min_image([
+        pos.x[i] - pos.x[j],
+        pos.y[i] - pos.y[j],
+        pos.z[i] - pos.z[j],
+    ]);
+    let rsum = radius[i] + radius[j];
+    dot(d, d) < rsum * rsum
+}
+
+/// Run `range(start, end, out)` over `0..n` serially, or in parallel chunks concatenated
+/// in order when `n >= parallel_min`: the output is the same either way.
+fn over_pairs(
+    n: usize,
+    parallel_min: usize,
+    out: &mut Vec<u32>,
+    range: impl Fn(usize, usize, &mut Vec<u32>) + Sync,
+) {
+    out.clear();
+    if n < parallel_min {
+        range(0, n, out);
+    } else {
+        let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut v = Vec::new();
+                range(c * CHUNK, ((c + 1) * CHUNK).min(n), &mut v);
+                v
+            })
+            .collect();
+        for p in parts {
+            out.extend_from_slice(&p);
+        }
+    }
+}
+
+/// Pass 1: indices of the neighbour pairs that overlap now (scalar reference).
 pub fn filter(
     nl: &NeighborList,
     pos: &Vec3Cols,
@@ -65,45 +104,13 @@ pub fn filter(
     parallel_min: usize,
     out: &mut Vec<u32>,
 ) {
-    let test = |k: usize| {
-        let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
-        let d = dom.min_image([
-            pos.x[i] - pos.x[j],
-            pos.y[i] - pos.y[j],
-            pos.z[i] - pos.z[j],
-        ]);
-        let rsum = radius[i] + radius[j];
-        dot(d, d) < rsum * rsum
-    };
-    out.clear();
-    let n = nl.len();
-    if n < parallel_min {
-        for (k, (&i, &j)) in nl.i.iter().zip(&nl.j).enumerate() {
-            let (i, j) = (i as usize, j as usize);
-            let d = dom.min_image([
-                pos.x[i] - pos.x[j],
-                pos.y[i] - pos.y[j],
-                pos.z[i] - pos.z[j],
-            ]);
-            let rsum = radius[i] + radius[j];
-            if dot(d, d) < rsum * rsum {
-                out.push(k as u32);
-            }
-        }
-    } else {
-        let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                (c * CHUNK..((c + 1) * CHUNK).min(n))
-                    .filter(|&k| test(k))
-                    .map(|k| k as u32)
-                    .collect()
-            })
-            .collect();
-        for p in parts {
-            out.extend_from_slice(&p);
-        }
-    }
+    over_pairs(nl.len(), parallel_min, out, |start, end, out| {
+        out.extend(
+            (start..end)
+                .filter(|&k| touches(nl, pos, radius, dom, k))
+                .map(|k| k as u32),
+        );
+    });
 }
 
 /// Lanes of the SIMD filter: f64x8 (AVX-512; `wide` falls back to narrower
@@ -122,31 +129,9 @@ pub fn filter_simd(
     parallel_min: usize,
     out: &mut Vec<u32>,
 ) {
-    out.clear();
-    let n = nl.len();
-    if n < parallel_min {
-        filter_simd_range(nl, pos, radius, dom, 0, n, out);
-    } else {
-        let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let mut v = Vec::new();
-                filter_simd_range(
-                    nl,
-                    pos,
-                    radius,
-                    dom,
-                    c * CHUNK,
-                    ((c + 1) * CHUNK).min(n),
-                    &mut v,
-                );
-                v
-            })
-            .collect();
-        for p in parts {
-            out.extend_from_slice(&p);
-        }
-    }
+    over_pairs(nl.len(), parallel_min, out, |start, end, out| {
+        filter_simd_range(nl, pos, radius, dom, start, end, out)
+    });
 }
 
 /// The SIMD test on pairs `start..end`, appending touching indices to `out`.
@@ -195,18 +180,11 @@ fn filter_simd_range(
         }
         k0 += LANES;
     }
-    for k in full..end {
-        let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
-        let d = dom.min_image([
-            pos.x[i] - pos.x[j],
-            pos.y[i] - pos.y[j],
-            pos.z[i] - pos.z[j],
-        ]);
-        let rsum = radius[i] + radius[j];
-        if dot(d, d) < rsum * rsum {
-            out.push(k as u32);
-        }
-    }
+    out.extend(
+        (full..end)
+            .filter(|&k| touches(nl, pos, radius, dom, k))
+            .map(|k| k as u32),
+    );
 }
 
 /// The contact law for one touching pair `k` (scalar reference).

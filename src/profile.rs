@@ -237,16 +237,18 @@ pub struct MeasureSpec {
 }
 
 impl Default for MeasureSpec {
+    /// The run rules' defaults, from the one place that states them.
     fn default() -> Self {
+        let r = crate::run::RunSettings::default();
         Self {
-            sphere_center_d: None,
-            sphere_radius_d: None,
-            sample_every_strain: 0.02,
-            min_strain: 3.0,
-            batches: 10,
-            tol_shear_rate_rel: 0.01,
-            tol_void_ratio_rel: 0.005,
-            max_strain: 40.0,
+            sphere_center_d: r.sphere.center_d,
+            sphere_radius_d: r.sphere.radius_d,
+            sample_every_strain: r.sample_every_strain,
+            min_strain: r.min_strain,
+            batches: r.batches,
+            tol_shear_rate_rel: r.tol_shear_rate_rel,
+            tol_void_ratio_rel: r.tol_void_ratio_rel,
+            max_strain: r.max_strain,
         }
     }
 }

@@ -600,25 +600,19 @@ impl Simulation {
             rotation: config.rotation,
             parallel_min: config.parallel_min,
         };
-        if config.simd {
-            kernel::filter_simd(
-                nlist,
-                &h.pos,
-                &c.radius,
-                domain,
-                config.parallel_min,
-                touching,
-            );
+        let filter = if config.simd {
+            kernel::filter_simd
         } else {
-            kernel::filter(
-                nlist,
-                &h.pos,
-                &c.radius,
-                domain,
-                config.parallel_min,
-                touching,
-            );
-        }
+            kernel::filter
+        };
+        filter(
+            nlist,
+            &h.pos,
+            &c.radius,
+            domain,
+            config.parallel_min,
+            touching,
+        );
         let tb = std::time::Instant::now();
         kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
         let tc = std::time::Instant::now();

@@ -11,30 +11,15 @@
 
 use std::collections::BTreeSet;
 
+mod common;
+use common::random_packing;
+
 use bagnold::domain::Domain;
 use bagnold::material::Material;
 use bagnold::neighbor::{morton_order, NeighborList};
 use bagnold::rng::Rng;
 use bagnold::sim::{SimConfig, Simulation};
 use bagnold::store::{Kind, ParticleInit, Particles};
-
-fn random_packing(n: usize, l: f64, seed: u64) -> Particles {
-    let mut rng = Rng::new(seed);
-    let mut p = Particles::new();
-    for _ in 0..n {
-        p.push(ParticleInit {
-            pos: [rng.range(0.0, l), rng.range(0.0, l), rng.range(0.0, l)],
-            vel: [0.0; 3],
-            omega: [0.0; 3],
-            radius: 0.02 * rng.range(0.81, 1.13),
-            density: 1095.0,
-            kind: Kind::Free,
-            material: 0,
-            group: 0,
-        });
-    }
-    p
-}
 
 fn brute_force(p: &Particles, dom: &Domain, skin: f64) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();

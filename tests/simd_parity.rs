@@ -9,12 +9,13 @@
 use std::collections::hash_map::DefaultHasher;
 use std::hash::Hasher;
 
+mod common;
+use common::random_packing;
+
 use bagnold::domain::Domain;
 use bagnold::kernel::{filter, filter_simd};
 use bagnold::neighbor::NeighborList;
-use bagnold::rng::Rng;
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
-use bagnold::store::{Kind, ParticleInit, Particles};
 
 #[test]
 fn touching_lists_are_identical() {
@@ -24,20 +25,7 @@ fn touching_lists_are_identical() {
         (3, 777, [false, false, false]),
     ] {
         let l = 0.3;
-        let mut rng = Rng::new(seed);
-        let mut p = Particles::new();
-        for _ in 0..n {
-            p.push(ParticleInit {
-                pos: [rng.range(0.0, l), rng.range(0.0, l), rng.range(0.0, l)],
-                vel: [0.0; 3],
-                omega: [0.0; 3],
-                radius: 0.02 * rng.range(0.81, 1.13),
-                density: 1095.0,
-                kind: Kind::Free,
-                material: 0,
-                group: 0,
-            });
-        }
+        let p = random_packing(n, l, seed);
         let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
         let mut nl = NeighborList::new(0.006);
         nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
