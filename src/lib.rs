@@ -18,6 +18,7 @@ pub mod material;
 pub mod measure;
 pub mod neighbor;
 pub mod output;
+pub mod paper;
 pub mod profile;
 pub mod rng;
 pub mod run;

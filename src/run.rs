@@ -59,7 +59,13 @@ pub struct Summary {
     pub sigma_n_target_pa: f64,
     pub lid_stress_pa: f64,
     pub lid_stress_pa_stderr: f64,
+    /// Exact time average of the lid stress over the window, every step counted (the
+    /// samples above are instantaneous and spiky in collisional flow). Without gravity the
+    /// mean vertical stress is the same at every height (momentum balance), so this is
+    /// the steady σn with no sampling noise beyond the window's finite length.
+    pub lid_stress_time_avg_pa: f64,
     pub tau_pa: f64,
+    pub tau_pa_stderr: f64,
     pub stress_ratio: f64,
     pub void_ratio: f64,
     pub void_ratio_stderr: f64,
@@ -69,6 +75,9 @@ pub struct Summary {
     pub gamma_dot_d_m_per_s: f64,
     pub inertial_number: f64,
     pub kinetic_stress_fraction: f64,
+    /// Largest overlap over the smaller radius seen in the steady window (Hertz theory
+    /// assumes it small; the run stops at the profile's `time.max_overlap_ratio`).
+    pub max_overlap_ratio: f64,
     pub d_m: f64,
     pub shear_velocity_m_per_s: f64,
     pub particles: usize,
@@ -110,6 +119,8 @@ struct Audit {
     damping: f64,
     friction: f64,
     stiffness: f64,
+    lid_stress_integral: f64,
+    time: f64,
 }
 
 fn audit(cell: &ShearCell) -> Audit {
@@ -120,6 +131,8 @@ fn audit(cell: &ShearCell) -> Audit {
         damping: l.damping_normal + l.damping_tangential,
         friction: l.friction_slip,
         stiffness: l.mindlin_stiffness,
+        lid_stress_integral: cell.lid_stress_integral,
+        time: cell.sim.time,
     }
 }
 
@@ -149,9 +162,13 @@ pub fn run_to_steady(
     let mut steady = false;
     let mut next = cell.strain + settings.sample_every_strain;
     let stop_reason;
+    let mut max_overlap = 0.0f64;
     loop {
         cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= next;
         cell.step()?;
+        if start.is_some() {
+            max_overlap = max_overlap.max(cell.sim.stats.max_overlap_ratio);
+        }
         if !cell.sim.record_contacts {
             continue;
         }
@@ -222,7 +239,7 @@ pub fn run_to_steady(
     let b = settings.batches;
     let (sig, sig_e) = mean_err(&col(|s| s.sigma_n_pa), b);
     let (lid, lid_e) = mean_err(&col(|s| s.lid_stress_pa), b);
-    let (tau, _) = mean_err(&col(|s| s.tau_pa), b);
+    let (tau, tau_e) = mean_err(&col(|s| s.tau_pa), b);
     let (e, e_e) = mean_err(&col(|s| s.void_ratio), b);
     let (phi, _) = mean_err(&col(|s| s.solid_fraction), b);
     let (g, g_e) = mean_err(&col(|s| s.shear_rate_per_s), b);
@@ -244,7 +261,10 @@ pub fn run_to_steady(
         sigma_n_target_pa: cell.target_sigma_pa,
         lid_stress_pa: lid,
         lid_stress_pa_stderr: lid_e,
+        lid_stress_time_avg_pa: (a1.lid_stress_integral - a0.lid_stress_integral)
+            / (a1.time - a0.time).max(f64::MIN_POSITIVE),
         tau_pa: tau,
+        tau_pa_stderr: tau_e,
         stress_ratio: tau / sig,
         void_ratio: e,
         void_ratio_stderr: e_e,
@@ -254,6 +274,7 @@ pub fn run_to_steady(
         gamma_dot_d_m_per_s: g * d,
         inertial_number: g * d / (sig / rho).sqrt(),
         kinetic_stress_fraction: kin / sig,
+        max_overlap_ratio: max_overlap,
         d_m: d,
         shear_velocity_m_per_s: cell.spec.shear_velocity_m_per_s,
         particles: cell.sim.particles.len(),

@@ -19,6 +19,10 @@ pub struct TargetSettings {
     pub void_ratio: f64,
     pub tolerance: f64,
     pub max_trials: usize,
+    /// Run settings of the trials after the first, strains counted from each trial's
+    /// start (`None`: the first trial's settings, again from each start). A trial that
+    /// continues from a steady state needs a shorter settling than a fresh packing.
+    pub retrial: Option<RunSettings>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -65,8 +69,9 @@ pub fn target_void_ratio(
         // the change of V, not the start-up.
         let mut settings = *run;
         if !trials.is_empty() {
-            settings.min_strain = cell.strain + run.min_strain;
-            settings.max_strain = cell.strain + run.max_strain;
+            settings = t.retrial.unwrap_or(*run);
+            settings.min_strain += cell.strain;
+            settings.max_strain += cell.strain;
         }
         let (summary, _) = run_to_steady(cell, &settings, |_, _| {})?;
         let trial = Trial {

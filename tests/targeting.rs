@@ -24,6 +24,7 @@ fn search(v0: f64) -> f64 {
         void_ratio: 0.9,
         tolerance: 0.01,
         max_trials: 8,
+        retrial: None,
     };
     let r = target_void_ratio(&mut cell, &run, &t, |_| {}).unwrap();
     let path: Vec<(f64, f64)> = r

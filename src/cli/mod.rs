@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod collide;
+mod paper;
 mod run;
 mod target;
 
@@ -28,6 +29,8 @@ enum Command {
     Bench(bench::Args),
     /// Find the shear velocity that gives a target void ratio at the profile's stress.
     Target(target::Args),
+    /// Reproduce the seed paper: Tables 2-3, Figures 3-5 and the cell-size check.
+    Paper(paper::Args),
 }
 
 pub fn run() -> bagnold::Result<()> {
@@ -37,5 +40,6 @@ pub fn run() -> bagnold::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Target(a) => target::run(a),
+        Command::Paper(a) => paper::run(a),
     }
 }

@@ -41,6 +41,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         void_ratio: a.void_ratio,
         tolerance: a.tolerance,
         max_trials: a.max_trials,
+        retrial: None,
     };
     let r = target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
         println!(

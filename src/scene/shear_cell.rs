@@ -392,6 +392,62 @@ impl ShearCell {
         })
     }
 
+    /// The same state at mean diameter `d_m`: every length scaled by s = d_m / d, velocities
+    /// kept, spins divided by s, time step and skin scaled by s, lid mass by s³ and its
+    /// drag by s² — the paper's "all particles were scaled by the same percentage" applied
+    /// to a running state. At fixed σn, density and modulus the dynamics are then
+    /// self-similar (the contact law has no other length; Eq. 2 scales exactly), which is
+    /// the paper's γ̇d collapse. Contact history starts afresh (it relaxes within a contact
+    /// time) and the energy ledger restarts at zero.
+    pub fn rescaled(&self, d_m: f64) -> Result<ShearCell> {
+        if !(d_m.is_finite() && d_m > 0.0) {
+            return Err(Error::invalid("particles.d_m", d_m, "a diameter > 0 m"));
+        }
+        let s = d_m / self.spec.d_m;
+        let src = &self.sim.particles;
+        let mut p = Particles::new();
+        for i in 0..src.len() {
+            let pos = src.hot.pos.get(i);
+            let w = src.hot.omega.get(i);
+            let c = &src.cold;
+            p.push(ParticleInit {
+                pos: [pos[0] * s, pos[1] * s, pos[2] * s],
+                vel: src.hot.vel.get(i),
+                omega: [w[0] / s, w[1] / s, w[2] / s],
+                radius: c.radius[i] * s,
+                density: self.spec.material.density_kg_m3,
+                kind: c.kind[i],
+                material: c.material[i],
+                group: c.group[i],
+            });
+        }
+        let (lx, ly) = (self.lx * s, self.ly * s);
+        let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
+        let mut config = self.sim.config;
+        config.dt *= s;
+        config.skin *= s;
+        let mut sim = Simulation::new(p, dom, self.sim.materials.clone(), vec![], config)?;
+        sim.reference_flow = self.sim.reference_flow.map(|f| HorizontalFlow {
+            u0: f.u0,
+            z0: f.z0 * s,
+            gradient: [f.gradient[0] / s, f.gradient[1] / s],
+        });
+        let mut spec = self.spec.clone();
+        spec.d_m = d_m;
+        Ok(ShearCell {
+            sim,
+            spec,
+            lx,
+            ly,
+            bottom_z: self.bottom_z * s,
+            lid_z: self.lid_z * s,
+            lid_mass: self.lid_mass * s * s * s,
+            lid_damping: self.lid_damping * s * s,
+            lid_stress_integral: self.lid_stress_integral * s,
+            ..self.clone()
+        })
+    }
+
     /// Change the shear velocity V mid-run (void-ratio targeting continues from the
     /// current state): the bottom platform, the lid's drag and speed limit, the reference
     /// flow and — when the time step follows V — the time step are updated together.

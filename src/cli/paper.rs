@@ -1,0 +1,131 @@
+//! `bagnold paper [--out DIR] [--quick]`: the seed paper's experiments in one command.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use bagnold::paper::{self, Group};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Output folder (default: out/paper, or out/paper-quick with --quick).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The reduced plan: fewer points, shorter windows, wider error bars (minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Worker threads; points run in parallel (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only these parts (repeatable): table2, table3, figure3, figure4, cell-size;
+    /// the points they continue from run too.
+    #[arg(long, value_name = "PART")]
+    only: Vec<String>,
+}
+
+fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
+    Ok(match name {
+        "table2" => vec![Group::Table2Loose, Group::Table2Dense],
+        "table3" => vec![Group::Table3],
+        "figure3" => vec![Group::Figure3],
+        "figure4" | "figure5" => vec![Group::Figure4],
+        "cell-size" => vec![Group::CellSize],
+        other => {
+            return Err(bagnold::Error::invalid(
+                "--only",
+                other,
+                "table2, table3, figure3, figure4, figure5 or cell-size",
+            ))
+        }
+    })
+}
+
+pub fn run(a: Args) -> bagnold::Result<()> {
+    let threads = match a.threads {
+        Some(0) => return Err(bagnold::Error::invalid("--threads", 0, ">= 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let figure4 = a.only.iter().any(|o| o == "figure4" || o == "figure5");
+    let mut keep: Vec<Group> = Vec::new();
+    for o in &a.only {
+        keep.extend(part_of(o)?);
+    }
+    let out = a.out.unwrap_or_else(|| {
+        PathBuf::from(if a.quick {
+            "out/paper-quick"
+        } else {
+            "out/paper"
+        })
+    });
+    let mut plan = paper::plan(a.quick);
+    if !keep.is_empty() {
+        plan = paper::prune(plan, &|p| {
+            keep.contains(&p.group) || (figure4 && paper::is_figure4(p))
+        });
+    }
+    let total = paper::count(&plan);
+    println!(
+        "bagnold paper{}: {total} state points on {threads} threads -> {}",
+        if a.quick { " --quick" } else { "" },
+        out.display()
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| bagnold::Error::Config(format!("thread pool: {e}")))?;
+    let wall = Instant::now();
+    let done = Mutex::new(0usize);
+    let outcome = pool.install(|| {
+        paper::execute(&plan, &|r| {
+            let mut n = done.lock().unwrap_or_else(|e| e.into_inner());
+            *n += 1;
+            let s = &r.summary;
+            println!(
+                "[{:>2}/{total}] {:<22} e = {:.3} ± {:.3}  γ̇d = {:.4} m/s  σn(lid) = {:.0} Pa  V = {:.2} m/s  {:.0} s  ({:.0} s in)",
+                *n,
+                r.id,
+                s.void_ratio,
+                s.void_ratio_stderr,
+                s.gamma_dot_d_m_per_s,
+                s.lid_stress_time_avg_pa,
+                s.shear_velocity_m_per_s,
+                r.wall_s,
+                wall.elapsed().as_secs_f64()
+            );
+        })
+    });
+    for f in &outcome.failures {
+        eprintln!("point {} failed: {}", f.id, f.message);
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    let analysis = paper::write_outputs(&out, &outcome, a.quick, wall_s, threads)?;
+    if let Some(f) = analysis.figure4_fit {
+        println!(
+            "Figure 4 slope (σn against γ̇, log-log): {:.3} ± {:.3} (95 %, {} points); paper: 2",
+            f.slope, f.slope_ci95, f.points
+        );
+    }
+    for (what, _, _, ours, theirs, read) in &analysis.worked {
+        println!("Figure 5, {what}: H = {ours:.3} m (paper's law {theirs:.3} m; paper reads about {read} m)");
+    }
+    println!(
+        "wall time {:.1} s ({:.1} min); report: {}",
+        wall_s,
+        wall_s / 60.0,
+        out.join("report.md").display()
+    );
+    if !outcome.failures.is_empty() {
+        return Err(bagnold::Error::Config(format!(
+            "{} of {total} points failed (listed in the report): {}",
+            outcome.failures.len(),
+            outcome
+                .failures
+                .iter()
+                .map(|f| f.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(())
+}
