@@ -15,7 +15,7 @@
 //!   strain, and the relative standard errors of γ̇ and e are below their tolerances (`stop_reason` "converged"), or at `max_strain`
 //!   ("max_strain").
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
@@ -52,7 +52,7 @@ impl Default for RunSettings {
 }
 
 /// What a run reports (`summary.json`).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
     pub sigma_n_pa: f64,
     pub sigma_n_pa_stderr: f64,

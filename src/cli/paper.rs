@@ -21,6 +21,9 @@ pub struct Args {
     /// the points they continue from run too.
     #[arg(long, value_name = "PART")]
     only: Vec<String>,
+    /// Redraw the report, CSVs and charts of DIR from its results.json (no simulation).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "only", "threads"])]
+    replot: Option<PathBuf>,
 }
 
 fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
@@ -41,6 +44,21 @@ fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
+    if let Some(dir) = &a.replot {
+        let saved = paper::load_results(&dir.join("results.json"))?;
+        let out = a.out.clone().unwrap_or_else(|| dir.clone());
+        let outcome = paper::Outcome {
+            results: saved.points,
+            failures: saved.failures,
+        };
+        paper::write_outputs(&out, &outcome, saved.quick, saved.wall_s, saved.threads)?;
+        println!(
+            "redrawn from {} -> {}",
+            dir.join("results.json").display(),
+            out.join("report.md").display()
+        );
+        return Ok(());
+    }
     let threads = match a.threads {
         Some(0) => return Err(bagnold::Error::invalid("--threads", 0, ">= 1")),
         Some(n) => n,

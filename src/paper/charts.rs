@@ -7,7 +7,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::report::{figure3_points, Analysis, REFERENCE_U, WORKED};
+use super::report::{figure3_points, figure3_series, Analysis, REFERENCE_U, WORKED};
 use super::PointResult;
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
@@ -33,6 +33,16 @@ fn log_range(v: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
         return 0.1..10.0;
     }
     lo / pad..hi * pad
+}
+
+/// A tick label without spurious decimals: 100000, 0.1, 2.5.
+fn tick(v: f64) -> String {
+    if v >= 10.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
 }
 
 type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -61,9 +71,11 @@ fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         .build_cartesian_2d(xr.clone().log_scale(), yr.log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("shear rate γ̇ (1/s)")
-        .y_desc("vertical normal stress σn (Pa)")
+        .x_desc("shear rate (1/s)")
+        .y_desc("vertical normal stress (Pa)")
         .label_style(("sans-serif", 16))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()?;
     chart.draw_series(pts.iter().map(|&(x, y, e)| {
         ErrorBar::new_horizontal(y, (x - e).max(x * 0.5), x, x + e, BLACK.stroke_width(1), 6)
@@ -118,7 +130,7 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
     let yr = log_range(pts.iter().map(|p| p.1).chain(heights), 1.8);
     let mut chart = ChartBuilder::on(root)
         .caption(
-            "Figure 5: flow thickness against Ūd (Eq. 4–5, e = 1.175)",
+            "Figure 5: flow thickness against mean velocity × d (Eq. 4–5)",
             ("sans-serif", 24),
         )
         .margin(16)
@@ -127,9 +139,11 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("Ūd (m²/s)")
+        .x_desc("mean velocity × d (m²/s)")
         .y_desc("flow thickness H (m)")
         .label_style(("sans-serif", 16))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()?;
     if let Some(f) = a.figure5_fit {
         // The fitted law traced in (Ūd, H): H from σn, γ̇d from the law, Ūd = γ̇d H / 2.
@@ -203,13 +217,13 @@ fn figure3<DB: DrawingBackend>(
     );
     let yr = log_range(
         pts.iter()
-            .flat_map(|r| [r.summary.lid_stress_time_avg_pa, r.summary.tau_pa])
+            .flat_map(|r| [r.summary.sigma_n_pa, r.summary.tau_pa])
             .chain([966.0]),
         1.6,
     );
     let mut chart = ChartBuilder::on(root)
         .caption(
-            "Figure 3: d = 1 mm, σn (filled) and τ (open) against γ̇",
+            "Figure 3: d = 1 mm, normal (filled) and shear (open) stress",
             ("sans-serif", 24),
         )
         .margin(16)
@@ -218,23 +232,22 @@ fn figure3<DB: DrawingBackend>(
         .build_cartesian_2d(xr.log_scale(), yr.log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("shear rate γ̇ (1/s)")
+        .x_desc("shear rate (1/s)")
         .y_desc("stress (Pa)")
         .label_style(("sans-serif", 16))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()?;
     let palette = [BLUE, RED, GREEN, MAGENTA, CYAN];
-    let mut targets: Vec<f64> = pts.iter().filter_map(|r| r.target_void_ratio).collect();
+    let mut targets: Vec<f64> = pts.iter().map(|r| figure3_series(r)).collect();
     targets.sort_by(f64::total_cmp);
     targets.dedup();
     for (k, &e) in targets.iter().enumerate() {
         let c = palette[k % palette.len()];
-        let set: Vec<&&PointResult> = pts
-            .iter()
-            .filter(|r| r.target_void_ratio == Some(e))
-            .collect();
+        let set: Vec<&&PointResult> = pts.iter().filter(|r| figure3_series(r) == e).collect();
         let sig: Vec<(f64, f64)> = set
             .iter()
-            .map(|r| (r.summary.shear_rate_per_s, r.summary.lid_stress_time_avg_pa))
+            .map(|r| (r.summary.shear_rate_per_s, r.summary.sigma_n_pa))
             .collect();
         let tau: Vec<(f64, f64)> = set
             .iter()

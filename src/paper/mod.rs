@@ -15,8 +15,9 @@
 //! run in parallel on the rayon pool; each point's result depends only on its path from
 //! the root, so the report is the same on any number of threads.
 //!
-//! `quick` trims the plan: one fresh packing per regime with the other rows rescaled from
-//! it, shorter windows, five Figure 4 points, at most two trials per target.
+//! `quick` trims the plan: the 1 cm and 1 mm rows rescaled from the 4 cm state, shorter
+//! windows, five Figure 4 points, one trial per state point (its e is reported against
+//! the target, within ±0.02 counted as converged).
 
 pub mod charts;
 pub mod report;
@@ -24,7 +25,7 @@ pub mod report;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::profile;
@@ -33,7 +34,7 @@ use crate::scene::shear_cell::ShearCell;
 use crate::target::{target_void_ratio, TargetSettings};
 
 /// Which table or figure a point belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Group {
     /// Table 2, rows A–C (950 Pa, e ≈ 1.18).
@@ -92,7 +93,7 @@ pub struct Point {
 }
 
 /// A point's measured result.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PointResult {
     pub id: String,
     pub group: Group,
@@ -103,6 +104,9 @@ pub struct PointResult {
     pub target_void_ratio: Option<f64>,
     pub trials: usize,
     pub converged: Option<bool>,
+    /// (V m/s, e) of each trial of a targeted point.
+    #[serde(default)]
+    pub trial_path: Vec<(f64, f64)>,
     pub summary: Summary,
     pub wall_s: f64,
 }
@@ -215,7 +219,7 @@ const HIGH_STRESS_OVERLAP: f64 = 0.35;
 /// first dilates and then compacts as slowly, measured), so only the diameter is changed
 /// on a running state. Dense states settle in a few strain and are continued.
 pub fn plan(quick: bool) -> Vec<Point> {
-    let (tol, trials) = if quick { (0.02, 2) } else { (0.005, 3) };
+    let (tol, trials) = if quick { (0.02, 1) } else { (0.005, 3) };
     let loose = |settle: f64, w: f64| window(settle, w, if quick { 0.2 } else { 0.25 });
     let dense = |settle: f64, w: f64| window(settle, w, 0.05);
     // A fresh loose packing: settle, then average; a retrial continues for less.
@@ -437,7 +441,7 @@ pub fn count(points: &[Point]) -> usize {
 }
 
 /// A point that could not be run (and the points that continue from it, skipped).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Failure {
     pub id: String,
     pub message: String,
@@ -445,7 +449,7 @@ pub struct Failure {
 }
 
 /// What a plan produced.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Outcome {
     pub results: Vec<PointResult>,
     pub failures: Vec<Failure>,
@@ -563,7 +567,7 @@ fn run_point(
     let mut run = p.run;
     run.min_strain += cell.strain;
     run.max_strain += cell.strain;
-    let (summary, trials, converged) = match p.target {
+    let (summary, trials, converged, trial_path) = match p.target {
         Some((e, tol, max_trials)) => {
             let t = TargetSettings {
                 void_ratio: e,
@@ -572,9 +576,19 @@ fn run_point(
                 retrial: Some(p.retrial),
             };
             let r = target_void_ratio(&mut cell, &run, &t, |_| {})?;
-            (r.summary, r.trials.len(), Some(r.converged))
+            let path = r
+                .trials
+                .iter()
+                .map(|t| (t.shear_velocity_m_per_s, t.void_ratio))
+                .collect();
+            (r.summary, r.trials.len(), Some(r.converged), path)
         }
-        None => (run_to_steady(&mut cell, &run, |_, _| {})?.0, 1, None),
+        None => (
+            run_to_steady(&mut cell, &run, |_, _| {})?.0,
+            1,
+            None,
+            vec![],
+        ),
     };
     let result = PointResult {
         id: p.id.clone(),
@@ -585,10 +599,33 @@ fn run_point(
         target_void_ratio: p.target.map(|t| t.0),
         trials,
         converged,
+        trial_path,
         summary,
         wall_s: wall.elapsed().as_secs_f64(),
     };
     Ok((cell, result))
+}
+
+/// What `results.json` holds: the run's settings and its outcome.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Saved {
+    pub quick: bool,
+    pub wall_s: f64,
+    pub threads: usize,
+    pub points: Vec<PointResult>,
+    pub failures: Vec<Failure>,
+}
+
+/// Read a `results.json` written by [`write_outputs`].
+pub fn load_results(path: &std::path::Path) -> Result<Saved> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        Error::Config(format!(
+            "{} is not a bagnold paper results.json: {e}",
+            path.display()
+        ))
+    })
 }
 
 /// Write `report.md`, the CSVs, `results.json` and the charts into `dir` (each file

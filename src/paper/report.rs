@@ -384,7 +384,7 @@ pub fn figure3_points(results: &[PointResult]) -> Vec<&PointResult> {
         .iter()
         .filter(|r| r.group == Group::Figure3 || ((r.id == "table2-c") || (r.id == "table2-g")))
         .collect();
-    let key = |r: &PointResult| r.target_void_ratio.unwrap_or(r.summary.void_ratio);
+    let key = figure3_series;
     v.sort_by(|a, b| {
         key(a).total_cmp(&key(b)).then(
             a.summary
@@ -393,6 +393,16 @@ pub fn figure3_points(results: &[PointResult]) -> Vec<&PointResult> {
         )
     });
     v
+}
+
+/// The void ratio series of Figure 3 a point belongs to: its target, or for the Table 2
+/// rows C and G (targeted at 1.18 and 0.826) the paper's Figure 3 states 1.175 and 0.826.
+pub fn figure3_series(r: &PointResult) -> f64 {
+    match r.id.as_str() {
+        "table2-c" => E_LOOSE,
+        "table2-g" => super::E_DENSE,
+        _ => r.target_void_ratio.unwrap_or(r.summary.void_ratio),
+    }
 }
 
 /// The cell-size check: the 912-particle Table 2 row E and the smaller cells.
@@ -568,18 +578,20 @@ pub fn markdown(
     );
     let _ = writeln!(
         w,
-        "| Point | target e | e | σn lid (Pa) | τ (Pa) | τ/σn | γ̇ (1/s) | trials |"
+        "| Point | series e | e | σn sphere (Pa) | σn lid (Pa) | τ (Pa) | τ/σn | γ̇ (1/s) | trials |"
     );
-    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
     for r in figure3_points(results) {
         let m = &r.summary;
         let _ = writeln!(
             w,
-            "| {} | {} | {:.3} ± {:.3} | {:.0} | {:.0} ± {:.0} | {:.3} | {:.1} ± {:.1} | {}{} |",
+            "| {} | {} | {:.3} ± {:.3} | {:.0} ± {:.0} | {:.0} | {:.0} ± {:.0} | {:.3} | {:.1} ± {:.1} | {}{} |",
             r.id,
-            r.target_void_ratio.map_or("—".into(), |e| format!("{e}")),
+            figure3_series(r),
             m.void_ratio,
             m.void_ratio_stderr,
+            m.sigma_n_pa,
+            m.sigma_n_pa_stderr,
             m.lid_stress_time_avg_pa,
             m.tau_pa,
             m.tau_pa_stderr,
@@ -639,7 +651,7 @@ pub fn markdown(
     let _ = writeln!(w, "## Every point\n");
     let _ = writeln!(
         w,
-        "| Point | start | V (m/s) | strain | window from | steady | trials | max overlap / r | energy closure | wall (s) |"
+        "| Point | start | V (m/s) | strain | window from | steady | trials (V → e) | max overlap / r | energy closure | wall (s) |"
     );
     let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|---|");
     for r in results {
@@ -653,7 +665,15 @@ pub fn markdown(
             m.strain,
             m.steady_from_strain,
             m.steady,
-            r.trials,
+            if r.trial_path.is_empty() {
+                r.trials.to_string()
+            } else {
+                r.trial_path
+                    .iter()
+                    .map(|(v, e)| format!("{v:.2} → {e:.3}"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            },
             m.max_overlap_ratio,
             m.energy_closure_rel,
             r.wall_s
