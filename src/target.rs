@@ -39,8 +39,12 @@ pub struct TargetResult {
     pub target_void_ratio: f64,
     pub tolerance: f64,
     pub converged: bool,
+    /// V of the reported trial: the converged one, or else the closest to the target.
     pub shear_velocity_m_per_s: f64,
     pub trials: Vec<Trial>,
+    /// Index into `trials` of the reported trial.
+    pub best_trial: usize,
+    /// The reported trial's full summary.
     pub summary: Summary,
 }
 
@@ -62,6 +66,7 @@ pub fn target_void_ratio(
         return Err(Error::invalid("--tolerance", t.tolerance, "a value > 0"));
     }
     let mut trials: Vec<Trial> = Vec::new();
+    let mut best: Option<(usize, Summary)> = None;
     let mut points: Vec<(f64, f64)> = Vec::new(); // (ln V, e)
     loop {
         let v = cell.spec.shear_velocity_m_per_s;
@@ -85,13 +90,23 @@ pub fn target_void_ratio(
         trials.push(trial);
         points.push((v.ln(), summary.void_ratio));
         let miss = t.void_ratio - summary.void_ratio;
+        let closer = best
+            .as_ref()
+            .is_none_or(|(_, b)| miss.abs() < (t.void_ratio - b.void_ratio).abs());
+        if closer {
+            best = Some((trials.len() - 1, summary));
+        }
         if miss.abs() <= t.tolerance || trials.len() >= t.max_trials {
+            // Not converged: report the trial closest to the target, not the last one
+            // (single windows scatter by ±0.01–0.03 in e).
+            let (k, summary) = best.take().expect("one trial has run");
             return Ok(TargetResult {
                 target_void_ratio: t.void_ratio,
                 tolerance: t.tolerance,
                 converged: miss.abs() <= t.tolerance,
-                shear_velocity_m_per_s: v,
+                shear_velocity_m_per_s: trials[k].shear_velocity_m_per_s,
                 trials,
+                best_trial: k,
                 summary,
             });
         }
