@@ -572,3 +572,38 @@ fn random_sequential(
     }
     Some(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh cell (no contact history yet) rescaled by an exact power of two runs the
+    /// same trajectory, scaled: positions ×s and velocities equal, bitwise.
+    #[test]
+    fn rescaled_by_a_power_of_two_is_the_same_run() {
+        let mut a = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0)).unwrap();
+        let mut b = a.rescaled(0.01).unwrap();
+        assert_eq!(b.spec.d_m, 0.01);
+        a.run(300).unwrap();
+        b.run(300).unwrap();
+        let (pa, pb) = (&a.sim.particles, &b.sim.particles);
+        assert_eq!(pa.len(), pb.len());
+        for i in 0..pa.len() {
+            let (xa, xb) = (pa.hot.pos.get(i), pb.hot.pos.get(i));
+            let (va, vb) = (pa.hot.vel.get(i), pb.hot.vel.get(i));
+            for k in 0..3 {
+                assert_eq!((xa[k] * 0.25).to_bits(), xb[k].to_bits(), "particle {i}");
+                assert_eq!(va[k].to_bits(), vb[k].to_bits(), "particle {i}");
+            }
+        }
+        assert_eq!((a.lid_z * 0.25).to_bits(), b.lid_z.to_bits());
+        assert_eq!(a.strain.to_bits(), b.strain.to_bits());
+    }
+
+    #[test]
+    fn rescaled_rejects_a_bad_diameter() {
+        let a = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0)).unwrap();
+        let e = a.rescaled(-1.0).unwrap_err().to_string();
+        assert!(e.contains("particles.d_m"), "{e}");
+    }
+}
