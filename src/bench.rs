@@ -110,7 +110,7 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         wall_s,
         particle_steps_per_s: n as f64 * steps as f64 / wall_s,
         kernel: if cell.sim.config.simd {
-            format!("simd filter ({} lanes), scalar force", crate::kernel::LANES)
+            format!("simd filter and force ({} lanes)", crate::kernel::LANES)
         } else {
             "scalar".into()
         },

@@ -2,13 +2,15 @@
 //! stiffness it was stored with (needed to book the energy the incremental Mindlin law
 //! creates or destroys when ks changes with the overlap).
 
+use crate::real::Real;
 use crate::store::Vec3Cols;
 
-/// History of one contact. `ks == 0` means "no contact last step".
+/// History of one contact (or of a lane of contacts). `ks == 0` means "no contact last
+/// step".
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ShearState {
-    pub shear: [f64; 3],
-    pub ks: f64,
+pub struct ShearState<R: Real = f64> {
+    pub shear: [R; 3],
+    pub ks: R,
 }
 
 /// History columns aligned with a list of contacts (neighbour pairs, or particles for a

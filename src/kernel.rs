@@ -13,12 +13,14 @@
 
 use rayon::prelude::*;
 
-use crate::contact::{hertz_mindlin, ContactInput};
+use crate::contact::hertz_mindlin::{law, ContactInput, LawCoeffs};
 use crate::domain::Domain;
 use crate::history::{HistoryCols, ShearState};
-use crate::material::PairTable;
+use crate::material::{PairCoeffs, PairTable};
 use crate::neighbor::NeighborList;
-use crate::store::{self, cross, dot, Vec3Cols};
+pub use crate::real::LANES;
+use crate::real::{cross, dot, scale, sub, Real, SimdReal, V3};
+use crate::store::Vec3Cols;
 
 /// Work items per parallel task.
 const CHUNK: usize = 1024;
@@ -37,23 +39,6 @@ pub struct PairView<'a> {
     pub rotation: bool,
     /// Below this many items a pass runs serially (rayon's fork–join costs microseconds).
     pub parallel_min: usize,
-}
-
-/// The law's result for one touching pair, what the scatter needs.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PairOut {
-    pub force: [f64; 3],
-    pub torque_i: [f64; 3],
-    pub torque_j: [f64; 3],
-    pub history: ShearState,
-    pub point: [f64; 3],
-    pub branch: [f64; 3],
-    pub overlap_ratio: f64,
-    pub elastic_energy: f64,
-    pub damping_power_n: f64,
-    pub damping_power_t: f64,
-    pub slip_energy: f64,
-    pub stiffness_energy: f64,
 }
 
 /// The scalar overlap test of pair `k`: the reference the SIMD lanes reproduce.
@@ -113,10 +98,6 @@ pub fn filter(
     });
 }
 
-/// Lanes of the SIMD filter: f64x8 (AVX-512; `wide` falls back to narrower
-/// instructions on other CPUs with the same results).
-pub const LANES: usize = 8;
-
 /// Pass 1, SIMD: the same test as [`filter`] on `LANES` pairs at a time, the same
 /// arithmetic in the same order per pair, so the touching list is identical (held to the
 /// scalar path by `tests/simd_parity.rs`). The gathers are scalar loads into lanes
@@ -144,7 +125,7 @@ fn filter_simd_range(
     end: usize,
     out: &mut Vec<u32>,
 ) {
-    use wide::f64x8;
+    use crate::real::SimdReal as f64x8;
     let (len, inv) = dom.image_lengths();
     let (lx, ly, lz) = (
         f64x8::splat(len[0]),
@@ -187,71 +168,117 @@ fn filter_simd_range(
     );
 }
 
-/// The contact law for one touching pair `k` (scalar reference).
+/// What the law reads of one touching pair (or of a lane of pairs), gathered from the
+/// particle columns and the pair's history.
+#[derive(Clone, Copy, Debug)]
+struct PairIn<R: Real> {
+    pos_i: V3<R>,
+    pos_j: V3<R>,
+    vel_i: V3<R>,
+    vel_j: V3<R>,
+    omega_i: V3<R>,
+    omega_j: V3<R>,
+    r_i: R,
+    r_j: R,
+    m_i: R,
+    m_j: R,
+    old: ShearState<R>,
+    coeffs: LawCoeffs<R>,
+}
+
+/// The law's result for one touching pair (`R = f64`) or a block of [`LANES`] of them
+/// (`R = SimdReal`, the force pass's output record [`PairOut`]): what the scatter needs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairResult<R: Real> {
+    pub force: V3<R>,
+    pub torque_i: V3<R>,
+    pub torque_j: V3<R>,
+    pub history: ShearState<R>,
+    pub point: V3<R>,
+    pub branch: V3<R>,
+    pub overlap_ratio: R,
+    pub elastic_energy: R,
+    pub damping_power_n: R,
+    pub damping_power_t: R,
+    pub slip_energy: R,
+    pub stiffness_energy: R,
+}
+
+/// The force pass's output: touching pair `c` is lane `c % LANES` of block `c / LANES`.
+/// Field-major, so the SIMD path writes each field with one vector store and every field
+/// of a block is one 64-byte cache line: fields a step does not need (torques without
+/// rotation, history without friction, contact points unless recording) are never
+/// touched.
+pub type PairOut = PairResult<SimdReal>;
+
+/// Which fields of [`PairOut`] the force pass writes.
+#[derive(Clone, Copy, Debug)]
+struct Writes {
+    torques: bool,
+    history: bool,
+    geometry: bool,
+}
+
+/// Contact geometry and kinematics of a pair, then the law (paper Eq. 1–3): one formula
+/// for the scalar path and the SIMD lanes.
 #[inline(always)]
-fn pair_force<const FRICTION: bool, const DAMPING: bool>(
-    v: &PairView,
-    nl: &NeighborList,
-    hist: &HistoryCols,
-    k: usize,
-) -> PairOut {
-    let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
-    let (pos, vel, omega) = (v.pos, v.vel, v.omega);
-    let d = v.domain.min_image([
-        pos.x[i] - pos.x[j],
-        pos.y[i] - pos.y[j],
-        pos.z[i] - pos.z[j],
-    ]);
-    let (ri, rj) = (v.radius[i], v.radius[j]);
+fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
+    p: &PairIn<R>,
+    image: &(V3<R>, V3<R>),
+    dt: R,
+    rotation: bool,
+) -> PairResult<R> {
+    let (len, inv) = image;
+    let d = sub(p.pos_i, p.pos_j);
+    // Minimum image, as `Domain::min_image`.
+    let d = [
+        d[0] - len[0] * (d[0] * inv[0]).round(),
+        d[1] - len[1] * (d[1] * inv[1]).round(),
+        d[2] - len[2] * (d[2] * inv[2]).round(),
+    ];
+    let (ri, rj) = (p.r_i, p.r_j);
     let rsum = ri + rj;
     let dist = dot(d, d).sqrt();
-    let n = store::scale(d, 1.0 / dist);
+    let n = scale(d, R::splat(1.0) / dist);
     let overlap = rsum - dist;
     // Contact point on the plane of the overlap lens, arms from each centre.
-    let ai = ri - 0.5 * overlap;
-    let aj = rj - 0.5 * overlap;
-    let mut vrel = [
-        vel.x[i] - vel.x[j],
-        vel.y[i] - vel.y[j],
-        vel.z[i] - vel.z[j],
-    ];
-    if v.rotation {
+    let half = R::splat(0.5);
+    let ai = ri - half * overlap;
+    let aj = rj - half * overlap;
+    let mut vrel = sub(p.vel_i, p.vel_j);
+    if rotation {
         let wsum = [
-            ai * omega.x[i] + aj * omega.x[j],
-            ai * omega.y[i] + aj * omega.y[j],
-            ai * omega.z[i] + aj * omega.z[j],
+            ai * p.omega_i[0] + aj * p.omega_j[0],
+            ai * p.omega_i[1] + aj * p.omega_j[1],
+            ai * p.omega_i[2] + aj * p.omega_j[2],
         ];
-        vrel = store::sub(vrel, cross(wsum, n));
+        vrel = sub(vrel, cross(wsum, n));
     }
-    let (mi, mj) = (v.mass[i], v.mass[j]);
+    let (mi, mj) = (p.m_i, p.m_j);
     let inp = ContactInput {
         n,
         overlap,
         r_eff: ri * rj / rsum,
         m_eff: mi * mj / (mi + mj),
         vrel,
-        dt: v.dt,
+        dt,
     };
-    let coeffs = v.table.get(v.material[i], v.material[j]);
-    let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, hist.get(k));
+    let out = law::<R, FRICTION, DAMPING>(&p.coeffs, &inp, p.old);
     let f = out.force;
-    let (torque_i, torque_j) = if FRICTION && v.rotation {
+    let zero = [R::splat(0.0); 3];
+    let (torque_i, torque_j) = if FRICTION && rotation {
         // Torque about each centre: (contact point − centre) × force.
         let nxf = cross(n, f);
-        (store::scale(nxf, -ai), store::scale(nxf, -aj))
+        (scale(nxf, -ai), scale(nxf, -aj))
     } else {
-        ([0.0; 3], [0.0; 3])
+        (zero, zero)
     };
-    PairOut {
+    PairResult {
         force: f,
         torque_i,
         torque_j,
         history: out.history,
-        point: [
-            pos.x[i] - ai * n[0],
-            pos.y[i] - ai * n[1],
-            pos.z[i] - ai * n[2],
-        ],
+        point: sub(p.pos_i, scale(n, ai)),
         branch: d,
         overlap_ratio: overlap / ri.min(rj),
         elastic_energy: out.elastic_energy,
@@ -262,26 +289,199 @@ fn pair_force<const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
-/// Pass 2: the law for every touching pair, `out[c]` for `touching[c]`.
+/// Gather pair `k`'s inputs (scalar).
+#[inline(always)]
+fn gather_one(v: &PairView, nl: &NeighborList, hist: &HistoryCols, k: usize) -> PairIn<f64> {
+    let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
+    PairIn {
+        pos_i: v.pos.get(i),
+        pos_j: v.pos.get(j),
+        vel_i: v.vel.get(i),
+        vel_j: v.vel.get(j),
+        omega_i: v.omega.get(i),
+        omega_j: v.omega.get(j),
+        r_i: v.radius[i],
+        r_j: v.radius[j],
+        m_i: v.mass[i],
+        m_j: v.mass[j],
+        old: hist.get(k),
+        coeffs: LawCoeffs::splat(v.table.get(v.material[i], v.material[j])),
+    }
+}
+
+/// Gather the inputs of the `LANES` pairs `ks` into lanes: one scalar load per lane and
+/// field (`wide` has no gather), once per block.
+#[inline(always)]
+fn gather_lanes(
+    v: &PairView,
+    nl: &NeighborList,
+    hist: &HistoryCols,
+    ks: &[u32; LANES],
+    uniform: Option<&LawCoeffs<SimdReal>>,
+) -> PairIn<SimdReal> {
+    let gi: [usize; LANES] = std::array::from_fn(|l| nl.i[ks[l] as usize] as usize);
+    let gj: [usize; LANES] = std::array::from_fn(|l| nl.j[ks[l] as usize] as usize);
+    let gk: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
+    let lane = |col: &[f64], g: &[usize; LANES]| -> SimdReal {
+        SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l]]))
+    };
+    let lane3 = |c: &Vec3Cols, g: &[usize; LANES]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
+    let coeffs = match uniform {
+        Some(c) => *c,
+        None => {
+            let per: [&PairCoeffs; LANES] =
+                std::array::from_fn(|l| v.table.get(v.material[gi[l]], v.material[gj[l]]));
+            let f = |get: fn(&PairCoeffs) -> f64| {
+                SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| get(per[l])))
+            };
+            LawCoeffs {
+                k_hertz: f(|c| c.k_hertz),
+                kt_coef: f(|c| c.kt_coef),
+                mu: f(|c| c.mu),
+                gamma_n: f(|c| c.gamma_n),
+                gamma_t: f(|c| c.gamma_t),
+            }
+        }
+    };
+    PairIn {
+        pos_i: lane3(v.pos, &gi),
+        pos_j: lane3(v.pos, &gj),
+        vel_i: lane3(v.vel, &gi),
+        vel_j: lane3(v.vel, &gj),
+        omega_i: lane3(v.omega, &gi),
+        omega_j: lane3(v.omega, &gj),
+        r_i: lane(v.radius, &gi),
+        r_j: lane(v.radius, &gj),
+        m_i: lane(v.mass, &gi),
+        m_j: lane(v.mass, &gj),
+        old: ShearState {
+            shear: lane3(&hist.shear, &gk),
+            ks: lane(&hist.ks, &gk),
+        },
+        coeffs,
+    }
+}
+
+/// Store a block's results (the fields `w` asks for).
+#[inline(always)]
+fn store_block(o: &mut PairOut, r: &PairResult<SimdReal>, w: Writes) {
+    o.force = r.force;
+    if w.torques {
+        o.torque_i = r.torque_i;
+        o.torque_j = r.torque_j;
+    }
+    if w.history {
+        o.history = r.history;
+    }
+    if w.geometry {
+        o.point = r.point;
+        o.branch = r.branch;
+    }
+    o.overlap_ratio = r.overlap_ratio;
+    o.elastic_energy = r.elastic_energy;
+    o.damping_power_n = r.damping_power_n;
+    o.damping_power_t = r.damping_power_t;
+    o.slip_energy = r.slip_energy;
+    o.stiffness_energy = r.stiffness_energy;
+}
+
+/// Store one pair's results in lane `l` of block `o`.
+#[inline(always)]
+fn store_lane(o: &mut PairOut, l: usize, r: &PairResult<f64>, w: Writes) {
+    let put = |x: &mut SimdReal, v: f64| x.as_mut_array()[l] = v;
+    let put3 = |x: &mut V3<SimdReal>, v: V3<f64>| {
+        for c in 0..3 {
+            x[c].as_mut_array()[l] = v[c];
+        }
+    };
+    put3(&mut o.force, r.force);
+    if w.torques {
+        put3(&mut o.torque_i, r.torque_i);
+        put3(&mut o.torque_j, r.torque_j);
+    }
+    if w.history {
+        put3(&mut o.history.shear, r.history.shear);
+        put(&mut o.history.ks, r.history.ks);
+    }
+    if w.geometry {
+        put3(&mut o.point, r.point);
+        put3(&mut o.branch, r.branch);
+    }
+    put(&mut o.overlap_ratio, r.overlap_ratio);
+    put(&mut o.elastic_energy, r.elastic_energy);
+    put(&mut o.damping_power_n, r.damping_power_n);
+    put(&mut o.damping_power_t, r.damping_power_t);
+    put(&mut o.slip_energy, r.slip_energy);
+    put(&mut o.stiffness_energy, r.stiffness_energy);
+}
+
+/// Pass 2 over one run of touching pairs (`touching.len() <= out.len() * LANES`), SIMD
+/// blocks of `LANES` then the scalar path for the tail, or the scalar path throughout.
+fn forces_range<const FRICTION: bool, const DAMPING: bool>(
+    v: &PairView,
+    nl: &NeighborList,
+    hist: &HistoryCols,
+    touching: &[u32],
+    out: &mut [PairOut],
+    simd: bool,
+    w: Writes,
+) {
+    let (len, inv) = v.domain.image_lengths();
+    let full = if simd { touching.len() / LANES } else { 0 };
+    if full > 0 {
+        let image = (len.map(SimdReal::splat), inv.map(SimdReal::splat));
+        let dt = SimdReal::splat(v.dt);
+        // One material pair (the usual case): the coefficients are the same in every lane.
+        let uniform = (v.table.len() == 1).then(|| LawCoeffs::splat(v.table.get(0, 0)));
+        for (o, ks) in out.iter_mut().zip(touching.chunks_exact(LANES)) {
+            let ks: &[u32; LANES] = ks.try_into().expect("chunk of LANES");
+            let p = gather_lanes(v, nl, hist, ks, uniform.as_ref());
+            let r = pair_law::<SimdReal, FRICTION, DAMPING>(&p, &image, dt, v.rotation);
+            store_block(o, &r, w);
+        }
+    }
+    for (c, &k) in touching.iter().enumerate().skip(full * LANES) {
+        let p = gather_one(v, nl, hist, k as usize);
+        let r = pair_law::<f64, FRICTION, DAMPING>(&p, &(len, inv), v.dt, v.rotation);
+        store_lane(&mut out[c / LANES], c % LANES, &r, w);
+    }
+}
+
+/// Pass 2: the law for every touching pair, lane `c % LANES` of `out[c / LANES]` for
+/// `touching[c]`; SIMD lanes when `simd`, else the scalar reference (the same bits).
+/// `record` asks for the contact points and branch vectors too.
 pub fn forces<const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
     hist: &HistoryCols,
     touching: &[u32],
+    simd: bool,
+    record: bool,
     out: &mut Vec<PairOut>,
 ) {
-    out.resize(touching.len(), PairOut::default());
+    let w = Writes {
+        torques: FRICTION && v.rotation,
+        history: FRICTION,
+        geometry: record,
+    };
+    out.resize(touching.len().div_ceil(LANES), PairOut::default());
     if touching.len() < v.parallel_min {
-        for (o, &k) in out.iter_mut().zip(touching) {
-            *o = pair_force::<FRICTION, DAMPING>(v, nl, hist, k as usize);
-        }
+        forces_range::<FRICTION, DAMPING>(v, nl, hist, touching, out, simd, w);
     } else {
-        out.par_chunks_mut(CHUNK)
+        out.par_chunks_mut(CHUNK / LANES)
             .zip(touching.par_chunks(CHUNK))
-            .for_each(|(o, t)| {
-                for (oo, &k) in o.iter_mut().zip(t) {
-                    *oo = pair_force::<FRICTION, DAMPING>(v, nl, hist, k as usize);
-                }
-            });
+            .for_each(|(o, t)| forces_range::<FRICTION, DAMPING>(v, nl, hist, t, o, simd, w));
     }
+}
+
+/// Lane `l` of `x`.
+#[inline(always)]
+pub fn lane(x: &SimdReal, l: usize) -> f64 {
+    x.as_array()[l]
+}
+
+/// Lane `l` of each component of `x`.
+#[inline(always)]
+pub fn lane3(x: &V3<SimdReal>, l: usize) -> [f64; 3] {
+    [x[0].as_array()[l], x[1].as_array()[l], x[2].as_array()[l]]
 }

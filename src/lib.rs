@@ -19,6 +19,7 @@ pub mod measure;
 pub mod neighbor;
 pub mod output;
 pub mod profile;
+pub mod real;
 pub mod rng;
 pub mod run;
 pub mod scene;

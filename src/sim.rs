@@ -17,7 +17,7 @@ use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::history::{HistoryCols, ShearState};
-use crate::kernel::{self, PairOut, PairView};
+use crate::kernel::{self, PairOut, PairView, LANES};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::store::{cross, dot, Kind, Particles};
@@ -56,7 +56,8 @@ pub struct SimConfig {
     pub check_every: u64,
     /// Passes over fewer items than this run serially (results are identical either way).
     pub parallel_min: usize,
-    /// Use the SIMD filter (`kernel::filter_simd`); off forces the scalar reference.
+    /// Use the SIMD kernels (`kernel::filter_simd` and the SIMD lanes of
+    /// `kernel::forces`); off forces the scalar reference. The results are bitwise equal.
     pub simd: bool,
 }
 
@@ -157,7 +158,7 @@ pub struct Simulation {
     /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
     hist: HistoryCols,
     /// Pairs that touched in the last force pass (their history entries are the only
-    /// nonzero ones), and scratch of the force passes.
+    /// nonzero ones), and scratch of the force passes (`pair_out`: blocks of `LANES`).
     prev_touching: Vec<u32>,
     touching: Vec<u32>,
     pair_out: Vec<PairOut>,
@@ -614,7 +615,15 @@ impl Simulation {
             touching,
         );
         let tb = std::time::Instant::now();
-        kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
+        kernel::forces::<FRICTION, DAMPING>(
+            &view,
+            nlist,
+            hist,
+            touching,
+            config.simd,
+            *record_contacts,
+            pair_out,
+        );
         let tc = std::time::Instant::now();
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
@@ -624,36 +633,42 @@ impl Simulation {
             for &k in prev_touching.iter() {
                 hist.set(k as usize, ShearState::default());
             }
-            for (o, &k) in pair_out.iter().zip(touching.iter()) {
-                hist.set(k as usize, o.history);
+            for (c, &k) in touching.iter().enumerate() {
+                let (o, l) = (&pair_out[c / LANES], c % LANES);
+                let s = ShearState {
+                    shear: kernel::lane3(&o.history.shear, l),
+                    ks: kernel::lane(&o.history.ks, l),
+                };
+                hist.set(k as usize, s);
             }
             prev_touching.clear();
             prev_touching.extend_from_slice(touching);
         }
         let h = &mut particles.hot;
-        for (o, &k) in pair_out.iter().zip(touching.iter()) {
+        for (c, &k) in touching.iter().enumerate() {
+            let (o, l) = (&pair_out[c / LANES], c % LANES);
             let (i, j) = (nlist.i[k as usize] as usize, nlist.j[k as usize] as usize);
-            let f = o.force;
+            let f = kernel::lane3(&o.force, l);
             h.force.add(i, f);
             h.force.add(j, store::scale(f, -1.0));
             if FRICTION && config.rotation {
-                h.torque.add(i, o.torque_i);
-                h.torque.add(j, o.torque_j);
+                h.torque.add(i, kernel::lane3(&o.torque_i, l));
+                h.torque.add(j, kernel::lane3(&o.torque_j, l));
             }
             stats.contacts += 1;
-            stats.max_overlap_ratio = stats.max_overlap_ratio.max(o.overlap_ratio);
-            stats.elastic_energy += o.elastic_energy;
-            stats.damping_power_n += o.damping_power_n;
-            stats.damping_power_t += o.damping_power_t;
-            stats.slip_energy += o.slip_energy;
-            stats.stiffness_energy += o.stiffness_energy;
+            stats.max_overlap_ratio = stats.max_overlap_ratio.max(kernel::lane(&o.overlap_ratio, l));
+            stats.elastic_energy += kernel::lane(&o.elastic_energy, l);
+            stats.damping_power_n += kernel::lane(&o.damping_power_n, l);
+            stats.damping_power_t += kernel::lane(&o.damping_power_t, l);
+            stats.slip_energy += kernel::lane(&o.slip_energy, l);
+            stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
             if *record_contacts {
                 contacts.push(ContactRecord {
                     i: i as u32,
                     j: j as u32,
                     force: f,
-                    point: o.point,
-                    branch: o.branch,
+                    point: kernel::lane3(&o.point, l),
+                    branch: kernel::lane3(&o.branch, l),
                 });
             }
         }

@@ -12,43 +12,43 @@
 
 use crate::history::ShearState;
 use crate::material::PairCoeffs;
-use crate::store::{dot, norm, scale, sub};
+use crate::real::{add, dot, norm, scale, select3, sub, Real, V3};
 
-/// What the law needs of one touching pair. `n` points from body j to body i; `vrel` is the
-/// velocity of i's contact point relative to j's.
+/// What the law needs of one touching pair (or of a lane of pairs). `n` points from body j
+/// to body i; `vrel` is the velocity of i's contact point relative to j's.
 #[derive(Clone, Copy, Debug)]
-pub struct ContactInput {
-    pub n: [f64; 3],
-    pub overlap: f64,
-    pub r_eff: f64,
-    pub m_eff: f64,
-    pub vrel: [f64; 3],
-    pub dt: f64,
+pub struct ContactInput<R: Real = f64> {
+    pub n: V3<R>,
+    pub overlap: R,
+    pub r_eff: R,
+    pub m_eff: R,
+    pub vrel: V3<R>,
+    pub dt: R,
 }
 
 /// The law's result. `force` acts on i (and −`force` on j), at the contact point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactOutput {
-    pub force: [f64; 3],
+pub struct ContactOutput<R: Real = f64> {
+    pub force: V3<R>,
     /// History to store for the next step: the elastic shear force (in the contact
     /// plane) and the shear stiffness it was stored with.
-    pub history: ShearState,
+    pub history: ShearState<R>,
     /// Elastic normal force magnitude (Eq. 1a), ≥ 0.
-    pub fn_elastic: f64,
+    pub fn_elastic: R,
     /// Total normal force magnitude (elastic + viscous), ≥ 0.
-    pub fn_total: f64,
-    pub sliding: bool,
+    pub fn_total: R,
+    pub sliding: R::Mask,
     /// Power dissipated by the normal and shear dashpots (W, ≥ 0 up to the no-tension cap).
-    pub damping_power_n: f64,
-    pub damping_power_t: f64,
+    pub damping_power_n: R,
+    pub damping_power_t: R,
     /// Energy dissipated by Coulomb slip this step (J, ≥ 0).
-    pub slip_energy: f64,
+    pub slip_energy: R,
     /// Elastic energy stored in the normal and shear springs (J).
-    pub elastic_energy: f64,
+    pub elastic_energy: R,
     /// Energy the shear spring gains when ks changes under a stored force (J, signed):
     /// |Fs|²/2 (1/ks_new − 1/ks_old). The incremental law (Eq. 1b) keeps Fs when the
     /// overlap, and with it ks, changes, so it is not conservative; this books it.
-    pub stiffness_energy: f64,
+    pub stiffness_energy: R,
 }
 
 /// Which optional parts of the law a scene uses, fixed for a whole run so the pair loop
@@ -59,14 +59,53 @@ pub struct LawParts {
     pub damping: bool,
 }
 
-/// Evaluate the contact law (paper Eq. 1–3). `FRICTION` and `DAMPING` remove the shear
-/// spring and the dashpots at compile time when a scene does not use them.
+/// The coefficients the law reads (a subset of [`PairCoeffs`]), per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct LawCoeffs<R: Real = f64> {
+    pub k_hertz: R,
+    pub kt_coef: R,
+    pub mu: R,
+    pub gamma_n: R,
+    pub gamma_t: R,
+}
+
+impl<R: Real> LawCoeffs<R> {
+    /// The same coefficients in every lane.
+    #[inline(always)]
+    pub fn splat(c: &PairCoeffs) -> Self {
+        Self {
+            k_hertz: R::splat(c.k_hertz),
+            kt_coef: R::splat(c.kt_coef),
+            mu: R::splat(c.mu),
+            gamma_n: R::splat(c.gamma_n),
+            gamma_t: R::splat(c.gamma_t),
+        }
+    }
+}
+
+/// Evaluate the contact law (paper Eq. 1–3) for one pair: the scalar reference, the same
+/// formula as the SIMD kernel's ([`law`] at `f64`). `FRICTION` and `DAMPING` remove the
+/// shear spring and the dashpots at compile time when a scene does not use them.
 #[inline(always)]
 pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
     c: &PairCoeffs,
     inp: &ContactInput,
     old: ShearState,
 ) -> ContactOutput {
+    law::<f64, FRICTION, DAMPING>(&LawCoeffs::splat(c), inp, old)
+}
+
+/// The contact law (paper Eq. 1–3), written once for a pair (`R = f64`) or a lane of
+/// pairs (`R = SimdReal`). Every branch of the law is a select on a mask computed the same
+/// way on both types, and every operation is IEEE-exact in a fixed order, so a lane gives
+/// the scalar result bit for bit (`tests/simd_parity.rs`).
+#[inline(always)]
+pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
+    c: &LawCoeffs<R>,
+    inp: &ContactInput<R>,
+    old: ShearState<R>,
+) -> ContactOutput<R> {
+    let zero = R::splat(0.0);
     let n = inp.n;
     let delta = inp.overlap;
     let sqrt_rd = (inp.r_eff * delta).sqrt();
@@ -77,7 +116,7 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
     let mut out = ContactOutput {
         fn_elastic: fn_el,
         // Normal elastic energy ∫Fn dδ = (2/5) Fn δ.
-        elastic_energy: 0.4 * fn_el * delta,
+        elastic_energy: R::splat(0.4) * fn_el * delta,
         ..Default::default()
     };
 
@@ -85,7 +124,7 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
     let damp_scale = if DAMPING {
         inp.m_eff.sqrt() * sqrt_rd.sqrt()
     } else {
-        0.0
+        zero
     };
 
     // Normal: Eq. 3a, limited so that the total is never attractive.
@@ -102,41 +141,38 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
         // Keep the stored force in the current contact plane, with its magnitude.
         let shear_old = old.shear;
         let s_mag = norm(shear_old);
-        let mut fs = sub(shear_old, scale(n, dot(shear_old, n)));
+        let fs = sub(shear_old, scale(n, dot(shear_old, n)));
         let p_mag = norm(fs);
-        if p_mag > 0.0 {
-            fs = scale(fs, s_mag / p_mag);
-        }
+        let fs = select3(p_mag.gt(zero), scale(fs, s_mag / p_mag), fs);
         // Eq. 1b with Eq. 2b: ΔFs = −ks vt dt, ks = 8G*√(R*δ).
         let ks = c.kt_coef * sqrt_rd;
-        if old.ks > 0.0 && ks > 0.0 {
-            out.stiffness_energy = 0.5 * s_mag * s_mag * (1.0 / ks - 1.0 / old.ks);
-        }
-        fs = sub(fs, scale(vt, ks * inp.dt));
+        let had_ks = R::and(old.ks.gt(zero), ks.gt(zero));
+        let s_gain = R::splat(0.5) * s_mag * s_mag * (R::splat(1.0) / ks - R::splat(1.0) / old.ks);
+        out.stiffness_energy = R::select(had_ks, s_gain, zero);
+        let fs = sub(fs, scale(vt, ks * inp.dt));
         // Eq. 1c: Coulomb limit on the elastic normal force.
         let limit = c.mu * fn_el;
         let f_mag = norm(fs);
-        if f_mag > limit {
-            out.sliding = true;
-            let kept = if f_mag > 0.0 { limit / f_mag } else { 0.0 };
-            // Energy lost to slip: the friction force μFn times the slip (|Ft| − μFn)/ks.
-            // The force applied this step is the capped one, so in steady sliding this is
-            // exactly μFn vt dt; booking the spring's shed energy (|Ft|² − (μFn)²)/(2ks)
-            // instead over-counts by ks (vt dt)²/2 per step (energy closure 5e-2 at
-            // 50 steps per contact, measured).
-            out.slip_energy = limit * (f_mag - limit) / ks;
-            fs = scale(fs, kept);
-        }
-        if ks > 0.0 {
-            out.elastic_energy += 0.5 * dot(fs, fs) / ks;
-        }
+        let sliding = f_mag.gt(limit);
+        out.sliding = sliding;
+        let kept = R::select(f_mag.gt(zero), limit / f_mag, zero);
+        // Energy lost to slip: the friction force μFn times the slip (|Ft| − μFn)/ks.
+        // The force applied this step is the capped one, so in steady sliding this is
+        // exactly μFn vt dt; booking the spring's shed energy (|Ft|² − (μFn)²)/(2ks)
+        // instead over-counts by ks (vt dt)²/2 per step (energy closure 5e-2 at
+        // 50 steps per contact, measured).
+        out.slip_energy = R::select(sliding, limit * (f_mag - limit) / ks, zero);
+        let fs = select3(sliding, scale(fs, kept), fs);
+        let e = out.elastic_energy;
+        out.elastic_energy = R::select(ks.gt(zero), e + R::splat(0.5) * dot(fs, fs) / ks, e);
         out.history = ShearState { shear: fs, ks };
-        force = [force[0] + fs[0], force[1] + fs[1], force[2] + fs[2]];
+        force = add(force, fs);
         // Eq. 3b: shear dashpot only while the contact sticks.
-        if DAMPING && !out.sliding {
+        if DAMPING {
+            let sticks = R::not(sliding);
             let ct = c.gamma_t * damp_scale;
-            force = sub(force, scale(vt, ct));
-            out.damping_power_t = ct * dot(vt, vt);
+            force = select3(sticks, sub(force, scale(vt, ct)), force);
+            out.damping_power_t = R::select(sticks, ct * dot(vt, vt), zero);
         }
     }
     out.force = force;
