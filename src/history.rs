@@ -51,6 +51,11 @@ impl HistoryCols {
         self.ks[k] = s.ks;
     }
 
+    pub fn push(&mut self, s: ShearState) {
+        self.shear.push(s.shear);
+        self.ks.push(s.ks);
+    }
+
     /// New index k takes old entry `order[k]`.
     pub fn permute(&mut self, order: &[usize]) {
         let old = self.clone();

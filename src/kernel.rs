@@ -289,9 +289,24 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
-/// Gather pair `k`'s inputs (scalar).
+/// Last step's history of the touching pairs: pair `c` of the pass finds its state at
+/// `src[c]` of the compact columns `cols` (whose last entry is zero, for new contacts).
+/// Without friction `src` is empty and nothing is read.
+#[derive(Clone, Copy, Debug)]
+pub struct OldHistory<'a> {
+    pub cols: &'a HistoryCols,
+    pub src: &'a [u32],
+}
+
+/// Gather pair `k`'s inputs (scalar); its old history at `src` of `hist`.
 #[inline(always)]
-fn gather_one(v: &PairView, nl: &NeighborList, hist: &HistoryCols, k: usize) -> PairIn<f64> {
+fn gather_one<const FRICTION: bool>(
+    v: &PairView,
+    nl: &NeighborList,
+    hist: &HistoryCols,
+    src: u32,
+    k: usize,
+) -> PairIn<f64> {
     let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
     PairIn {
         pos_i: v.pos.get(i),
@@ -304,7 +319,11 @@ fn gather_one(v: &PairView, nl: &NeighborList, hist: &HistoryCols, k: usize) -> 
         r_j: v.radius[j],
         m_i: v.mass[i],
         m_j: v.mass[j],
-        old: hist.get(k),
+        old: if FRICTION {
+            hist.get(src as usize)
+        } else {
+            ShearState::default()
+        },
         coeffs: LawCoeffs::splat(v.table.get(v.material[i], v.material[j])),
     }
 }
@@ -312,16 +331,16 @@ fn gather_one(v: &PairView, nl: &NeighborList, hist: &HistoryCols, k: usize) -> 
 /// Gather the inputs of the `LANES` pairs `ks` into lanes: one scalar load per lane and
 /// field (`wide` has no gather), once per block.
 #[inline(always)]
-fn gather_lanes(
+fn gather_lanes<const FRICTION: bool>(
     v: &PairView,
     nl: &NeighborList,
     hist: &HistoryCols,
+    src: &[u32],
     ks: &[u32; LANES],
     uniform: Option<&LawCoeffs<SimdReal>>,
 ) -> PairIn<SimdReal> {
     let gi: [usize; LANES] = std::array::from_fn(|l| nl.i[ks[l] as usize] as usize);
     let gj: [usize; LANES] = std::array::from_fn(|l| nl.j[ks[l] as usize] as usize);
-    let gk: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
     let lane = |col: &[f64], g: &[usize; LANES]| -> SimdReal {
         SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l]]))
     };
@@ -354,9 +373,14 @@ fn gather_lanes(
         r_j: lane(v.radius, &gj),
         m_i: lane(v.mass, &gi),
         m_j: lane(v.mass, &gj),
-        old: ShearState {
-            shear: lane3(&hist.shear, &gk),
-            ks: lane(&hist.ks, &gk),
+        old: if FRICTION {
+            let gs: [usize; LANES] = std::array::from_fn(|l| src[l] as usize);
+            ShearState {
+                shear: lane3(&hist.shear, &gs),
+                ks: lane(&hist.ks, &gs),
+            }
+        } else {
+            ShearState::default()
         },
         coeffs,
     }
@@ -421,6 +445,7 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
     hist: &HistoryCols,
+    src: &[u32],
     touching: &[u32],
     out: &mut [PairOut],
     simd: bool,
@@ -433,15 +458,17 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
         let dt = SimdReal::splat(v.dt);
         // One material pair (the usual case): the coefficients are the same in every lane.
         let uniform = (v.table.len() == 1).then(|| LawCoeffs::splat(v.table.get(0, 0)));
-        for (o, ks) in out.iter_mut().zip(touching.chunks_exact(LANES)) {
+        for (b, (o, ks)) in out.iter_mut().zip(touching.chunks_exact(LANES)).enumerate() {
             let ks: &[u32; LANES] = ks.try_into().expect("chunk of LANES");
-            let p = gather_lanes(v, nl, hist, ks, uniform.as_ref());
+            let s = if FRICTION { &src[b * LANES..(b + 1) * LANES] } else { &[] };
+            let p = gather_lanes::<FRICTION>(v, nl, hist, s, ks, uniform.as_ref());
             let r = pair_law::<SimdReal, FRICTION, DAMPING>(&p, &image, dt, v.rotation);
             store_block(o, &r, w);
         }
     }
     for (c, &k) in touching.iter().enumerate().skip(full * LANES) {
-        let p = gather_one(v, nl, hist, k as usize);
+        let s = if FRICTION { src[c] } else { 0 };
+        let p = gather_one::<FRICTION>(v, nl, hist, s, k as usize);
         let r = pair_law::<f64, FRICTION, DAMPING>(&p, &(len, inv), v.dt, v.rotation);
         store_lane(&mut out[c / LANES], c % LANES, &r, w);
     }
@@ -453,7 +480,7 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
 pub fn forces<const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
-    hist: &HistoryCols,
+    old: OldHistory,
     touching: &[u32],
     simd: bool,
     record: bool,
@@ -465,13 +492,36 @@ pub fn forces<const FRICTION: bool, const DAMPING: bool>(
         geometry: record,
     };
     out.resize(touching.len().div_ceil(LANES), PairOut::default());
+    let hist = old.cols;
     if touching.len() < v.parallel_min {
-        forces_range::<FRICTION, DAMPING>(v, nl, hist, touching, out, simd, w);
+        forces_range::<FRICTION, DAMPING>(v, nl, hist, old.src, touching, out, simd, w);
     } else {
         out.par_chunks_mut(CHUNK / LANES)
             .zip(touching.par_chunks(CHUNK))
-            .for_each(|(o, t)| forces_range::<FRICTION, DAMPING>(v, nl, hist, t, o, simd, w));
+            .enumerate()
+            .for_each(|(c, (o, t))| {
+                let src = if FRICTION {
+                    &old.src[c * CHUNK..c * CHUNK + t.len()]
+                } else {
+                    &[]
+                };
+                forces_range::<FRICTION, DAMPING>(v, nl, hist, src, t, o, simd, w)
+            });
     }
+}
+
+/// The histories the force pass wrote for its `n` touching pairs, as compact columns
+/// in pair order, plus the zero entry for pairs without history (see [`OldHistory`]).
+pub fn collect_history(out: &[PairOut], n: usize, cols: &mut HistoryCols) {
+    let col = |get: &dyn Fn(&PairOut) -> &SimdReal, dst: &mut Vec<f64>| {
+        dst.clear();
+        dst.extend(out.iter().flat_map(|o| get(o).to_array()).take(n));
+        dst.push(0.0);
+    };
+    col(&|o| &o.history.shear[0], &mut cols.shear.x);
+    col(&|o| &o.history.shear[1], &mut cols.shear.y);
+    col(&|o| &o.history.shear[2], &mut cols.shear.z);
+    col(&|o| &o.history.ks, &mut cols.ks);
 }
 
 /// Lane `l` of `x`.

@@ -11,8 +11,6 @@
 //!    per step outside the loops;
 //! 4. half kick; energy ledger and stability checks.
 
-use std::collections::HashMap;
-
 use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
@@ -155,12 +153,15 @@ pub struct Simulation {
     /// Contact history per wall, per particle (current order).
     wall_hist: Vec<HistoryCols>,
     pub nlist: NeighborList,
-    /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
-    hist: HistoryCols,
-    /// Pairs that touched in the last force pass (their history entries are the only
-    /// nonzero ones), and scratch of the force passes (`pair_out`: blocks of `LANES`).
+    /// Contact history, compact: `prev_hist[c]` is the state of pair `prev_touching[c]`
+    /// (the pairs that touched in the last force pass, ascending; shear force on
+    /// `nlist.i`), plus one zero entry at the end. Pairs not listed have no history.
     prev_touching: Vec<u32>,
+    prev_hist: HistoryCols,
+    /// Scratch of the force passes: the touching pairs, where each finds its history in
+    /// `prev_hist`, and the law's results (`pair_out`: blocks of `LANES`).
     touching: Vec<u32>,
+    hist_src: Vec<u32>,
     pair_out: Vec<PairOut>,
     pub config: SimConfig,
     pub time: f64,
@@ -236,9 +237,10 @@ impl Simulation {
             walls,
             wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
-            hist: HistoryCols::default(),
             prev_touching: Vec::new(),
+            prev_hist: HistoryCols::default(),
             touching: Vec::new(),
+            hist_src: Vec::new(),
             pair_out: Vec::new(),
             config,
             time: 0.0,
@@ -303,19 +305,6 @@ impl Simulation {
 
     /// Force a neighbour rebuild (and reorder) now, keeping contact history.
     pub fn rebuild(&mut self) -> Result<()> {
-        let ids = &self.particles.cold.id;
-        // Save history by particle ids: value is the shear force on the lower id.
-        let mut saved: HashMap<(u32, u32), ShearState> = HashMap::new();
-        for k in 0..self.nlist.len() {
-            let mut s = self.hist.get(k);
-            if s != ShearState::default() {
-                let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-                if a > b {
-                    s.shear = store::scale(s.shear, -1.0);
-                }
-                saved.insert((a.min(b), a.max(b)), s);
-            }
-        }
         // Wrap positions into the periodic box.
         let dom = self.domain;
         for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
@@ -332,28 +321,74 @@ impl Simulation {
                 &self.domain,
                 self.config.skin,
             )?;
+            // Relabels the old list too, so its pairs below are in the new order.
             self.apply_order(&order);
         }
+        let saved = self.saved_history();
         let p = &self.particles;
         self.nlist
             .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
         self.built_at = self.time;
-        let ids = &self.particles.cold.id;
-        self.hist = HistoryCols::zeros(self.nlist.len());
-        // Pair indices changed: the restored entries are now the nonzero ones.
+        self.restore_history(&saved);
+        Ok(())
+    }
+
+    /// The nonzero histories of the old list's pairs, bucketed by the pair's lower particle
+    /// index (CSR: pairs of `lo` are `start[lo]..start[lo + 1]` of `(hi, state)`), each as
+    /// the shear force on `lo`.
+    fn saved_history(&self) -> (Vec<u32>, Vec<(u32, ShearState)>) {
+        let n = self.particles.len();
+        let mut keyed: Vec<(u32, u32, ShearState)> = Vec::with_capacity(self.prev_touching.len());
+        for (c, &k) in self.prev_touching.iter().enumerate() {
+            let mut s = self.prev_hist.get(c);
+            if s == ShearState::default() {
+                continue;
+            }
+            let (i, j) = (self.nlist.i[k as usize], self.nlist.j[k as usize]);
+            if i > j {
+                s.shear = store::scale(s.shear, -1.0);
+            }
+            keyed.push((i.min(j), i.max(j), s));
+        }
+        let mut start = vec![0u32; n + 1];
+        for &(lo, _, _) in &keyed {
+            start[lo as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut bucket = vec![(0u32, ShearState::default()); keyed.len()];
+        for &(lo, hi, s) in &keyed {
+            bucket[fill[lo as usize] as usize] = (hi, s);
+            fill[lo as usize] += 1;
+        }
+        (start, bucket)
+    }
+
+    /// Give the new list's pairs the saved histories (see [`Self::saved_history`]): the
+    /// restored pairs become the "touched last step" set, in pair order.
+    fn restore_history(&mut self, saved: &(Vec<u32>, Vec<(u32, ShearState)>)) {
+        let (start, bucket) = saved;
         self.prev_touching.clear();
-        for k in 0..self.nlist.len() {
-            let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-            if let Some(&s) = saved.get(&(a.min(b), a.max(b))) {
-                let mut s = s;
-                if a > b {
-                    s.shear = store::scale(s.shear, -1.0);
+        self.prev_hist = HistoryCols::default();
+        if !bucket.is_empty() {
+            for k in 0..self.nlist.len() {
+                let (i, j) = (self.nlist.i[k], self.nlist.j[k]);
+                let (lo, hi) = (i.min(j), i.max(j));
+                let (b0, b1) = (start[lo as usize] as usize, start[lo as usize + 1] as usize);
+                if let Some(&(_, s)) = bucket[b0..b1].iter().find(|e| e.0 == hi) {
+                    let mut s = s;
+                    if i > j {
+                        s.shear = store::scale(s.shear, -1.0);
+                    }
+                    self.prev_hist.push(s);
+                    self.prev_touching.push(k as u32);
                 }
-                self.hist.set(k, s);
-                self.prev_touching.push(k as u32);
             }
         }
-        Ok(())
+        // The zero entry pairs without history point at.
+        self.prev_hist.push(ShearState::default());
     }
 
     /// Permute particles (and their wall histories) so new index k holds old `order[k]`.
@@ -568,9 +603,10 @@ impl Simulation {
         let Simulation {
             particles,
             nlist,
-            hist,
             prev_touching,
+            prev_hist,
             touching,
+            hist_src,
             pair_out,
             table,
             domain,
@@ -615,10 +651,17 @@ impl Simulation {
             touching,
         );
         let tb = std::time::Instant::now();
+        hist_src.clear();
+        if FRICTION {
+            history_sources(touching, prev_touching, hist_src);
+        }
         kernel::forces::<FRICTION, DAMPING>(
             &view,
             nlist,
-            hist,
+            kernel::OldHistory {
+                cols: prev_hist,
+                src: hist_src,
+            },
             touching,
             config.simd,
             *record_contacts,
@@ -628,19 +671,9 @@ impl Simulation {
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
         if FRICTION {
-            // Pairs that touched last step lose their history unless they touch now: clear
-            // last step's entries, then write this step's (no pass over all pairs).
-            for &k in prev_touching.iter() {
-                hist.set(k as usize, ShearState::default());
-            }
-            for (c, &k) in touching.iter().enumerate() {
-                let (o, l) = (&pair_out[c / LANES], c % LANES);
-                let s = ShearState {
-                    shear: kernel::lane3(&o.history.shear, l),
-                    ks: kernel::lane(&o.history.ks, l),
-                };
-                hist.set(k as usize, s);
-            }
+            // This step's histories replace last step's: pairs that stopped touching lose
+            // theirs.
+            kernel::collect_history(pair_out, touching.len(), prev_hist);
             prev_touching.clear();
             prev_touching.extend_from_slice(touching);
         }
@@ -752,12 +785,16 @@ impl Simulation {
     /// if they are in the neighbour list.
     pub fn shear_history(&self, a: u32, b: u32) -> Option<[f64; 3]> {
         let ids = &self.particles.cold.id;
+        let stored = |k: usize| match self.prev_touching.binary_search(&(k as u32)) {
+            Ok(c) => self.prev_hist.get(c).shear,
+            Err(_) => [0.0; 3],
+        };
         (0..self.nlist.len()).find_map(|k| {
             let (ia, ib) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
             if (ia, ib) == (a, b) {
-                Some(self.hist.get(k).shear)
+                Some(stored(k))
             } else if (ia, ib) == (b, a) {
-                Some(store::scale(self.hist.get(k).shear, -1.0))
+                Some(store::scale(stored(k), -1.0))
             } else {
                 None
             }
@@ -768,4 +805,21 @@ impl Simulation {
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
     }
+}
+
+/// For each pair of `touching` (ascending), its index in `prev` (ascending), or
+/// `prev.len()` (the zero entry of the compact history) if it did not touch last step.
+fn history_sources(touching: &[u32], prev: &[u32], out: &mut Vec<u32>) {
+    let none = prev.len() as u32;
+    let mut p = 0;
+    out.extend(touching.iter().map(|&k| {
+        while p < prev.len() && prev[p] < k {
+            p += 1;
+        }
+        if p < prev.len() && prev[p] == k {
+            p as u32
+        } else {
+            none
+        }
+    }));
 }
