@@ -460,7 +460,11 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
         let uniform = (v.table.len() == 1).then(|| LawCoeffs::splat(v.table.get(0, 0)));
         for (b, (o, ks)) in out.iter_mut().zip(touching.chunks_exact(LANES)).enumerate() {
             let ks: &[u32; LANES] = ks.try_into().expect("chunk of LANES");
-            let s = if FRICTION { &src[b * LANES..(b + 1) * LANES] } else { &[] };
+            let s = if FRICTION {
+                &src[b * LANES..(b + 1) * LANES]
+            } else {
+                &[]
+            };
             let p = gather_lanes::<FRICTION>(v, nl, hist, s, ks, uniform.as_ref());
             let r = pair_law::<SimdReal, FRICTION, DAMPING>(&p, &image, dt, v.rotation);
             store_block(o, &r, w);

@@ -199,8 +199,16 @@ mod tests {
         let (va, vb) = (f64x8::from(a), f64x8::from(b));
         let (mx, mn) = (Real::max(va, vb).to_array(), Real::min(va, vb).to_array());
         for l in 0..LANES {
-            assert_eq!(mx[l].to_bits(), Real::max(a[l], b[l]).to_bits(), "max lane {l}");
-            assert_eq!(mn[l].to_bits(), Real::min(a[l], b[l]).to_bits(), "min lane {l}");
+            assert_eq!(
+                mx[l].to_bits(),
+                Real::max(a[l], b[l]).to_bits(),
+                "max lane {l}"
+            );
+            assert_eq!(
+                mn[l].to_bits(),
+                Real::min(a[l], b[l]).to_bits(),
+                "min lane {l}"
+            );
         }
     }
 

@@ -689,7 +689,9 @@ impl Simulation {
                 h.torque.add(j, kernel::lane3(&o.torque_j, l));
             }
             stats.contacts += 1;
-            stats.max_overlap_ratio = stats.max_overlap_ratio.max(kernel::lane(&o.overlap_ratio, l));
+            stats.max_overlap_ratio = stats
+                .max_overlap_ratio
+                .max(kernel::lane(&o.overlap_ratio, l));
             stats.elastic_energy += kernel::lane(&o.elastic_energy, l);
             stats.damping_power_n += kernel::lane(&o.damping_power_n, l);
             stats.damping_power_t += kernel::lane(&o.damping_power_t, l);
@@ -799,6 +801,13 @@ impl Simulation {
                 None
             }
         })
+    }
+
+    /// The contact history as the next force pass reads it: the neighbour pairs
+    /// (indices into `nlist`, ascending) that touched in the last pass, and their states
+    /// (entry `c` for pair `c`, the shear force on `nlist.i`; one zero entry follows).
+    pub fn contact_history(&self) -> (&[u32], &HistoryCols) {
+        (&self.prev_touching, &self.prev_hist)
     }
 
     /// Index of the particle with stable id `id` in the current order.

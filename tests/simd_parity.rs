@@ -1,10 +1,19 @@
-//! The SIMD filter against the scalar reference.
+//! The SIMD kernels against the scalar reference.
 //!
-//! Contract: bitwise. `kernel::filter_simd` evaluates the same minimum-image distance
-//! test, operation for operation, as `kernel::filter`, so (1) the touching lists are equal
-//! on random polydisperse packings, periodic and open, including a list length that is not
-//! a multiple of the lane count, and (2) a whole run of the sheared seed cell with the SIMD
-//! filter ends in the same state hash as with the scalar one.
+//! Contract: bitwise, no tolerance. The SIMD filter and the SIMD force pass evaluate the
+//! contact law written once (`contact::hertz_mindlin::law`, generic over `f64` and the
+//! lane type) with only IEEE-exact operations in the same order and every branch of the
+//! law a select on a mask computed the same way, so a lane gives the scalar bits:
+//! 1. the touching lists are equal on random polydisperse packings, periodic and open,
+//!    including a list length that is not a multiple of the lane count;
+//! 2. the force pass alone, on a random packing with two materials (coefficients gathered
+//!    per lane), random velocities, spins and stored shear forces, gives the same output
+//!    record in every field, for every combination of friction and damping, serial and
+//!    in parallel chunks (tails inside chunks);
+//! 3. whole runs of the sheared seed cell in its steady states (the `seed-collisional`
+//!    and `seed-dense` bench scenes: friction, damping and rotation on, sliding and
+//!    sticking contacts, neighbour rebuilds with Morton reorder) end in the same
+//!    positions, velocities, spins, forces, torques, contact history and energy ledger.
 
 use std::collections::hash_map::DefaultHasher;
 use std::hash::Hasher;
@@ -13,9 +22,13 @@ mod common;
 use common::random_packing;
 
 use bagnold::domain::Domain;
-use bagnold::kernel::{filter, filter_simd};
+use bagnold::history::HistoryCols;
+use bagnold::kernel::{filter, filter_simd, forces, OldHistory, PairOut, PairView};
+use bagnold::material::{Material, PairTable};
 use bagnold::neighbor::NeighborList;
-use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
+use bagnold::real::SimdReal;
+use bagnold::rng::Rng;
+use bagnold::scene::shear_cell::ShearCell;
 
 #[test]
 fn touching_lists_are_identical() {
@@ -41,23 +54,200 @@ fn touching_lists_are_identical() {
     }
 }
 
-fn run_hash(simd: bool) -> u64 {
-    let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 25_000.0, 30.0)).unwrap();
-    cell.sim.config.simd = simd;
-    cell.run(3000).unwrap();
+/// Every lane of every field of the force pass's output, as bits.
+fn out_bits(out: &[PairOut]) -> Vec<u64> {
+    let mut v = Vec::new();
+    for o in out {
+        let mut put = |x: &SimdReal| v.extend(x.to_array().map(f64::to_bits));
+        for a in [
+            &o.force,
+            &o.torque_i,
+            &o.torque_j,
+            &o.history.shear,
+            &o.point,
+            &o.branch,
+        ] {
+            a.iter().for_each(&mut put);
+        }
+        for x in [
+            &o.history.ks,
+            &o.overlap_ratio,
+            &o.elastic_energy,
+            &o.damping_power_n,
+            &o.damping_power_t,
+            &o.slip_energy,
+            &o.stiffness_energy,
+        ] {
+            put(x);
+        }
+    }
+    v
+}
+
+fn force_pass<const F: bool, const D: bool>(
+    view: &PairView,
+    nl: &NeighborList,
+    old: OldHistory,
+    touching: &[u32],
+    simd: bool,
+) -> Vec<u64> {
+    let mut out = Vec::new();
+    forces::<F, D>(view, nl, old, touching, simd, true, &mut out);
+    out_bits(&out)
+}
+
+#[test]
+fn force_pass_matches_scalar_bitwise() {
+    let l = 0.3;
+    let mut p = random_packing(2003, l, 7);
+    let mut rng = Rng::new(11);
+    let n = p.len();
+    let material: Vec<u16> = (0..n).map(|i| (i % 3 == 0) as u16).collect();
+    for col in [&mut p.hot.vel, &mut p.hot.omega] {
+        for c in col.cols_mut() {
+            for x in c.iter_mut() {
+                *x = rng.range(-5.0, 5.0);
+            }
+        }
+    }
+    let soft = Material {
+        young_pa: 1e8,
+        friction: 0.3,
+        ..Material::seed_polystyrene()
+    };
+    let table = PairTable::new(&[Material::seed_polystyrene(), soft]).unwrap();
+    let dom = Domain::new([0.0; 3], [l; 3], [true, true, false]).unwrap();
+    let mut nl = NeighborList::new(0.006);
+    nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+        .unwrap();
+    let mut touching = Vec::new();
+    filter(
+        &nl,
+        &p.hot.pos,
+        &p.cold.radius,
+        &dom,
+        usize::MAX,
+        &mut touching,
+    );
+    // A tail that does not fill a block of lanes.
+    touching.truncate(touching.len() / 8 * 8 - 3);
+    let nt = touching.len();
+    assert!(nt > 3 * 1024, "{nt} touching pairs");
+    // Stored shear forces from tiny (sticking) to huge (sliding), some pairs new.
+    let mut cols = HistoryCols::zeros(nt + 1);
+    for c in 0..nt {
+        let mag = 10f64.powf(rng.range(-6.0, 3.0));
+        cols.shear.set(
+            c,
+            [
+                rng.range(-mag, mag),
+                rng.range(-mag, mag),
+                rng.range(-mag, mag),
+            ],
+        );
+        cols.ks[c] = if c % 5 == 0 { 0.0 } else { rng.range(1e3, 1e5) };
+    }
+    let src: Vec<u32> = (0..nt as u32)
+        .map(|c| if c % 7 == 0 { nt as u32 } else { c })
+        .collect();
+    let old = OldHistory {
+        cols: &cols,
+        src: &src,
+    };
+    for rotation in [true, false] {
+        for parallel_min in [usize::MAX, 1] {
+            let view = PairView {
+                pos: &p.hot.pos,
+                vel: &p.hot.vel,
+                omega: &p.hot.omega,
+                radius: &p.cold.radius,
+                mass: &p.cold.mass,
+                material: &material,
+                table: &table,
+                domain: &dom,
+                dt: 5e-6,
+                rotation,
+                parallel_min,
+            };
+            let t = &touching;
+            let what = format!("rotation {rotation}, parallel_min {parallel_min}");
+            assert_eq!(
+                force_pass::<true, true>(&view, &nl, old, t, true),
+                force_pass::<true, true>(&view, &nl, old, t, false),
+                "friction, damping, {what}"
+            );
+            assert_eq!(
+                force_pass::<true, false>(&view, &nl, old, t, true),
+                force_pass::<true, false>(&view, &nl, old, t, false),
+                "friction, {what}"
+            );
+            assert_eq!(
+                force_pass::<false, true>(&view, &nl, old, t, true),
+                force_pass::<false, true>(&view, &nl, old, t, false),
+                "damping, {what}"
+            );
+            assert_eq!(
+                force_pass::<false, false>(&view, &nl, old, t, true),
+                force_pass::<false, false>(&view, &nl, old, t, false),
+                "elastic, {what}"
+            );
+        }
+    }
+}
+
+/// Hash of everything a run's future depends on, and its energy ledger.
+fn state_hash(cell: &ShearCell) -> u64 {
     let mut hs = DefaultHasher::new();
-    let h = &cell.sim.particles.hot;
-    for col in [&h.pos, &h.vel, &h.omega] {
+    let sim = &cell.sim;
+    let h = &sim.particles.hot;
+    for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
         for c in col.cols() {
             for v in c {
                 hs.write_u64(v.to_bits());
             }
         }
     }
+    let (pairs, states) = sim.contact_history();
+    for &k in pairs {
+        hs.write_u32(k);
+    }
+    for c in states.shear.cols().into_iter().chain([&states.ks[..]]) {
+        for v in c {
+            hs.write_u64(v.to_bits());
+        }
+    }
+    let l = &sim.ledger;
+    for v in [
+        l.work_in,
+        l.damping_normal,
+        l.damping_tangential,
+        l.friction_slip,
+        l.mindlin_stiffness,
+        sim.stats.elastic_energy,
+    ] {
+        hs.write_u64(v.to_bits());
+    }
     hs.finish()
 }
 
 #[test]
-fn whole_run_matches_scalar_bitwise() {
-    assert_eq!(run_hash(true), run_hash(false));
+fn whole_runs_match_scalar_bitwise() {
+    for scene in ["seed-collisional", "seed-dense"] {
+        let start = bagnold::bench::prepare(scene).unwrap();
+        let run = |simd: bool| {
+            let mut cell = start.clone();
+            cell.sim.config.simd = simd;
+            cell.run(600).unwrap();
+            assert!(
+                cell.sim.stats.contacts > 100,
+                "{scene}: a contact-rich state"
+            );
+            assert!(
+                cell.sim.nlist.builds > start.sim.nlist.builds,
+                "{scene}: rebuilds"
+            );
+            state_hash(&cell)
+        };
+        assert_eq!(run(true), run(false), "{scene}");
+    }
 }
