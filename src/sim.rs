@@ -326,8 +326,13 @@ impl Simulation {
         }
         let saved = self.saved_history();
         let p = &self.particles;
-        self.nlist
-            .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
+        self.nlist.build_with(
+            &p.hot.pos,
+            &p.cold.radius,
+            &p.cold.kind,
+            &self.domain,
+            self.config.parallel_min,
+        )?;
         self.built_at = self.time;
         self.restore_history(&saved);
         Ok(())
@@ -438,6 +443,7 @@ impl Simulation {
             &self.domain,
             self.reference_flow.as_ref(),
             self.time - self.built_at,
+            self.config.parallel_min,
         ) {
             self.rebuild()?;
         }

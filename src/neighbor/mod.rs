@@ -11,9 +11,14 @@
 
 pub mod morton;
 
+use rayon::prelude::*;
+
 use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::store::{Kind, Vec3Cols};
+
+/// Particles per task of the parallel build.
+const BUILD_CHUNK: usize = 2048;
 
 /// Cell grid over the particles.
 #[derive(Clone, Debug)]
@@ -197,12 +202,14 @@ impl NeighborList {
     /// moved it by at most |g| t (2 r_max + 2 e_max) relative to its partner, and it is
     /// safe while 2 e_max + |g| t (2 r_max + 2 e_max) < skin. In a sheared cell most of a
     /// particle's motion is the imposed flow, so this rebuilds several times less often.
+    /// In parallel from `parallel_min` particles (the same answer).
     pub fn needs_rebuild(
         &self,
         pos: &Vec3Cols,
         domain: &Domain,
         flow: Option<&HorizontalFlow>,
         elapsed: f64,
+        parallel_min: usize,
     ) -> bool {
         if self.ref_pos.len() != pos.len() || self.builds == 0 {
             return true;
@@ -211,16 +218,25 @@ impl NeighborList {
             Some(f) => (f.u0, f.gradient, f.z0),
             None => ([0.0; 2], [0.0; 2], 0.0),
         };
-        let mut e2max: f64 = 0.0;
-        for i in 0..pos.len() {
+        let excess2 = |i: usize| {
             let zr = self.ref_pos.z[i] - z0;
             let d = domain.min_image([
                 pos.x[i] - self.ref_pos.x[i] - (u0[0] + g[0] * zr) * elapsed,
                 pos.y[i] - self.ref_pos.y[i] - (u0[1] + g[1] * zr) * elapsed,
                 pos.z[i] - self.ref_pos.z[i],
             ]);
-            e2max = e2max.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        }
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        };
+        // A maximum is exact in any order: the parallel answer is the serial one.
+        let e2max = if pos.len() >= parallel_min {
+            (0..pos.len())
+                .into_par_iter()
+                .with_min_len(BUILD_CHUNK)
+                .map(excess2)
+                .reduce(|| 0.0, f64::max)
+        } else {
+            (0..pos.len()).map(excess2).fold(0.0, f64::max)
+        };
         let emax = e2max.sqrt();
         let gt = (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed;
         2.0 * emax + gt * (2.0 * self.rmax + 2.0 * emax) >= self.skin
@@ -235,14 +251,32 @@ impl NeighborList {
         kind: &[Kind],
         domain: &Domain,
     ) -> Result<()> {
+        self.build_with(pos, radius, kind, domain, usize::MAX)
+    }
+
+    /// [`Self::build`], in parallel over ranges of cells when there are at least
+    /// `parallel_min` particles. The ranges' pairs are concatenated in cell order, so the
+    /// list is the same pair for pair on any thread count.
+    pub fn build_with(
+        &mut self,
+        pos: &Vec3Cols,
+        radius: &[f64],
+        kind: &[Kind],
+        domain: &Domain,
+        parallel_min: usize,
+    ) -> Result<()> {
         let np = pos.len();
+        let par = np >= parallel_min;
         let range = interaction_range(radius, self.skin);
         let grid = Grid::new(pos, domain, range)?;
         let ncell = grid.n[0] * grid.n[1] * grid.n[2];
         // Counting sort of particle indices by cell.
-        let cells: Vec<usize> = (0..np)
-            .map(|i| grid.linear(grid.cell_of(pos.get(i), domain)))
-            .collect();
+        let cell_of = |i: usize| grid.linear(grid.cell_of(pos.get(i), domain));
+        let cells: Vec<usize> = if par {
+            (0..np).into_par_iter().map(cell_of).collect()
+        } else {
+            (0..np).map(cell_of).collect()
+        };
         let mut start = vec![0usize; ncell + 1];
         for &c in &cells {
             start[c + 1] += 1;
@@ -284,29 +318,53 @@ impl NeighborList {
                 })
                 .filter(|o| (o[2], o[1], o[0]) > (0, 0, 0))
                 .collect();
-            for cz in 0..grid.n[2] {
-                for cy in 0..grid.n[1] {
-                    for cx in 0..grid.n[0] {
-                        let c = grid.linear([cx, cy, cz]);
-                        let mine = &members[start[c]..start[c + 1]];
-                        for (a, &i) in mine.iter().enumerate() {
-                            for &j in &mine[a + 1..] {
-                                push_if_near(i, j, &mut self.i, &mut self.j);
-                            }
+            // Cells c0..c1 in linear order (x fastest), appending their pairs.
+            let cell_range = |c0: usize, c1: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+                for c in c0..c1 {
+                    let cc = [
+                        c % grid.n[0],
+                        (c / grid.n[0]) % grid.n[1],
+                        c / (grid.n[0] * grid.n[1]),
+                    ];
+                    let mine = &members[start[c]..start[c + 1]];
+                    for (a, &i) in mine.iter().enumerate() {
+                        for &j in &mine[a + 1..] {
+                            push_if_near(i, j, out_i, out_j);
                         }
-                        for o in &forward {
-                            let Some(cn) = grid.offset([cx, cy, cz], *o, domain) else {
-                                continue;
-                            };
-                            let theirs = &members[start[cn]..start[cn + 1]];
-                            for &i in mine {
-                                for &j in theirs {
-                                    push_if_near(i, j, &mut self.i, &mut self.j);
-                                }
+                    }
+                    for o in &forward {
+                        let Some(cn) = grid.offset(cc, *o, domain) else {
+                            continue;
+                        };
+                        let theirs = &members[start[cn]..start[cn + 1]];
+                        for &i in mine {
+                            for &j in theirs {
+                                push_if_near(i, j, out_i, out_j);
                             }
                         }
                     }
                 }
+            };
+            if par {
+                // About BUILD_CHUNK particles' cells per task.
+                let per = (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1);
+                let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..ncell.div_ceil(per))
+                    .into_par_iter()
+                    .map(|t| {
+                        let (mut vi, mut vj) = (Vec::new(), Vec::new());
+                        cell_range(t * per, ((t + 1) * per).min(ncell), &mut vi, &mut vj);
+                        (vi, vj)
+                    })
+                    .collect();
+                let total = parts.iter().map(|p| p.0.len()).sum();
+                self.i.reserve(total);
+                self.j.reserve(total);
+                for (vi, vj) in parts {
+                    self.i.extend_from_slice(&vi);
+                    self.j.extend_from_slice(&vj);
+                }
+            } else {
+                cell_range(0, ncell, &mut self.i, &mut self.j);
             }
         } else {
             // Fewer than three cells along a periodic axis: neighbours coincide, so use
