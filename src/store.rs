@@ -73,12 +73,6 @@ impl Vec3Cols {
     pub fn cols(&self) -> [&[f64]; 3] {
         [&self.x, &self.y, &self.z]
     }
-
-    fn permute(&mut self, order: &[usize], scratch: &mut Vec<f64>) {
-        for col in [&mut self.x, &mut self.y, &mut self.z] {
-            permute_col(col, order, scratch);
-        }
-    }
 }
 
 /// How a particle moves.
@@ -184,27 +178,44 @@ impl Particles {
         i
     }
 
-    /// Reorder every column so that new index `k` holds old particle `order[k]`.
+    /// Reorder every column so that new index `k` holds old particle `order[k]` (the
+    /// columns in parallel for large stores; the result is the same).
     pub fn permute(&mut self, order: &[usize]) {
         assert_eq!(order.len(), self.len(), "permutation length");
-        let mut s = Vec::with_capacity(order.len());
         let h = &mut self.hot;
-        h.pos.permute(order, &mut s);
-        h.vel.permute(order, &mut s);
-        h.omega.permute(order, &mut s);
-        h.vel_pred.permute(order, &mut s);
-        h.omega_pred.permute(order, &mut s);
-        h.force.permute(order, &mut s);
-        h.torque.permute(order, &mut s);
         let c = &mut self.cold;
-        for col in [
+        let mut cols: Vec<&mut Vec<f64>> = Vec::with_capacity(26);
+        for v in [
+            &mut h.pos,
+            &mut h.vel,
+            &mut h.omega,
+            &mut h.vel_pred,
+            &mut h.omega_pred,
+            &mut h.force,
+            &mut h.torque,
+        ] {
+            cols.extend([&mut v.x, &mut v.y, &mut v.z]);
+        }
+        cols.extend([
             &mut c.radius,
             &mut c.mass,
             &mut c.inv_mass,
             &mut c.inertia,
             &mut c.inv_inertia,
-        ] {
-            permute_col(col, order, &mut s);
+        ]);
+        // Each column through a scratch buffer that then takes the column's old storage,
+        // so a rebuild allocates (and page-faults) once per task, not once per column.
+        let permuted = |scratch: &mut Vec<f64>, col: &mut &mut Vec<f64>| {
+            scratch.clear();
+            scratch.extend(order.iter().map(|&o| col[o]));
+            std::mem::swap(*col, scratch);
+        };
+        if order.len() >= PERMUTE_PARALLEL_MIN {
+            use rayon::prelude::*;
+            cols.par_iter_mut().for_each_init(Vec::new, permuted);
+        } else {
+            let mut scratch = Vec::new();
+            cols.iter_mut().for_each(|c| permuted(&mut scratch, c));
         }
         c.kind = order.iter().map(|&o| c.kind[o]).collect();
         c.material = order.iter().map(|&o| c.material[o]).collect();
@@ -229,11 +240,9 @@ impl Particles {
     }
 }
 
-fn permute_col(col: &mut Vec<f64>, order: &[usize], scratch: &mut Vec<f64>) {
-    scratch.clear();
-    scratch.extend(order.iter().map(|&o| col[o]));
-    std::mem::swap(col, scratch);
-}
+/// Stores at least this large permute their columns in parallel.
+const PERMUTE_PARALLEL_MIN: usize = 16384;
+
 
 #[inline]
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {

@@ -140,13 +140,19 @@ pub fn morton_order(
 ) -> Result<Vec<usize>> {
     let range = interaction_range(radius, skin);
     let grid = Grid::new(pos, domain, range)?;
-    let mut keys: Vec<(u64, usize)> = (0..pos.len())
-        .map(|i| {
-            let c = grid.cell_of(pos.get(i), domain);
-            (morton::encode(c[0] as u32, c[1] as u32, c[2] as u32), i)
-        })
-        .collect();
-    keys.sort_unstable();
+    let key = |i: usize| {
+        let c = grid.cell_of(pos.get(i), domain);
+        (morton::encode(c[0] as u32, c[1] as u32, c[2] as u32), i)
+    };
+    // The keys are distinct (index tie-break), so any sort gives the one order.
+    let mut keys: Vec<(u64, usize)>;
+    if pos.len() >= BUILD_CHUNK * 4 {
+        keys = (0..pos.len()).into_par_iter().map(key).collect();
+        keys.par_sort_unstable();
+    } else {
+        keys = (0..pos.len()).map(key).collect();
+        keys.sort_unstable();
+    }
     Ok(keys.into_iter().map(|(_, i)| i).collect())
 }
 
