@@ -22,6 +22,7 @@ pub mod profile;
 pub mod real;
 pub mod rng;
 pub mod run;
+pub mod scatter;
 pub mod scene;
 pub mod sim;
 pub mod store;

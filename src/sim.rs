@@ -18,6 +18,7 @@ use crate::history::{HistoryCols, ShearState};
 use crate::kernel::{self, PairOut, PairView, LANES};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
+use crate::scatter::{scatter, Incidence};
 use crate::store::{cross, dot, Kind, Particles};
 use crate::{integrator, store};
 
@@ -163,6 +164,7 @@ pub struct Simulation {
     touching: Vec<u32>,
     hist_src: Vec<u32>,
     pair_out: Vec<PairOut>,
+    incidence: Incidence,
     pub config: SimConfig,
     pub time: f64,
     pub steps: u64,
@@ -242,6 +244,7 @@ impl Simulation {
             touching: Vec::new(),
             hist_src: Vec::new(),
             pair_out: Vec::new(),
+            incidence: Incidence::default(),
             config,
             time: 0.0,
             steps: 0,
@@ -570,9 +573,7 @@ impl Simulation {
     /// Zero forces, then add pair, wall and body forces.
     fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
-        let h = &mut self.particles.hot;
-        h.force.fill(0.0);
-        h.torque.fill(0.0);
+        // The pair scatter sets (not adds) forces and torques; walls and gravity add.
         self.stats = StepStats::default();
         self.contacts.clear();
         let parts = self.config.parts;
@@ -614,6 +615,7 @@ impl Simulation {
             touching,
             hist_src,
             pair_out,
+            incidence,
             table,
             domain,
             config,
@@ -684,16 +686,16 @@ impl Simulation {
             prev_touching.extend_from_slice(touching);
         }
         let h = &mut particles.hot;
+        let (force, torque) = (&mut h.force, &mut h.torque);
+        let pm = config.parallel_min;
+        if FRICTION && config.rotation {
+            scatter::<true>(nlist, touching, pair_out, force, torque, pm, incidence);
+        } else {
+            scatter::<false>(nlist, touching, pair_out, force, torque, pm, incidence);
+        }
+        // Energy sums, serially in pair order.
         for (c, &k) in touching.iter().enumerate() {
             let (o, l) = (&pair_out[c / LANES], c % LANES);
-            let (i, j) = (nlist.i[k as usize] as usize, nlist.j[k as usize] as usize);
-            let f = kernel::lane3(&o.force, l);
-            h.force.add(i, f);
-            h.force.add(j, store::scale(f, -1.0));
-            if FRICTION && config.rotation {
-                h.torque.add(i, kernel::lane3(&o.torque_i, l));
-                h.torque.add(j, kernel::lane3(&o.torque_j, l));
-            }
             stats.contacts += 1;
             stats.max_overlap_ratio = stats
                 .max_overlap_ratio
@@ -704,10 +706,11 @@ impl Simulation {
             stats.slip_energy += kernel::lane(&o.slip_energy, l);
             stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
             if *record_contacts {
+                let (i, j) = (nlist.i[k as usize], nlist.j[k as usize]);
                 contacts.push(ContactRecord {
-                    i: i as u32,
-                    j: j as u32,
-                    force: f,
+                    i,
+                    j,
+                    force: kernel::lane3(&o.force, l),
                     point: kernel::lane3(&o.point, l),
                     branch: kernel::lane3(&o.branch, l),
                 });
