@@ -298,16 +298,15 @@ pub struct OldHistory<'a> {
     pub src: &'a [u32],
 }
 
-/// Gather pair `k`'s inputs (scalar); its old history at `src` of `hist`.
+/// Gather the inputs of the pair of particles `(i, j)` (scalar); its old history at `src`
+/// of `hist`.
 #[inline(always)]
 fn gather_one<const FRICTION: bool>(
     v: &PairView,
-    nl: &NeighborList,
     hist: &HistoryCols,
     src: u32,
-    k: usize,
+    (i, j): (usize, usize),
 ) -> PairIn<f64> {
-    let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
     PairIn {
         pos_i: v.pos.get(i),
         pos_j: v.pos.get(j),
@@ -328,19 +327,17 @@ fn gather_one<const FRICTION: bool>(
     }
 }
 
-/// Gather the inputs of the `LANES` pairs `ks` into lanes: one scalar load per lane and
-/// field (`wide` has no gather), once per block.
+/// Gather the inputs of the `LANES` pairs of particles `(gi[l], gj[l])` into lanes: one
+/// scalar load per lane and field (`wide` has no gather), once per block.
 #[inline(always)]
 fn gather_lanes<const FRICTION: bool>(
     v: &PairView,
-    nl: &NeighborList,
     hist: &HistoryCols,
     src: &[u32],
-    ks: &[u32; LANES],
+    gi: &[usize; LANES],
+    gj: &[usize; LANES],
     uniform: Option<&LawCoeffs<SimdReal>>,
 ) -> PairIn<SimdReal> {
-    let gi: [usize; LANES] = std::array::from_fn(|l| nl.i[ks[l] as usize] as usize);
-    let gj: [usize; LANES] = std::array::from_fn(|l| nl.j[ks[l] as usize] as usize);
     let lane = |col: &[f64], g: &[usize; LANES]| -> SimdReal {
         SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l]]))
     };
@@ -363,16 +360,16 @@ fn gather_lanes<const FRICTION: bool>(
         }
     };
     PairIn {
-        pos_i: lane3(v.pos, &gi),
-        pos_j: lane3(v.pos, &gj),
-        vel_i: lane3(v.vel, &gi),
-        vel_j: lane3(v.vel, &gj),
-        omega_i: lane3(v.omega, &gi),
-        omega_j: lane3(v.omega, &gj),
-        r_i: lane(v.radius, &gi),
-        r_j: lane(v.radius, &gj),
-        m_i: lane(v.mass, &gi),
-        m_j: lane(v.mass, &gj),
+        pos_i: lane3(v.pos, gi),
+        pos_j: lane3(v.pos, gj),
+        vel_i: lane3(v.vel, gi),
+        vel_j: lane3(v.vel, gj),
+        omega_i: lane3(v.omega, gi),
+        omega_j: lane3(v.omega, gj),
+        r_i: lane(v.radius, gi),
+        r_j: lane(v.radius, gj),
+        m_i: lane(v.mass, gi),
+        m_j: lane(v.mass, gj),
         old: if FRICTION {
             let gs: [usize; LANES] = std::array::from_fn(|l| src[l] as usize);
             ShearState {
@@ -440,7 +437,9 @@ fn store_lane(o: &mut PairOut, l: usize, r: &PairResult<f64>, w: Writes) {
 }
 
 /// Pass 2 over one run of touching pairs (`touching.len() <= out.len() * LANES`), SIMD
-/// blocks of `LANES` then the scalar path for the tail, or the scalar path throughout.
+/// blocks of `LANES` then the scalar path for the tail, or the scalar path throughout;
+/// `ends[c]` gets the particles of `touching[c]`.
+#[allow(clippy::too_many_arguments)]
 fn forces_range<const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
@@ -448,9 +447,13 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
     src: &[u32],
     touching: &[u32],
     out: &mut [PairOut],
+    ends: &mut [[u32; 2]],
     simd: bool,
     w: Writes,
 ) {
+    for (e, &k) in ends.iter_mut().zip(touching) {
+        *e = [nl.i[k as usize], nl.j[k as usize]];
+    }
     let (len, inv) = v.domain.image_lengths();
     let full = if simd { touching.len() / LANES } else { 0 };
     if full > 0 {
@@ -458,29 +461,38 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
         let dt = SimdReal::splat(v.dt);
         // One material pair (the usual case): the coefficients are the same in every lane.
         let uniform = (v.table.len() == 1).then(|| LawCoeffs::splat(v.table.get(0, 0)));
-        for (b, (o, ks)) in out.iter_mut().zip(touching.chunks_exact(LANES)).enumerate() {
-            let ks: &[u32; LANES] = ks.try_into().expect("chunk of LANES");
+        for (b, (o, e)) in out.iter_mut().zip(ends.chunks_exact(LANES)).enumerate() {
+            let gi: [usize; LANES] = std::array::from_fn(|l| e[l][0] as usize);
+            let gj: [usize; LANES] = std::array::from_fn(|l| e[l][1] as usize);
             let s = if FRICTION {
                 &src[b * LANES..(b + 1) * LANES]
             } else {
                 &[]
             };
-            let p = gather_lanes::<FRICTION>(v, nl, hist, s, ks, uniform.as_ref());
+            let p = gather_lanes::<FRICTION>(v, hist, s, &gi, &gj, uniform.as_ref());
             let r = pair_law::<SimdReal, FRICTION, DAMPING>(&p, &image, dt, v.rotation);
             store_block(o, &r, w);
         }
     }
-    for (c, &k) in touching.iter().enumerate().skip(full * LANES) {
+    for (c, e) in ends.iter().enumerate().skip(full * LANES) {
         let s = if FRICTION { src[c] } else { 0 };
-        let p = gather_one::<FRICTION>(v, nl, hist, s, k as usize);
+        let p = gather_one::<FRICTION>(v, hist, s, (e[0] as usize, e[1] as usize));
         let r = pair_law::<f64, FRICTION, DAMPING>(&p, &(len, inv), v.dt, v.rotation);
         store_lane(&mut out[c / LANES], c % LANES, &r, w);
     }
 }
 
-/// Pass 2: the law for every touching pair, lane `c % LANES` of `out[c / LANES]` for
-/// `touching[c]`; SIMD lanes when `simd`, else the scalar reference (the same bits).
-/// `record` asks for the contact points and branch vectors too.
+/// The force pass's output for touching pair `c`: lane `c % LANES` of `blocks[c / LANES]`,
+/// and its particles `ends[c]` (so the scatter need not look them up in the list again).
+#[derive(Clone, Debug, Default)]
+pub struct ForceOut {
+    pub blocks: Vec<PairOut>,
+    pub ends: Vec<[u32; 2]>,
+}
+
+/// Pass 2: the law for every touching pair, in `out` (see [`ForceOut`]); SIMD lanes when
+/// `simd`, else the scalar reference (the same bits). `record` asks for the contact points
+/// and branch vectors too.
 pub fn forces<const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
@@ -488,28 +500,32 @@ pub fn forces<const FRICTION: bool, const DAMPING: bool>(
     touching: &[u32],
     simd: bool,
     record: bool,
-    out: &mut Vec<PairOut>,
+    out: &mut ForceOut,
 ) {
     let w = Writes {
         torques: FRICTION && v.rotation,
         history: FRICTION,
         geometry: record,
     };
-    out.resize(touching.len().div_ceil(LANES), PairOut::default());
+    let (blocks, ends) = (&mut out.blocks, &mut out.ends);
+    blocks.resize(touching.len().div_ceil(LANES), PairOut::default());
+    ends.resize(touching.len(), [0; 2]);
     let hist = old.cols;
     if touching.len() < v.parallel_min {
-        forces_range::<FRICTION, DAMPING>(v, nl, hist, old.src, touching, out, simd, w);
+        forces_range::<FRICTION, DAMPING>(v, nl, hist, old.src, touching, blocks, ends, simd, w);
     } else {
-        out.par_chunks_mut(CHUNK / LANES)
+        blocks
+            .par_chunks_mut(CHUNK / LANES)
+            .zip(ends.par_chunks_mut(CHUNK))
             .zip(touching.par_chunks(CHUNK))
             .enumerate()
-            .for_each(|(c, (o, t))| {
+            .for_each(|(c, ((o, e), t))| {
                 let src = if FRICTION {
                     &old.src[c * CHUNK..c * CHUNK + t.len()]
                 } else {
                     &[]
                 };
-                forces_range::<FRICTION, DAMPING>(v, nl, hist, src, t, o, simd, w)
+                forces_range::<FRICTION, DAMPING>(v, nl, hist, src, t, o, e, simd, w)
             });
     }
 }

@@ -15,10 +15,10 @@ use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
 use crate::history::{HistoryCols, ShearState};
-use crate::kernel::{self, PairOut, PairView, LANES};
+use crate::kernel::{self, ForceOut, PairView, LANES};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
-use crate::scatter::{scatter, Incidence};
+use crate::scatter::scatter;
 use crate::store::{cross, dot, Kind, Particles};
 use crate::{integrator, store};
 
@@ -163,8 +163,7 @@ pub struct Simulation {
     /// `prev_hist`, and the law's results (`pair_out`: blocks of `LANES`).
     touching: Vec<u32>,
     hist_src: Vec<u32>,
-    pair_out: Vec<PairOut>,
-    incidence: Incidence,
+    pair_out: ForceOut,
     pub config: SimConfig,
     pub time: f64,
     pub steps: u64,
@@ -243,8 +242,7 @@ impl Simulation {
             prev_hist: HistoryCols::default(),
             touching: Vec::new(),
             hist_src: Vec::new(),
-            pair_out: Vec::new(),
-            incidence: Incidence::default(),
+            pair_out: ForceOut::default(),
             config,
             time: 0.0,
             steps: 0,
@@ -615,7 +613,6 @@ impl Simulation {
             touching,
             hist_src,
             pair_out,
-            incidence,
             table,
             domain,
             config,
@@ -681,7 +678,7 @@ impl Simulation {
         if FRICTION {
             // This step's histories replace last step's: pairs that stopped touching lose
             // theirs.
-            kernel::collect_history(pair_out, touching.len(), prev_hist);
+            kernel::collect_history(&pair_out.blocks, touching.len(), prev_hist);
             prev_touching.clear();
             prev_touching.extend_from_slice(touching);
         }
@@ -689,13 +686,13 @@ impl Simulation {
         let (force, torque) = (&mut h.force, &mut h.torque);
         let pm = config.parallel_min;
         if FRICTION && config.rotation {
-            scatter::<true>(nlist, touching, pair_out, force, torque, pm, incidence);
+            scatter::<true>(pair_out, force, torque, pm);
         } else {
-            scatter::<false>(nlist, touching, pair_out, force, torque, pm, incidence);
+            scatter::<false>(pair_out, force, torque, pm);
         }
         // Energy sums, serially in pair order.
-        for (c, &k) in touching.iter().enumerate() {
-            let (o, l) = (&pair_out[c / LANES], c % LANES);
+        for (c, &[i, j]) in pair_out.ends.iter().enumerate() {
+            let (o, l) = (&pair_out.blocks[c / LANES], c % LANES);
             stats.contacts += 1;
             stats.max_overlap_ratio = stats
                 .max_overlap_ratio
@@ -706,7 +703,6 @@ impl Simulation {
             stats.slip_energy += kernel::lane(&o.slip_energy, l);
             stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
             if *record_contacts {
-                let (i, j) = (nlist.i[k as usize], nlist.j[k as usize]);
                 contacts.push(ContactRecord {
                     i,
                     j,

@@ -23,7 +23,7 @@ use common::random_packing;
 
 use bagnold::domain::Domain;
 use bagnold::history::HistoryCols;
-use bagnold::kernel::{filter, filter_simd, forces, OldHistory, PairOut, PairView};
+use bagnold::kernel::{filter, filter_simd, forces, ForceOut, OldHistory, PairOut, PairView};
 use bagnold::material::{Material, PairTable};
 use bagnold::neighbor::NeighborList;
 use bagnold::real::SimdReal;
@@ -91,9 +91,11 @@ fn force_pass<const F: bool, const D: bool>(
     touching: &[u32],
     simd: bool,
 ) -> Vec<u64> {
-    let mut out = Vec::new();
+    let mut out = ForceOut::default();
     forces::<F, D>(view, nl, old, touching, simd, true, &mut out);
-    out_bits(&out)
+    let mut bits = out_bits(&out.blocks);
+    bits.extend(out.ends.iter().flatten().map(|&e| e as u64));
+    bits
 }
 
 #[test]
