@@ -1,52 +1,96 @@
 //! Results do not depend on the thread count.
 //!
-//! Contract: the sheared seed cell run for 3000 steps gives a bitwise identical final
-//! state (positions, velocities, spins, forces and the energy ledger, hashed) on 1 and 2
-//! rayon threads with the parallel passes forced on for every size, and the same as
-//! with them forced off. Bitwise, no tolerance: the parallel passes write per-pair slots
-//! and every sum is taken serially in pair order (`src/kernel.rs`).
+//! Contract: bitwise, no tolerance. Every parallel pass either writes per-item slots
+//! (filter, force), concatenates per-range results in a fixed order (neighbour build),
+//! takes an order-free maximum (rebuild check), or keeps each particle's sum in pair order
+//! whatever the split (scatter over particle ranges); the energy sums are serial. So the
+//! same run gives the same final state — positions, velocities, spins, forces, torques,
+//! contact history and energy ledger, hashed — serially, on 1 thread with the parallel
+//! passes forced on for every size, and on 2 threads. Two states are run: the sheared
+//! seed cell from a loose start (contacts forming), and the steady `seed-collisional`
+//! bench state tiled 3 × 2 (5472 particles: several chunks and ranges per pass, neighbour
+//! rebuilds with Morton reorder).
 
 use std::collections::hash_map::DefaultHasher;
 use std::hash::Hasher;
 
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 
-fn final_hash(threads: usize, parallel_min: usize) -> u64 {
+fn state_hash(cell: &ShearCell) -> u64 {
+    let mut hs = DefaultHasher::new();
+    let sim = &cell.sim;
+    let h = &sim.particles.hot;
+    for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
+        for c in col.cols() {
+            for v in c {
+                hs.write_u64(v.to_bits());
+            }
+        }
+    }
+    let (pairs, states) = sim.contact_history();
+    for &k in pairs {
+        hs.write_u32(k);
+    }
+    for c in states.shear.cols().into_iter().chain([&states.ks[..]]) {
+        for v in c {
+            hs.write_u64(v.to_bits());
+        }
+    }
+    let l = &sim.ledger;
+    for v in [
+        l.work_in,
+        l.damping_normal,
+        l.damping_tangential,
+        l.friction_slip,
+        l.mindlin_stiffness,
+    ] {
+        hs.write_u64(v.to_bits());
+    }
+    hs.finish()
+}
+
+fn final_hash(start: &ShearCell, steps: u64, threads: usize, parallel_min: usize) -> u64 {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let spec = ShearCellSpec::seed(0.04, 25_000.0, 30.0);
-        let mut cell = ShearCell::new(&spec).unwrap();
+        let mut cell = start.clone();
         cell.sim.config.parallel_min = parallel_min;
-        cell.run(3000).unwrap();
-        let mut hs = DefaultHasher::new();
-        let h = &cell.sim.particles.hot;
-        for col in [&h.pos, &h.vel, &h.omega, &h.force] {
-            for c in col.cols() {
-                for v in c {
-                    hs.write_u64(v.to_bits());
-                }
-            }
-        }
-        let l = &cell.sim.ledger;
-        for v in [
-            l.work_in,
-            l.damping_normal,
-            l.damping_tangential,
-            l.friction_slip,
-        ] {
-            hs.write_u64(v.to_bits());
-        }
+        let builds = cell.sim.nlist.builds;
+        cell.run(steps).unwrap();
         assert!(cell.sim.stats.contacts > 0);
-        hs.finish()
+        assert!(cell.sim.nlist.builds > builds, "the run rebuilds its list");
+        state_hash(&cell)
     })
 }
 
+fn same_on_all_thread_counts(start: &ShearCell, steps: u64, what: &str) {
+    let serial = final_hash(start, steps, 1, usize::MAX);
+    assert_eq!(
+        final_hash(start, steps, 1, 1),
+        serial,
+        "{what}: 1 thread, parallel passes"
+    );
+    assert_eq!(
+        final_hash(start, steps, 2, 1),
+        serial,
+        "{what}: 2 threads, parallel passes"
+    );
+}
+
 #[test]
-fn same_state_on_one_and_two_threads() {
-    let serial = final_hash(1, usize::MAX);
-    assert_eq!(final_hash(1, 1), serial, "1 thread, parallel passes");
-    assert_eq!(final_hash(2, 1), serial, "2 threads, parallel passes");
+fn same_state_on_one_and_two_threads_from_a_loose_start() {
+    let spec = ShearCellSpec::seed(0.04, 25_000.0, 30.0);
+    let cell = ShearCell::new(&spec).unwrap();
+    same_on_all_thread_counts(&cell, 3000, "loose start");
+}
+
+#[test]
+fn same_state_on_one_and_two_threads_in_a_steady_tiled_state() {
+    let cell = bagnold::bench::prepare("seed-collisional")
+        .unwrap()
+        .tiled(3, 2)
+        .unwrap();
+    same_on_all_thread_counts(&cell, 300, "tiled steady state");
 }
