@@ -333,6 +333,7 @@ impl Simulation {
             &p.cold.kind,
             &self.domain,
             self.config.parallel_min,
+            self.config.simd,
         )?;
         self.built_at = self.time;
         self.restore_history(&saved);

@@ -4,8 +4,9 @@
 //! contact law written once (`contact::hertz_mindlin::law`, generic over `f64` and the
 //! lane type) with only IEEE-exact operations in the same order and every branch of the
 //! law a select on a mask computed the same way, so a lane gives the scalar bits:
-//! 1. the touching lists are equal on random polydisperse packings, periodic and open,
-//!    including a list length that is not a multiple of the lane count;
+//! 1. the touching lists, and the neighbour lists (candidate test in lanes), are equal on
+//!    random polydisperse packings, periodic and open, including a list length that is
+//!    not a multiple of the lane count, serially and in parallel;
 //! 2. the force pass alone, on a random packing with two materials (coefficients gathered
 //!    per lane), random velocities, spins and stored shear forces, gives the same output
 //!    record in every field, for every combination of friction and damping, serial and
@@ -51,6 +52,14 @@ fn touching_lists_are_identical() {
         // The parallel chunked path (chunks of 1024 pairs, tails inside each chunk).
         filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, 1, &mut b);
         assert_eq!(a, b, "seed {seed}, parallel chunks");
+        // The neighbour build's candidate test in lanes, serial and in parallel ranges.
+        for (parallel_min, simd) in [(usize::MAX, false), (1, true), (1, false)] {
+            let mut other = NeighborList::new(0.006);
+            other
+                .build_with(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, parallel_min, simd)
+                .unwrap();
+            assert_eq!((&other.i, &other.j), (&nl.i, &nl.j), "seed {seed}, build");
+        }
     }
 }
 

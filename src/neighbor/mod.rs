@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use crate::domain::Domain;
 use crate::error::{Error, Result};
+use crate::real::{Real, SimdReal, LANES, V3};
 use crate::store::{Kind, Vec3Cols};
 
 /// Particles per task of the parallel build.
@@ -224,24 +225,57 @@ impl NeighborList {
             Some(f) => (f.u0, f.gradient, f.z0),
             None => ([0.0; 2], [0.0; 2], 0.0),
         };
-        let excess2 = |i: usize| {
-            let zr = self.ref_pos.z[i] - z0;
-            let d = domain.min_image([
-                pos.x[i] - self.ref_pos.x[i] - (u0[0] + g[0] * zr) * elapsed,
-                pos.y[i] - self.ref_pos.y[i] - (u0[1] + g[1] * zr) * elapsed,
-                pos.z[i] - self.ref_pos.z[i],
-            ]);
+        let (len, inv) = domain.image_lengths();
+        // The squared excess displacement of one particle (or a lane of them), as
+        // `Domain::min_image` computes it.
+        fn excess2<R: Real>(p: V3<R>, r: V3<R>, u0: [R; 2], g: [R; 2], z0: R, t: R, li: [V3<R>; 2]) -> R {
+            let zr = r[2] - z0;
+            let d = [
+                p[0] - r[0] - (u0[0] + g[0] * zr) * t,
+                p[1] - r[1] - (u0[1] + g[1] * zr) * t,
+                p[2] - r[2],
+            ];
+            let [len, inv] = li;
+            let d = [
+                d[0] - len[0] * (d[0] * inv[0]).round(),
+                d[1] - len[1] * (d[1] * inv[1]).round(),
+                d[2] - len[2] * (d[2] * inv[2]).round(),
+            ];
             d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        }
+        let rp = &self.ref_pos;
+        // The largest over particles a..b: lanes of LANES, then the rest one by one. A
+        // maximum is exact in any order (`f64::max` and `wide`'s `max` both skip a NaN, and
+        // the values are never −0), so lanes and the parallel split give the serial answer.
+        let range_max = |a: usize, b: usize| -> f64 {
+            let s = SimdReal::splat;
+            let (u0s, gs) = (u0.map(s), g.map(s));
+            let lis = [len.map(s), inv.map(s)];
+            let mut acc = s(0.0);
+            let full = a + (b - a) / LANES * LANES;
+            let lane = |c: &[f64], i: usize| {
+                SimdReal::from(<[f64; LANES]>::try_from(&c[i..i + LANES]).expect("lanes"))
+            };
+            for i in (a..full).step_by(LANES) {
+                let p = [lane(&pos.x, i), lane(&pos.y, i), lane(&pos.z, i)];
+                let r = [lane(&rp.x, i), lane(&rp.y, i), lane(&rp.z, i)];
+                acc = acc.max(excess2(p, r, u0s, gs, s(z0), s(elapsed), lis));
+            }
+            let mut m = acc.to_array().into_iter().fold(0.0, f64::max);
+            for i in full..b {
+                let e = excess2(pos.get(i), rp.get(i), u0, g, z0, elapsed, [len, inv]);
+                m = m.max(e);
+            }
+            m
         };
-        // A maximum is exact in any order: the parallel answer is the serial one.
-        let e2max = if pos.len() >= parallel_min {
-            (0..pos.len())
+        let n = pos.len();
+        let e2max = if n >= parallel_min {
+            (0..n.div_ceil(BUILD_CHUNK))
                 .into_par_iter()
-                .with_min_len(BUILD_CHUNK)
-                .map(excess2)
+                .map(|c| range_max(c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n)))
                 .reduce(|| 0.0, f64::max)
         } else {
-            (0..pos.len()).map(excess2).fold(0.0, f64::max)
+            range_max(0, n)
         };
         let emax = e2max.sqrt();
         let gt = (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed;
@@ -257,12 +291,13 @@ impl NeighborList {
         kind: &[Kind],
         domain: &Domain,
     ) -> Result<()> {
-        self.build_with(pos, radius, kind, domain, usize::MAX)
+        self.build_with(pos, radius, kind, domain, usize::MAX, true)
     }
 
     /// [`Self::build`], in parallel over ranges of cells when there are at least
-    /// `parallel_min` particles. The ranges' pairs are concatenated in cell order, so the
-    /// list is the same pair for pair on any thread count.
+    /// `parallel_min` particles, with the candidate test in SIMD lanes when `simd` (else
+    /// the scalar reference). The ranges' pairs are concatenated in cell order and the
+    /// lanes give the scalar answers, so the list is the same pair for pair either way.
     pub fn build_with(
         &mut self,
         pos: &Vec3Cols,
@@ -270,6 +305,7 @@ impl NeighborList {
         kind: &[Kind],
         domain: &Domain,
         parallel_min: usize,
+        simd: bool,
     ) -> Result<()> {
         let np = pos.len();
         let par = np >= parallel_min;
@@ -299,17 +335,58 @@ impl NeighborList {
         self.i.clear();
         self.j.clear();
         let skin = self.skin;
-        let push_if_near = |i: usize, j: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
-            if kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic {
-                return;
-            }
+        // The candidate test (scalar reference), and the same arithmetic on LANES
+        // candidates at a time (bitwise the same answers, as the SIMD filter).
+        let near = |i: usize, j: usize| -> bool {
             let d = domain.min_image([
                 pos.x[j] - pos.x[i],
                 pos.y[j] - pos.y[i],
                 pos.z[j] - pos.z[i],
             ]);
             let cut = radius[i] + radius[j] + skin;
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut
+        };
+        let (len, inv) = domain.image_lengths();
+        let near_lanes = |ci: &[u32], cj: &[u32]| -> u32 {
+            let lane = |col: &[f64], g: &[u32]| {
+                SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l] as usize]))
+            };
+            let sp = SimdReal::splat;
+            let mut d2 = sp(0.0);
+            for (k, col) in pos.cols().into_iter().enumerate() {
+                let d = lane(col, cj) - lane(col, ci);
+                let d = d - sp(len[k]) * (d * sp(inv[k])).round();
+                d2 = if k == 0 { d * d } else { d2 + d * d };
+            }
+            let cut = lane(radius, ci) + lane(radius, cj) + sp(skin);
+            d2.simd_lt(cut * cut).to_bitmask()
+        };
+        // Test the buffered candidates in order, appending the near ones.
+        let flush = |ci: &mut Vec<u32>, cj: &mut Vec<u32>, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+            let full = if simd { ci.len() / LANES * LANES } else { 0 };
+            for b in (0..full).step_by(LANES) {
+                let mut mask = near_lanes(&ci[b..b + LANES], &cj[b..b + LANES]);
+                while mask != 0 {
+                    let l = mask.trailing_zeros() as usize;
+                    out_i.push(ci[b + l]);
+                    out_j.push(cj[b + l]);
+                    mask &= mask - 1;
+                }
+            }
+            for q in full..ci.len() {
+                if near(ci[q] as usize, cj[q] as usize) {
+                    out_i.push(ci[q]);
+                    out_j.push(cj[q]);
+                }
+            }
+            ci.clear();
+            cj.clear();
+        };
+        let push_if_near = |i: usize, j: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+            if kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic {
+                return;
+            }
+            if near(i, j) {
                 out_i.push(i as u32);
                 out_j.push(j as u32);
             }
@@ -324,8 +401,16 @@ impl NeighborList {
                 })
                 .filter(|o| (o[2], o[1], o[0]) > (0, 0, 0))
                 .collect();
-            // Cells c0..c1 in linear order (x fastest), appending their pairs.
+            // Cells c0..c1 in linear order (x fastest), appending their pairs: candidates
+            // are buffered in visiting order and tested in lanes.
             let cell_range = |c0: usize, c1: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+                let (mut ci, mut cj) = (Vec::with_capacity(2048), Vec::with_capacity(2048));
+                let candidate = |i: usize, j: usize, ci: &mut Vec<u32>, cj: &mut Vec<u32>| {
+                    if kind[i] != Kind::Kinematic || kind[j] != Kind::Kinematic {
+                        ci.push(i as u32);
+                        cj.push(j as u32);
+                    }
+                };
                 for c in c0..c1 {
                     let cc = [
                         c % grid.n[0],
@@ -335,7 +420,7 @@ impl NeighborList {
                     let mine = &members[start[c]..start[c + 1]];
                     for (a, &i) in mine.iter().enumerate() {
                         for &j in &mine[a + 1..] {
-                            push_if_near(i, j, out_i, out_j);
+                            candidate(i, j, &mut ci, &mut cj);
                         }
                     }
                     for o in &forward {
@@ -345,11 +430,15 @@ impl NeighborList {
                         let theirs = &members[start[cn]..start[cn + 1]];
                         for &i in mine {
                             for &j in theirs {
-                                push_if_near(i, j, out_i, out_j);
+                                candidate(i, j, &mut ci, &mut cj);
                             }
                         }
                     }
+                    if ci.len() >= 1024 {
+                        flush(&mut ci, &mut cj, out_i, out_j);
+                    }
                 }
+                flush(&mut ci, &mut cj, out_i, out_j);
             };
             if par {
                 // About BUILD_CHUNK particles' cells per task.
