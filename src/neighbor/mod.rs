@@ -85,23 +85,6 @@ impl Grid {
         c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
     }
 
-    /// The cell at offset `o` from `c`, wrapped on periodic axes; `None` off an open edge.
-    fn offset(&self, c: [usize; 3], o: [i64; 3], domain: &Domain) -> Option<usize> {
-        let mut cc = [0usize; 3];
-        for k in 0..3 {
-            let v = c[k] as i64 + o[k];
-            let nk = self.n[k] as i64;
-            if domain.periodic[k] {
-                cc[k] = v.rem_euclid(nk) as usize;
-            } else if v < 0 || v >= nk {
-                return None;
-            } else {
-                cc[k] = v as usize;
-            }
-        }
-        Some(self.linear(cc))
-    }
-
     /// Distinct neighbouring cells of `c` (itself included), periodic wrap applied.
     fn stencil(&self, c: [usize; 3], domain: &Domain, out: &mut Vec<usize>) {
         out.clear();
@@ -401,6 +384,29 @@ impl NeighborList {
                 })
                 .filter(|o| (o[2], o[1], o[0]) > (0, 0, 0))
                 .collect();
+            // Per axis, the coordinate at offset −1, 0, +1 of each coordinate (wrapped on
+            // periodic axes, `None` off an open edge): no division per neighbour cell.
+            let steps: [Vec<[Option<usize>; 3]>; 3] = std::array::from_fn(|k| {
+                let nk = grid.n[k] as i64;
+                (0..nk)
+                    .map(|c| {
+                        std::array::from_fn(|d| {
+                            let v = c + d as i64 - 1;
+                            if domain.periodic[k] {
+                                Some(v.rem_euclid(nk) as usize)
+                            } else {
+                                (0..nk).contains(&v).then_some(v as usize)
+                            }
+                        })
+                    })
+                    .collect()
+            });
+            let neighbour = |cc: [usize; 3], o: [i64; 3]| -> Option<usize> {
+                let x = steps[0][cc[0]][(o[0] + 1) as usize]?;
+                let y = steps[1][cc[1]][(o[1] + 1) as usize]?;
+                let z = steps[2][cc[2]][(o[2] + 1) as usize]?;
+                Some(grid.linear([x, y, z]))
+            };
             // Cells c0..c1 in linear order (x fastest), appending their pairs: candidates
             // are buffered in visiting order and tested in lanes.
             let cell_range = |c0: usize, c1: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
@@ -424,7 +430,7 @@ impl NeighborList {
                         }
                     }
                     for o in &forward {
-                        let Some(cn) = grid.offset(cc, *o, domain) else {
+                        let Some(cn) = neighbour(cc, *o) else {
                             continue;
                         };
                         let theirs = &members[start[cn]..start[cn + 1]];
