@@ -1,9 +1,14 @@
 //! Per-contact history: the stored elastic shear force of paper Eq. 1b and the shear
 //! stiffness it was stored with (needed to book the energy the incremental Mindlin law
 //! creates or destroys when ks changes with the overlap).
+//!
+//! The pairs' history is compact ([`PairHistory`]): only the pairs that touched in the
+//! last force pass have one, stored in pair order, so a step reads and writes it in
+//! sequence instead of touching a column as long as the whole neighbour list.
 
+use crate::neighbor::NeighborList;
 use crate::real::Real;
-use crate::store::Vec3Cols;
+use crate::store::{self, Vec3Cols};
 
 /// History of one contact (or of a lane of contacts). `ks == 0` means "no contact last
 /// step".
@@ -62,5 +67,106 @@ impl HistoryCols {
         for (k, &o) in order.iter().enumerate() {
             self.set(k, old.get(o));
         }
+    }
+}
+
+/// The contact history of the neighbour pairs: `states[c]` belongs to pair `pairs[c]`
+/// (indices into the list, ascending; the shear force on the pair's `i`), followed by one
+/// zero entry that pairs without history point at. Pairs not listed have none.
+#[derive(Clone, Debug, Default)]
+pub struct PairHistory {
+    pub pairs: Vec<u32>,
+    pub states: HistoryCols,
+}
+
+/// Histories kept across a rebuild, by particle pair: the pairs whose lower particle
+/// index is `lo` are `bucket[start[lo]..start[lo + 1]]`, as (higher index, state as the
+/// shear force on `lo`).
+#[derive(Clone, Debug, Default)]
+pub struct SavedHistory {
+    start: Vec<u32>,
+    bucket: Vec<(u32, ShearState)>,
+}
+
+impl PairHistory {
+    /// The state of pair `k` (zero if it has none).
+    pub fn get(&self, k: u32) -> ShearState {
+        match self.pairs.binary_search(&k) {
+            Ok(c) => self.states.get(c),
+            Err(_) => ShearState::default(),
+        }
+    }
+
+    /// For each pair of `touching` (ascending), the index of its state in `states`: a
+    /// merge of the two ascending lists.
+    pub fn sources(&self, touching: &[u32], out: &mut Vec<u32>) {
+        let prev = &self.pairs;
+        let none = prev.len() as u32;
+        let mut p = 0;
+        out.extend(touching.iter().map(|&k| {
+            while p < prev.len() && prev[p] < k {
+                p += 1;
+            }
+            if p < prev.len() && prev[p] == k {
+                p as u32
+            } else {
+                none
+            }
+        }));
+    }
+
+    /// The nonzero histories by particle pair, from the list `nl` they are aligned with
+    /// (relabelled to the current particle order), for [`Self::restore`] after a rebuild.
+    pub fn save(&self, nl: &NeighborList, particles: usize) -> SavedHistory {
+        let mut keyed: Vec<(u32, u32, ShearState)> = Vec::with_capacity(self.pairs.len());
+        for (c, &k) in self.pairs.iter().enumerate() {
+            let mut s = self.states.get(c);
+            if s == ShearState::default() {
+                continue;
+            }
+            let (i, j) = (nl.i[k as usize], nl.j[k as usize]);
+            if i > j {
+                s.shear = store::scale(s.shear, -1.0);
+            }
+            keyed.push((i.min(j), i.max(j), s));
+        }
+        let mut start = vec![0u32; particles + 1];
+        for &(lo, _, _) in &keyed {
+            start[lo as usize + 1] += 1;
+        }
+        for i in 0..particles {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut bucket = vec![(0u32, ShearState::default()); keyed.len()];
+        for &(lo, hi, s) in &keyed {
+            bucket[fill[lo as usize] as usize] = (hi, s);
+            fill[lo as usize] += 1;
+        }
+        SavedHistory { start, bucket }
+    }
+
+    /// Give the pairs of the new list `nl` the saved histories: they become the pairs
+    /// "touched in the last pass", in pair order.
+    pub fn restore(&mut self, nl: &NeighborList, saved: &SavedHistory) {
+        let SavedHistory { start, bucket } = saved;
+        self.pairs.clear();
+        self.states = HistoryCols::default();
+        if !bucket.is_empty() {
+            for k in 0..nl.len() {
+                let (i, j) = (nl.i[k], nl.j[k]);
+                let (lo, hi) = (i.min(j), i.max(j));
+                let (b0, b1) = (start[lo as usize] as usize, start[lo as usize + 1] as usize);
+                if let Some(&(_, s)) = bucket[b0..b1].iter().find(|e| e.0 == hi) {
+                    let mut s = s;
+                    if i > j {
+                        s.shear = store::scale(s.shear, -1.0);
+                    }
+                    self.states.push(s);
+                    self.pairs.push(k as u32);
+                }
+            }
+        }
+        self.states.push(ShearState::default());
     }
 }

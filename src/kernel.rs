@@ -1,15 +1,20 @@
-//! The pair loop, in three passes, so that threads and (later) SIMD lanes never change
-//! the result:
+//! The pair loop, in three passes, so that threads and SIMD lanes never change the
+//! result:
 //! 1. **filter** — a distance test over all neighbour pairs writes the compact list of
 //!    touching pairs (most candidate pairs do not touch: ~6 % in the collisional seed
 //!    cell, PERFORMANCE-NOTES);
 //! 2. **force** — the contact law (paper Eq. 1–3) for each touching pair, written to its
-//!    own slot of an output buffer: independent per pair, so it runs in parallel chunks;
-//! 3. **scatter** — forces, torques and energy sums added to the particles serially in
-//!    pair order, so every floating-point sum has one order whatever the thread count.
+//!    own lane of a block of the output: independent per pair, so it runs in parallel
+//!    chunks, [`LANES`] pairs at a time (gathered once, the law evaluated on lanes, each
+//!    result field stored with one vector store), the tail through the scalar path;
+//! 3. **scatter** ([`crate::scatter`]) — forces and torques added to the particles with
+//!    every particle's sum in pair order, and the energy sums serially in pair order, so
+//!    every floating-point sum has one order whatever the thread count.
 //!
-//! Passes 1 and 2 run on the caller's rayon pool when there is enough work; the result is
-//! bitwise identical to running them serially.
+//! Both SIMD passes evaluate, lane for lane, the arithmetic of the scalar reference (the
+//! law is written once over [`crate::real::Real`]); `simd = false` forces the reference,
+//! and `tests/simd_parity.rs` holds the two bitwise. Passes run on the caller's rayon pool
+//! when there is enough work; the result is bitwise identical to running them serially.
 
 use rayon::prelude::*;
 

@@ -90,7 +90,7 @@ fn scatter_range<const TORQUE: bool>(
             }
         }
         if own_j {
-            add(&mut f, j - lo, fc.map(|x| x * -1.0));
+            add(&mut f, j - lo, fc.map(|x| -x));
             if TORQUE {
                 add(&mut t, j - lo, lane3(&o.torque_j, l));
             }

@@ -14,7 +14,7 @@
 use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
-use crate::history::{HistoryCols, ShearState};
+use crate::history::{HistoryCols, PairHistory, ShearState};
 use crate::kernel::{self, ForceOut, PairView, LANES};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
@@ -154,11 +154,8 @@ pub struct Simulation {
     /// Contact history per wall, per particle (current order).
     wall_hist: Vec<HistoryCols>,
     pub nlist: NeighborList,
-    /// Contact history, compact: `prev_hist[c]` is the state of pair `prev_touching[c]`
-    /// (the pairs that touched in the last force pass, ascending; shear force on
-    /// `nlist.i`), plus one zero entry at the end. Pairs not listed have no history.
-    prev_touching: Vec<u32>,
-    prev_hist: HistoryCols,
+    /// Contact history of the neighbour pairs that touched in the last force pass.
+    hist: PairHistory,
     /// Scratch of the force passes: the touching pairs, where each finds its history in
     /// `prev_hist`, and the law's results (`pair_out`: blocks of `LANES`).
     touching: Vec<u32>,
@@ -238,8 +235,7 @@ impl Simulation {
             walls,
             wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
-            prev_touching: Vec::new(),
-            prev_hist: HistoryCols::default(),
+            hist: PairHistory::default(),
             touching: Vec::new(),
             hist_src: Vec::new(),
             pair_out: ForceOut::default(),
@@ -325,7 +321,7 @@ impl Simulation {
             // Relabels the old list too, so its pairs below are in the new order.
             self.apply_order(&order);
         }
-        let saved = self.saved_history();
+        let saved = self.hist.save(&self.nlist, self.particles.len());
         let p = &self.particles;
         self.nlist.build_with(
             &p.hot.pos,
@@ -336,66 +332,8 @@ impl Simulation {
             self.config.simd,
         )?;
         self.built_at = self.time;
-        self.restore_history(&saved);
+        self.hist.restore(&self.nlist, &saved);
         Ok(())
-    }
-
-    /// The nonzero histories of the old list's pairs, bucketed by the pair's lower particle
-    /// index (CSR: pairs of `lo` are `start[lo]..start[lo + 1]` of `(hi, state)`), each as
-    /// the shear force on `lo`.
-    fn saved_history(&self) -> (Vec<u32>, Vec<(u32, ShearState)>) {
-        let n = self.particles.len();
-        let mut keyed: Vec<(u32, u32, ShearState)> = Vec::with_capacity(self.prev_touching.len());
-        for (c, &k) in self.prev_touching.iter().enumerate() {
-            let mut s = self.prev_hist.get(c);
-            if s == ShearState::default() {
-                continue;
-            }
-            let (i, j) = (self.nlist.i[k as usize], self.nlist.j[k as usize]);
-            if i > j {
-                s.shear = store::scale(s.shear, -1.0);
-            }
-            keyed.push((i.min(j), i.max(j), s));
-        }
-        let mut start = vec![0u32; n + 1];
-        for &(lo, _, _) in &keyed {
-            start[lo as usize + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut bucket = vec![(0u32, ShearState::default()); keyed.len()];
-        for &(lo, hi, s) in &keyed {
-            bucket[fill[lo as usize] as usize] = (hi, s);
-            fill[lo as usize] += 1;
-        }
-        (start, bucket)
-    }
-
-    /// Give the new list's pairs the saved histories (see [`Self::saved_history`]): the
-    /// restored pairs become the "touched last step" set, in pair order.
-    fn restore_history(&mut self, saved: &(Vec<u32>, Vec<(u32, ShearState)>)) {
-        let (start, bucket) = saved;
-        self.prev_touching.clear();
-        self.prev_hist = HistoryCols::default();
-        if !bucket.is_empty() {
-            for k in 0..self.nlist.len() {
-                let (i, j) = (self.nlist.i[k], self.nlist.j[k]);
-                let (lo, hi) = (i.min(j), i.max(j));
-                let (b0, b1) = (start[lo as usize] as usize, start[lo as usize + 1] as usize);
-                if let Some(&(_, s)) = bucket[b0..b1].iter().find(|e| e.0 == hi) {
-                    let mut s = s;
-                    if i > j {
-                        s.shear = store::scale(s.shear, -1.0);
-                    }
-                    self.prev_hist.push(s);
-                    self.prev_touching.push(k as u32);
-                }
-            }
-        }
-        // The zero entry pairs without history point at.
-        self.prev_hist.push(ShearState::default());
     }
 
     /// Permute particles (and their wall histories) so new index k holds old `order[k]`.
@@ -609,8 +547,7 @@ impl Simulation {
         let Simulation {
             particles,
             nlist,
-            prev_touching,
-            prev_hist,
+            hist,
             touching,
             hist_src,
             pair_out,
@@ -659,13 +596,13 @@ impl Simulation {
         let tb = std::time::Instant::now();
         hist_src.clear();
         if FRICTION {
-            history_sources(touching, prev_touching, hist_src);
+            hist.sources(touching, hist_src);
         }
         kernel::forces::<FRICTION, DAMPING>(
             &view,
             nlist,
             kernel::OldHistory {
-                cols: prev_hist,
+                cols: &hist.states,
                 src: hist_src,
             },
             touching,
@@ -679,9 +616,9 @@ impl Simulation {
         if FRICTION {
             // This step's histories replace last step's: pairs that stopped touching lose
             // theirs.
-            kernel::collect_history(&pair_out.blocks, touching.len(), prev_hist);
-            prev_touching.clear();
-            prev_touching.extend_from_slice(touching);
+            kernel::collect_history(&pair_out.blocks, touching.len(), &mut hist.states);
+            hist.pairs.clear();
+            hist.pairs.extend_from_slice(touching);
         }
         let h = &mut particles.hot;
         let (force, torque) = (&mut h.force, &mut h.torque);
@@ -793,10 +730,7 @@ impl Simulation {
     /// if they are in the neighbour list.
     pub fn shear_history(&self, a: u32, b: u32) -> Option<[f64; 3]> {
         let ids = &self.particles.cold.id;
-        let stored = |k: usize| match self.prev_touching.binary_search(&(k as u32)) {
-            Ok(c) => self.prev_hist.get(c).shear,
-            Err(_) => [0.0; 3],
-        };
+        let stored = |k: usize| self.hist.get(k as u32).shear;
         (0..self.nlist.len()).find_map(|k| {
             let (ia, ib) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
             if (ia, ib) == (a, b) {
@@ -813,28 +747,11 @@ impl Simulation {
     /// (indices into `nlist`, ascending) that touched in the last pass, and their states
     /// (entry `c` for pair `c`, the shear force on `nlist.i`; one zero entry follows).
     pub fn contact_history(&self) -> (&[u32], &HistoryCols) {
-        (&self.prev_touching, &self.prev_hist)
+        (&self.hist.pairs, &self.hist.states)
     }
 
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
     }
-}
-
-/// For each pair of `touching` (ascending), its index in `prev` (ascending), or
-/// `prev.len()` (the zero entry of the compact history) if it did not touch last step.
-fn history_sources(touching: &[u32], prev: &[u32], out: &mut Vec<u32>) {
-    let none = prev.len() as u32;
-    let mut p = 0;
-    out.extend(touching.iter().map(|&k| {
-        while p < prev.len() && prev[p] < k {
-            p += 1;
-        }
-        if p < prev.len() && prev[p] == k {
-            p as u32
-        } else {
-            none
-        }
-    }));
 }

@@ -243,7 +243,6 @@ impl Particles {
 /// Stores at least this large permute their columns in parallel.
 const PERMUTE_PARALLEL_MIN: usize = 16384;
 
-
 #[inline]
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

@@ -56,7 +56,14 @@ fn touching_lists_are_identical() {
         for (parallel_min, simd) in [(usize::MAX, false), (1, true), (1, false)] {
             let mut other = NeighborList::new(0.006);
             other
-                .build_with(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, parallel_min, simd)
+                .build_with(
+                    &p.hot.pos,
+                    &p.cold.radius,
+                    &p.cold.kind,
+                    &dom,
+                    parallel_min,
+                    simd,
+                )
                 .unwrap();
             assert_eq!((&other.i, &other.j), (&nl.i, &nl.j), "seed {seed}, build");
         }

@@ -211,7 +211,15 @@ impl NeighborList {
         let (len, inv) = domain.image_lengths();
         // The squared excess displacement of one particle (or a lane of them), as
         // `Domain::min_image` computes it.
-        fn excess2<R: Real>(p: V3<R>, r: V3<R>, u0: [R; 2], g: [R; 2], z0: R, t: R, li: [V3<R>; 2]) -> R {
+        fn excess2<R: Real>(
+            p: V3<R>,
+            r: V3<R>,
+            u0: [R; 2],
+            g: [R; 2],
+            z0: R,
+            t: R,
+            li: [V3<R>; 2],
+        ) -> R {
             let zr = r[2] - z0;
             let d = [
                 p[0] - r[0] - (u0[0] + g[0] * zr) * t,
@@ -345,26 +353,27 @@ impl NeighborList {
             d2.simd_lt(cut * cut).to_bitmask()
         };
         // Test the buffered candidates in order, appending the near ones.
-        let flush = |ci: &mut Vec<u32>, cj: &mut Vec<u32>, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
-            let full = if simd { ci.len() / LANES * LANES } else { 0 };
-            for b in (0..full).step_by(LANES) {
-                let mut mask = near_lanes(&ci[b..b + LANES], &cj[b..b + LANES]);
-                while mask != 0 {
-                    let l = mask.trailing_zeros() as usize;
-                    out_i.push(ci[b + l]);
-                    out_j.push(cj[b + l]);
-                    mask &= mask - 1;
+        let flush =
+            |ci: &mut Vec<u32>, cj: &mut Vec<u32>, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
+                let full = if simd { ci.len() / LANES * LANES } else { 0 };
+                for b in (0..full).step_by(LANES) {
+                    let mut mask = near_lanes(&ci[b..b + LANES], &cj[b..b + LANES]);
+                    while mask != 0 {
+                        let l = mask.trailing_zeros() as usize;
+                        out_i.push(ci[b + l]);
+                        out_j.push(cj[b + l]);
+                        mask &= mask - 1;
+                    }
                 }
-            }
-            for q in full..ci.len() {
-                if near(ci[q] as usize, cj[q] as usize) {
-                    out_i.push(ci[q]);
-                    out_j.push(cj[q]);
+                for q in full..ci.len() {
+                    if near(ci[q] as usize, cj[q] as usize) {
+                        out_i.push(ci[q]);
+                        out_j.push(cj[q]);
+                    }
                 }
-            }
-            ci.clear();
-            cj.clear();
-        };
+                ci.clear();
+                cj.clear();
+            };
         let push_if_near = |i: usize, j: usize, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>| {
             if kind[i] == Kind::Kinematic && kind[j] == Kind::Kinematic {
                 return;
