@@ -51,30 +51,63 @@ fn predict_cols(dst: &mut [f64], v: &[f64], a: &[f64], b: &[f64], s: f64) {
 }
 
 /// dst[i] += v[i] · dt.
-fn drift_col(dst: &mut [f64], v: &[f64], dt: f64, par: bool) {
-    let body = |(d, v): (&mut [f64], &[f64])| {
-        for (di, vi) in d.iter_mut().zip(v) {
-            *di += vi * dt;
+/// v[i] += f[i] · w[i] · s, then x[i] += v[i] · dt.
+fn kick_drift_col(x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64], s: f64, dt: f64, par: bool) {
+    let body = |((x, v), (f, w)): ((&mut [f64], &mut [f64]), (&[f64], &[f64]))| {
+        for (((xi, vi), fi), wi) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(w) {
+            *vi += fi * wi * s;
+            *xi += *vi * dt;
         }
     };
     if par {
-        dst.par_chunks_mut(CHUNK)
-            .zip(v.par_chunks(CHUNK))
+        x.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks_mut(CHUNK))
+            .zip(f.par_chunks(CHUNK).zip(w.par_chunks(CHUNK)))
             .for_each(body);
     } else {
-        body((dst, v));
+        body(((x, v), (f, w)));
     }
 }
 
 /// First half: v += F/m dt/2, ω += T/I dt/2 (free particles), then x += v dt (all);
 /// with `predict`, also the end-of-step prediction v + F/m dt/2 for the force pass.
 pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool, par: bool) {
-    half_kick(p, dt, rotation, par);
     let hdt = 0.5 * dt;
     let (h, c) = (&mut p.hot, &p.cold);
-    drift_col(&mut h.pos.x, &h.vel.x, dt, par);
-    drift_col(&mut h.pos.y, &h.vel.y, dt, par);
-    drift_col(&mut h.pos.z, &h.vel.z, dt, par);
+    // Kick and drift fused per component (one pass reads the velocity once); the same
+    // arithmetic per element as a kick pass then a drift pass.
+    kick_drift_col(
+        &mut h.pos.x,
+        &mut h.vel.x,
+        &h.force.x,
+        &c.inv_mass,
+        hdt,
+        dt,
+        par,
+    );
+    kick_drift_col(
+        &mut h.pos.y,
+        &mut h.vel.y,
+        &h.force.y,
+        &c.inv_mass,
+        hdt,
+        dt,
+        par,
+    );
+    kick_drift_col(
+        &mut h.pos.z,
+        &mut h.vel.z,
+        &h.force.z,
+        &c.inv_mass,
+        hdt,
+        dt,
+        par,
+    );
+    if rotation {
+        fma_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
+        fma_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
+        fma_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
+    }
     if predict {
         predict_cols(&mut h.vel_pred.x, &h.vel.x, &h.force.x, &c.inv_mass, hdt);
         predict_cols(&mut h.vel_pred.y, &h.vel.y, &h.force.y, &c.inv_mass, hdt);
