@@ -613,43 +613,32 @@ impl Simulation {
         let tc = std::time::Instant::now();
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
-        if FRICTION {
-            // This step's histories replace last step's: pairs that stopped touching lose
-            // theirs.
-            kernel::collect_history(&pair_out.blocks, touching.len(), &mut hist.states);
-            hist.pairs.clear();
-            hist.pairs.extend_from_slice(touching);
-        }
         let h = &mut particles.hot;
         let (force, torque) = (&mut h.force, &mut h.torque);
         let pm = config.parallel_min;
-        if FRICTION && config.rotation {
-            scatter::<true>(pair_out, force, torque, pm);
-        } else {
-            scatter::<false>(pair_out, force, torque, pm);
-        }
-        // Energy sums, serially in pair order.
-        for (c, &[i, j]) in pair_out.ends.iter().enumerate() {
-            let (o, l) = (&pair_out.blocks[c / LANES], c % LANES);
-            stats.contacts += 1;
-            stats.max_overlap_ratio = stats
-                .max_overlap_ratio
-                .max(kernel::lane(&o.overlap_ratio, l));
-            stats.elastic_energy += kernel::lane(&o.elastic_energy, l);
-            stats.damping_power_n += kernel::lane(&o.damping_power_n, l);
-            stats.damping_power_t += kernel::lane(&o.damping_power_t, l);
-            stats.slip_energy += kernel::lane(&o.slip_energy, l);
-            stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
-            if *record_contacts {
-                contacts.push(ContactRecord {
-                    i,
-                    j,
-                    force: kernel::lane3(&o.force, l),
-                    point: kernel::lane3(&o.point, l),
-                    branch: kernel::lane3(&o.branch, l),
-                });
-            }
-        }
+        let torques = FRICTION && config.rotation;
+        let out = &*pair_out;
+        // The scatter (parallel over particle ranges) beside the serial bookkeeping; they
+        // share only the read-only force-pass output.
+        rayon::join(
+            || {
+                if torques {
+                    scatter::<true>(out, force, torque, pm);
+                } else {
+                    scatter::<false>(out, force, torque, pm);
+                }
+            },
+            || {
+                if FRICTION {
+                    // This step's histories replace last step's: pairs that stopped
+                    // touching lose theirs.
+                    kernel::collect_history(&out.blocks, touching.len(), &mut hist.states);
+                    hist.pairs.clear();
+                    hist.pairs.extend_from_slice(touching);
+                }
+                pair_sums(out, stats, record_contacts.then_some(contacts));
+            },
+        );
         times.scatter_s += tc.elapsed().as_secs_f64();
     }
 
@@ -753,5 +742,31 @@ impl Simulation {
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
+    }
+}
+
+/// The energy sums and the largest overlap over the touching pairs, serially in pair
+/// order, and the contact records when asked for.
+fn pair_sums(out: &ForceOut, stats: &mut StepStats, mut contacts: Option<&mut Vec<ContactRecord>>) {
+    for (c, &[i, j]) in out.ends.iter().enumerate() {
+        let (o, l) = (&out.blocks[c / LANES], c % LANES);
+        stats.contacts += 1;
+        stats.max_overlap_ratio = stats
+            .max_overlap_ratio
+            .max(kernel::lane(&o.overlap_ratio, l));
+        stats.elastic_energy += kernel::lane(&o.elastic_energy, l);
+        stats.damping_power_n += kernel::lane(&o.damping_power_n, l);
+        stats.damping_power_t += kernel::lane(&o.damping_power_t, l);
+        stats.slip_energy += kernel::lane(&o.slip_energy, l);
+        stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
+        if let Some(records) = contacts.as_deref_mut() {
+            records.push(ContactRecord {
+                i,
+                j,
+                force: kernel::lane3(&o.force, l),
+                point: kernel::lane3(&o.point, l),
+                branch: kernel::lane3(&o.branch, l),
+            });
+        }
     }
 }
