@@ -739,6 +739,11 @@ impl Simulation {
         (&self.hist.pairs, &self.hist.states)
     }
 
+    /// Indices of the kinematic particles in the current order, ascending.
+    pub fn kinematic(&self) -> &[u32] {
+        &self.kinematic
+    }
+
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)

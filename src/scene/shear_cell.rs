@@ -302,12 +302,19 @@ impl ShearCell {
         self.lid_z += self.lid_velocity * dt;
         self.strain += self.spec.shear_velocity_m_per_s * dt / self.height();
         let area = self.area();
-        let (h, c) = (&mut self.sim.particles.hot, &self.sim.particles.cold);
+        // The lid's particles are kinematic: visit only those (ascending, as a scan of
+        // all particles would).
+        let lid: Vec<usize> = self
+            .sim
+            .kinematic()
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| self.sim.particles.cold.group[i] == TOP)
+            .collect();
+        let h = &mut self.sim.particles.hot;
         let mut fz = 0.0;
-        for i in 0..c.group.len() {
-            if c.group[i] == TOP {
-                fz += h.force.z[i];
-            }
+        for &i in &lid {
+            fz += h.force.z[i];
         }
         // The flow pushes the lid up (fz > 0); compressive stress positive.
         self.lid_stress_pa = fz / area;
@@ -317,10 +324,8 @@ impl ShearCell {
             / self.lid_mass;
         let w = (self.lid_velocity + accel * dt).clamp(-self.servo_w_max, self.servo_w_max);
         self.lid_velocity = w;
-        for i in 0..c.group.len() {
-            if c.group[i] == TOP {
-                h.vel.z[i] = w;
-            }
+        for &i in &lid {
+            h.vel.z[i] = w;
         }
         Ok(())
     }
