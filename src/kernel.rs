@@ -24,7 +24,7 @@ use crate::history::{HistoryCols, ShearState};
 use crate::material::{PairCoeffs, PairTable};
 use crate::neighbor::NeighborList;
 pub use crate::real::LANES;
-use crate::real::{cross, dot, scale, sub, Real, SimdReal, V3};
+use crate::real::{cross, dot, gather, scale, sub, Real, SimdReal, V3};
 use crate::store::Vec3Cols;
 
 /// Work items per parallel task.
@@ -145,11 +145,9 @@ fn filter_simd_range(
     let full = start + (end - start) / LANES * LANES;
     let mut k0 = start;
     while k0 < full {
-        let gi = &nl.i[k0..k0 + LANES];
-        let gj = &nl.j[k0..k0 + LANES];
-        let lane = |col: &[f64], g: &[u32]| -> f64x8 {
-            f64x8::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l] as usize]))
-        };
+        let gi: &[u32; LANES] = nl.i[k0..k0 + LANES].try_into().expect("lanes");
+        let gj: &[u32; LANES] = nl.j[k0..k0 + LANES].try_into().expect("lanes");
+        let lane = |col: &[f64], g: &[u32; LANES]| -> f64x8 { gather(col, g) };
         let dx = lane(&pos.x, gi) - lane(&pos.x, gj);
         let dy = lane(&pos.y, gi) - lane(&pos.y, gj);
         let dz = lane(&pos.z, gi) - lane(&pos.z, gj);
@@ -332,26 +330,26 @@ fn gather_one<const FRICTION: bool>(
     }
 }
 
-/// Gather the inputs of the `LANES` pairs of particles `(gi[l], gj[l])` into lanes: one
-/// scalar load per lane and field (`wide` has no gather), once per block.
+/// Gather the inputs of the `LANES` pairs of particles `(gi[l], gj[l])` into lanes, once
+/// per block (see [`gather`]).
 #[inline(always)]
 fn gather_lanes<const FRICTION: bool>(
     v: &PairView,
     hist: &HistoryCols,
     src: &[u32],
-    gi: &[usize; LANES],
-    gj: &[usize; LANES],
+    gi: &[u32; LANES],
+    gj: &[u32; LANES],
     uniform: Option<&LawCoeffs<SimdReal>>,
 ) -> PairIn<SimdReal> {
-    let lane = |col: &[f64], g: &[usize; LANES]| -> SimdReal {
-        SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l]]))
-    };
-    let lane3 = |c: &Vec3Cols, g: &[usize; LANES]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
+    let lane = gather;
+    let lane3 = |c: &Vec3Cols, g: &[u32; LANES]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
     let coeffs = match uniform {
         Some(c) => *c,
         None => {
-            let per: [&PairCoeffs; LANES] =
-                std::array::from_fn(|l| v.table.get(v.material[gi[l]], v.material[gj[l]]));
+            let per: [&PairCoeffs; LANES] = std::array::from_fn(|l| {
+                let (i, j) = (gi[l] as usize, gj[l] as usize);
+                v.table.get(v.material[i], v.material[j])
+            });
             let f = |get: fn(&PairCoeffs) -> f64| {
                 SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| get(per[l])))
             };
@@ -376,10 +374,10 @@ fn gather_lanes<const FRICTION: bool>(
         m_i: lane(v.mass, gi),
         m_j: lane(v.mass, gj),
         old: if FRICTION {
-            let gs: [usize; LANES] = std::array::from_fn(|l| src[l] as usize);
+            let gs: &[u32; LANES] = src.try_into().expect("lanes");
             ShearState {
-                shear: lane3(&hist.shear, &gs),
-                ks: lane(&hist.ks, &gs),
+                shear: lane3(&hist.shear, gs),
+                ks: lane(&hist.ks, gs),
             }
         } else {
             ShearState::default()
@@ -467,8 +465,8 @@ fn forces_range<const FRICTION: bool, const DAMPING: bool>(
         // One material pair (the usual case): the coefficients are the same in every lane.
         let uniform = (v.table.len() == 1).then(|| LawCoeffs::splat(v.table.get(0, 0)));
         for (b, (o, e)) in out.iter_mut().zip(ends.chunks_exact(LANES)).enumerate() {
-            let gi: [usize; LANES] = std::array::from_fn(|l| e[l][0] as usize);
-            let gj: [usize; LANES] = std::array::from_fn(|l| e[l][1] as usize);
+            let gi: [u32; LANES] = std::array::from_fn(|l| e[l][0]);
+            let gj: [u32; LANES] = std::array::from_fn(|l| e[l][1]);
             let s = if FRICTION {
                 &src[b * LANES..(b + 1) * LANES]
             } else {

@@ -139,6 +139,49 @@ impl Real for f64x8 {
     }
 }
 
+/// Lane `l` is `col[idx[l]]`: the kernels' one way to load a lane from a column by index.
+///
+/// With AVX-512 (F and VL) this is one hardware gather, behind a bounds check of all
+/// lanes at once; elsewhere, scalar loads into lanes. Both give exactly the loaded values.
+/// Panics if an index is out of bounds, as slice indexing would.
+#[inline(always)]
+pub fn gather(col: &[f64], idx: &[u32; LANES]) -> SimdReal {
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    ))]
+    {
+        use std::arch::x86_64::*;
+        // Indices are read as signed 32-bit by the gather: a bound ≤ i32::MAX also keeps
+        // every lane non-negative.
+        let bound = col.len().min(i32::MAX as usize) as i32;
+        let mut out = [0.0f64; LANES];
+        // SAFETY: the unaligned load reads the 8 u32 of `idx`; the compare proves every
+        // index < bound ≤ col.len() (unsigned), so the gather reads only inside `col`;
+        // the store writes the 8 f64 of `out`. The CPU features are enabled at compile
+        // time (cfg above).
+        unsafe {
+            let vi = _mm256_loadu_si256(idx.as_ptr() as *const __m256i);
+            let outside = _mm256_cmpge_epu32_mask(vi, _mm256_set1_epi32(bound));
+            assert!(outside == 0, "gather index out of bounds");
+            let g = _mm512_i32gather_pd::<8>(vi, col.as_ptr());
+            _mm512_storeu_pd(out.as_mut_ptr(), g);
+        }
+        SimdReal::from(out)
+    }
+    #[cfg(not(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    )))]
+    {
+        SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| {
+            col[idx[l] as usize]
+        }))
+    }
+}
+
 /// Three components of a vector, each a [`Real`].
 pub type V3<R> = [R; 3];
 
@@ -210,6 +253,23 @@ mod tests {
                 "min lane {l}"
             );
         }
+    }
+
+    #[test]
+    fn gather_loads_the_indexed_values() {
+        let col: Vec<f64> = (0..40).map(|x| x as f64 * 0.5 - 3.0).collect();
+        let idx = [39, 0, 7, 7, 12, 1, 38, 20];
+        let g = gather(&col, &idx).to_array();
+        for l in 0..LANES {
+            assert_eq!(g[l].to_bits(), col[idx[l] as usize].to_bits());
+        }
+    }
+
+    #[test]
+    #[should_panic]
+    fn gather_out_of_bounds_panics() {
+        let col = vec![1.0; 8];
+        gather(&col, &[0, 1, 2, 3, 4, 5, 6, 8]);
     }
 
     #[test]

@@ -614,31 +614,37 @@ impl Simulation {
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
         let h = &mut particles.hot;
+        let h_len = h.pos.len();
         let (force, torque) = (&mut h.force, &mut h.torque);
         let pm = config.parallel_min;
         let torques = FRICTION && config.rotation;
         let out = &*pair_out;
-        // The scatter (parallel over particle ranges) beside the serial bookkeeping; they
-        // share only the read-only force-pass output.
-        rayon::join(
-            || {
-                if torques {
-                    scatter::<true>(out, force, torque, pm);
-                } else {
-                    scatter::<false>(out, force, torque, pm);
-                }
-            },
-            || {
-                if FRICTION {
-                    // This step's histories replace last step's: pairs that stopped
-                    // touching lose theirs.
-                    kernel::collect_history(&out.blocks, touching.len(), &mut hist.states);
-                    hist.pairs.clear();
-                    hist.pairs.extend_from_slice(touching);
-                }
-                pair_sums(out, stats, record_contacts.then_some(contacts));
-            },
-        );
+        let mut scatter_pass = || {
+            if torques {
+                scatter::<true>(out, force, torque, pm);
+            } else {
+                scatter::<false>(out, force, torque, pm);
+            }
+        };
+        let mut bookkeeping = || {
+            if FRICTION {
+                // This step's histories replace last step's: pairs that stopped touching
+                // lose theirs.
+                kernel::collect_history(&out.blocks, touching.len(), &mut hist.states);
+                hist.pairs.clear();
+                hist.pairs.extend_from_slice(touching);
+            }
+            pair_sums(out, stats, record_contacts.then_some(contacts));
+        };
+        if h_len >= pm {
+            // The scatter (parallel over particle ranges) beside the serial bookkeeping;
+            // they share only the read-only force-pass output.
+            rayon::join(scatter_pass, bookkeeping);
+        } else {
+            // Small scenes: no fork (a join costs microseconds, more from outside a pool).
+            scatter_pass();
+            bookkeeping();
+        }
         times.scatter_s += tc.elapsed().as_secs_f64();
     }
 

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use crate::domain::Domain;
 use crate::error::{Error, Result};
-use crate::real::{Real, SimdReal, LANES, V3};
+use crate::real::{gather, Real, SimdReal, LANES, V3};
 use crate::store::{Kind, Vec3Cols};
 
 /// Particles per task of the parallel build.
@@ -339,9 +339,9 @@ impl NeighborList {
         };
         let (len, inv) = domain.image_lengths();
         let near_lanes = |ci: &[u32], cj: &[u32]| -> u32 {
-            let lane = |col: &[f64], g: &[u32]| {
-                SimdReal::from(std::array::from_fn::<f64, LANES, _>(|l| col[g[l] as usize]))
-            };
+            let (ci, cj): (&[u32; LANES], &[u32; LANES]) =
+                (ci.try_into().expect("lanes"), cj.try_into().expect("lanes"));
+            let lane = gather;
             let sp = SimdReal::splat;
             let mut d2 = sp(0.0);
             for (k, col) in pos.cols().into_iter().enumerate() {
