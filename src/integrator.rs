@@ -53,7 +53,7 @@ fn predict_cols(dst: &mut [f64], v: &[f64], a: &[f64], b: &[f64], s: f64) {
 /// dst[i] += v[i] · dt.
 /// v[i] += f[i] · w[i] · s, then x[i] += v[i] · dt.
 fn kick_drift_col(x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64], s: f64, dt: f64, par: bool) {
-    let body = |((x, v), (f, w)): ((&mut [f64], &mut [f64]), (&[f64], &[f64]))| {
+    let body = |x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64]| {
         for (((xi, vi), fi), wi) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(w) {
             *vi += fi * wi * s;
             *xi += *vi * dt;
@@ -63,9 +63,9 @@ fn kick_drift_col(x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64], s: f64, dt
         x.par_chunks_mut(CHUNK)
             .zip(v.par_chunks_mut(CHUNK))
             .zip(f.par_chunks(CHUNK).zip(w.par_chunks(CHUNK)))
-            .for_each(body);
+            .for_each(|((x, v), (f, w))| body(x, v, f, w));
     } else {
-        body(((x, v), (f, w)));
+        body(x, v, f, w);
     }
 }
 
