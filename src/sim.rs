@@ -11,15 +11,14 @@
 //!    per step outside the loops;
 //! 4. half kick; energy ledger and stability checks.
 
-use std::collections::HashMap;
-
 use crate::contact::{hertz_mindlin, ContactInput, LawParts};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
-use crate::history::{HistoryCols, ShearState};
-use crate::kernel::{self, PairOut, PairView};
+use crate::history::{HistoryCols, PairHistory, ShearState};
+use crate::kernel::{self, ForceOut, PairView, LANES};
 use crate::material::{Material, PairTable};
 use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
+use crate::scatter::scatter;
 use crate::store::{cross, dot, Kind, Particles};
 use crate::{integrator, store};
 
@@ -56,7 +55,8 @@ pub struct SimConfig {
     pub check_every: u64,
     /// Passes over fewer items than this run serially (results are identical either way).
     pub parallel_min: usize,
-    /// Use the SIMD filter (`kernel::filter_simd`); off forces the scalar reference.
+    /// Use the SIMD kernels (`kernel::filter_simd` and the SIMD lanes of
+    /// `kernel::forces`); off forces the scalar reference. The results are bitwise equal.
     pub simd: bool,
 }
 
@@ -154,13 +154,13 @@ pub struct Simulation {
     /// Contact history per wall, per particle (current order).
     wall_hist: Vec<HistoryCols>,
     pub nlist: NeighborList,
-    /// Contact history per neighbour pair, aligned with `nlist`: shear force on `nlist.i`.
-    hist: HistoryCols,
-    /// Pairs that touched in the last force pass (their history entries are the only
-    /// nonzero ones), and scratch of the force passes.
-    prev_touching: Vec<u32>,
+    /// Contact history of the neighbour pairs that touched in the last force pass.
+    hist: PairHistory,
+    /// Scratch of the force passes: the touching pairs, where each finds its history in
+    /// `prev_hist`, and the law's results (`pair_out`: blocks of `LANES`).
     touching: Vec<u32>,
-    pair_out: Vec<PairOut>,
+    hist_src: Vec<u32>,
+    pair_out: ForceOut,
     pub config: SimConfig,
     pub time: f64,
     pub steps: u64,
@@ -235,10 +235,10 @@ impl Simulation {
             walls,
             wall_hist: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
-            hist: HistoryCols::default(),
-            prev_touching: Vec::new(),
+            hist: PairHistory::default(),
             touching: Vec::new(),
-            pair_out: Vec::new(),
+            hist_src: Vec::new(),
+            pair_out: ForceOut::default(),
             config,
             time: 0.0,
             steps: 0,
@@ -302,19 +302,6 @@ impl Simulation {
 
     /// Force a neighbour rebuild (and reorder) now, keeping contact history.
     pub fn rebuild(&mut self) -> Result<()> {
-        let ids = &self.particles.cold.id;
-        // Save history by particle ids: value is the shear force on the lower id.
-        let mut saved: HashMap<(u32, u32), ShearState> = HashMap::new();
-        for k in 0..self.nlist.len() {
-            let mut s = self.hist.get(k);
-            if s != ShearState::default() {
-                let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-                if a > b {
-                    s.shear = store::scale(s.shear, -1.0);
-                }
-                saved.insert((a.min(b), a.max(b)), s);
-            }
-        }
         // Wrap positions into the periodic box.
         let dom = self.domain;
         for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
@@ -331,27 +318,21 @@ impl Simulation {
                 &self.domain,
                 self.config.skin,
             )?;
+            // Relabels the old list too, so its pairs below are in the new order.
             self.apply_order(&order);
         }
+        let saved = self.hist.save(&self.nlist, self.particles.len());
         let p = &self.particles;
-        self.nlist
-            .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &self.domain)?;
+        self.nlist.build_with(
+            &p.hot.pos,
+            &p.cold.radius,
+            &p.cold.kind,
+            &self.domain,
+            self.config.parallel_min,
+            self.config.simd,
+        )?;
         self.built_at = self.time;
-        let ids = &self.particles.cold.id;
-        self.hist = HistoryCols::zeros(self.nlist.len());
-        // Pair indices changed: the restored entries are now the nonzero ones.
-        self.prev_touching.clear();
-        for k in 0..self.nlist.len() {
-            let (a, b) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
-            if let Some(&s) = saved.get(&(a.min(b), a.max(b))) {
-                let mut s = s;
-                if a > b {
-                    s.shear = store::scale(s.shear, -1.0);
-                }
-                self.hist.set(k, s);
-                self.prev_touching.push(k as u32);
-            }
-        }
+        self.hist.restore(&self.nlist, &saved);
         Ok(())
     }
 
@@ -402,6 +383,7 @@ impl Simulation {
             &self.domain,
             self.reference_flow.as_ref(),
             self.time - self.built_at,
+            self.config.parallel_min,
         ) {
             self.rebuild()?;
         }
@@ -528,9 +510,7 @@ impl Simulation {
     /// Zero forces, then add pair, wall and body forces.
     fn compute_forces(&mut self) {
         let t0 = std::time::Instant::now();
-        let h = &mut self.particles.hot;
-        h.force.fill(0.0);
-        h.torque.fill(0.0);
+        // The pair scatter sets (not adds) forces and torques; walls and gravity add.
         self.stats = StepStats::default();
         self.contacts.clear();
         let parts = self.config.parts;
@@ -568,8 +548,8 @@ impl Simulation {
             particles,
             nlist,
             hist,
-            prev_touching,
             touching,
+            hist_src,
             pair_out,
             table,
             domain,
@@ -614,48 +594,56 @@ impl Simulation {
             touching,
         );
         let tb = std::time::Instant::now();
-        kernel::forces::<FRICTION, DAMPING>(&view, nlist, hist, touching, pair_out);
+        hist_src.clear();
+        if FRICTION {
+            hist.sources(touching, hist_src);
+        }
+        kernel::forces::<FRICTION, DAMPING>(
+            &view,
+            nlist,
+            kernel::OldHistory {
+                cols: &hist.states,
+                src: hist_src,
+            },
+            touching,
+            config.simd,
+            *record_contacts,
+            pair_out,
+        );
         let tc = std::time::Instant::now();
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
-        if FRICTION {
-            // Pairs that touched last step lose their history unless they touch now: clear
-            // last step's entries, then write this step's (no pass over all pairs).
-            for &k in prev_touching.iter() {
-                hist.set(k as usize, ShearState::default());
-            }
-            for (o, &k) in pair_out.iter().zip(touching.iter()) {
-                hist.set(k as usize, o.history);
-            }
-            prev_touching.clear();
-            prev_touching.extend_from_slice(touching);
-        }
         let h = &mut particles.hot;
-        for (o, &k) in pair_out.iter().zip(touching.iter()) {
-            let (i, j) = (nlist.i[k as usize] as usize, nlist.j[k as usize] as usize);
-            let f = o.force;
-            h.force.add(i, f);
-            h.force.add(j, store::scale(f, -1.0));
-            if FRICTION && config.rotation {
-                h.torque.add(i, o.torque_i);
-                h.torque.add(j, o.torque_j);
+        let h_len = h.pos.len();
+        let (force, torque) = (&mut h.force, &mut h.torque);
+        let pm = config.parallel_min;
+        let torques = FRICTION && config.rotation;
+        let out = &*pair_out;
+        let mut scatter_pass = || {
+            if torques {
+                scatter::<true>(out, force, torque, pm);
+            } else {
+                scatter::<false>(out, force, torque, pm);
             }
-            stats.contacts += 1;
-            stats.max_overlap_ratio = stats.max_overlap_ratio.max(o.overlap_ratio);
-            stats.elastic_energy += o.elastic_energy;
-            stats.damping_power_n += o.damping_power_n;
-            stats.damping_power_t += o.damping_power_t;
-            stats.slip_energy += o.slip_energy;
-            stats.stiffness_energy += o.stiffness_energy;
-            if *record_contacts {
-                contacts.push(ContactRecord {
-                    i: i as u32,
-                    j: j as u32,
-                    force: f,
-                    point: o.point,
-                    branch: o.branch,
-                });
+        };
+        let mut bookkeeping = || {
+            if FRICTION {
+                // This step's histories replace last step's: pairs that stopped touching
+                // lose theirs.
+                kernel::collect_history(&out.blocks, touching.len(), &mut hist.states);
+                hist.pairs.clear();
+                hist.pairs.extend_from_slice(touching);
             }
+            pair_sums(out, stats, record_contacts.then_some(contacts));
+        };
+        if h_len >= pm {
+            // The scatter (parallel over particle ranges) beside the serial bookkeeping;
+            // they share only the read-only force-pass output.
+            rayon::join(scatter_pass, bookkeeping);
+        } else {
+            // Small scenes: no fork (a join costs microseconds, more from outside a pool).
+            scatter_pass();
+            bookkeeping();
         }
         times.scatter_s += tc.elapsed().as_secs_f64();
     }
@@ -737,20 +725,59 @@ impl Simulation {
     /// if they are in the neighbour list.
     pub fn shear_history(&self, a: u32, b: u32) -> Option<[f64; 3]> {
         let ids = &self.particles.cold.id;
+        let stored = |k: usize| self.hist.get(k as u32).shear;
         (0..self.nlist.len()).find_map(|k| {
             let (ia, ib) = (ids[self.nlist.i[k] as usize], ids[self.nlist.j[k] as usize]);
             if (ia, ib) == (a, b) {
-                Some(self.hist.get(k).shear)
+                Some(stored(k))
             } else if (ia, ib) == (b, a) {
-                Some(store::scale(self.hist.get(k).shear, -1.0))
+                Some(store::scale(stored(k), -1.0))
             } else {
                 None
             }
         })
     }
 
+    /// The contact history as the next force pass reads it: the neighbour pairs
+    /// (indices into `nlist`, ascending) that touched in the last pass, and their states
+    /// (entry `c` for pair `c`, the shear force on `nlist.i`; one zero entry follows).
+    pub fn contact_history(&self) -> (&[u32], &HistoryCols) {
+        (&self.hist.pairs, &self.hist.states)
+    }
+
+    /// Indices of the kinematic particles in the current order, ascending.
+    pub fn kinematic(&self) -> &[u32] {
+        &self.kinematic
+    }
+
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
+    }
+}
+
+/// The energy sums and the largest overlap over the touching pairs, serially in pair
+/// order, and the contact records when asked for.
+fn pair_sums(out: &ForceOut, stats: &mut StepStats, mut contacts: Option<&mut Vec<ContactRecord>>) {
+    for (c, &[i, j]) in out.ends.iter().enumerate() {
+        let (o, l) = (&out.blocks[c / LANES], c % LANES);
+        stats.contacts += 1;
+        stats.max_overlap_ratio = stats
+            .max_overlap_ratio
+            .max(kernel::lane(&o.overlap_ratio, l));
+        stats.elastic_energy += kernel::lane(&o.elastic_energy, l);
+        stats.damping_power_n += kernel::lane(&o.damping_power_n, l);
+        stats.damping_power_t += kernel::lane(&o.damping_power_t, l);
+        stats.slip_energy += kernel::lane(&o.slip_energy, l);
+        stats.stiffness_energy += kernel::lane(&o.stiffness_energy, l);
+        if let Some(records) = contacts.as_deref_mut() {
+            records.push(ContactRecord {
+                i,
+                j,
+                force: kernel::lane3(&o.force, l),
+                point: kernel::lane3(&o.point, l),
+                branch: kernel::lane3(&o.branch, l),
+            });
+        }
     }
 }
