@@ -11,43 +11,10 @@
 //! bench state tiled 3 × 2 (5472 particles: several chunks and ranges per pass, neighbour
 //! rebuilds with Morton reorder).
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::Hasher;
+mod common;
+use common::state_hash;
 
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
-
-fn state_hash(cell: &ShearCell) -> u64 {
-    let mut hs = DefaultHasher::new();
-    let sim = &cell.sim;
-    let h = &sim.particles.hot;
-    for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
-        for c in col.cols() {
-            for v in c {
-                hs.write_u64(v.to_bits());
-            }
-        }
-    }
-    let (pairs, states) = sim.contact_history();
-    for &k in pairs {
-        hs.write_u32(k);
-    }
-    for c in states.shear.cols().into_iter().chain([&states.ks[..]]) {
-        for v in c {
-            hs.write_u64(v.to_bits());
-        }
-    }
-    let l = &sim.ledger;
-    for v in [
-        l.work_in,
-        l.damping_normal,
-        l.damping_tangential,
-        l.friction_slip,
-        l.mindlin_stiffness,
-    ] {
-        hs.write_u64(v.to_bits());
-    }
-    hs.finish()
-}
 
 fn final_hash(start: &ShearCell, steps: u64, threads: usize, parallel_min: usize) -> u64 {
     let pool = rayon::ThreadPoolBuilder::new()

@@ -16,11 +16,8 @@
 //!    sticking contacts, neighbour rebuilds with Morton reorder) end in the same
 //!    positions, velocities, spins, forces, torques, contact history and energy ledger.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::Hasher;
-
 mod common;
-use common::random_packing;
+use common::{random_packing, state_hash};
 
 use bagnold::domain::Domain;
 use bagnold::history::HistoryCols;
@@ -29,7 +26,6 @@ use bagnold::material::{Material, PairTable};
 use bagnold::neighbor::NeighborList;
 use bagnold::real::SimdReal;
 use bagnold::rng::Rng;
-use bagnold::scene::shear_cell::ShearCell;
 
 #[test]
 fn touching_lists_are_identical() {
@@ -211,41 +207,6 @@ fn force_pass_matches_scalar_bitwise() {
             );
         }
     }
-}
-
-/// Hash of everything a run's future depends on, and its energy ledger.
-fn state_hash(cell: &ShearCell) -> u64 {
-    let mut hs = DefaultHasher::new();
-    let sim = &cell.sim;
-    let h = &sim.particles.hot;
-    for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
-        for c in col.cols() {
-            for v in c {
-                hs.write_u64(v.to_bits());
-            }
-        }
-    }
-    let (pairs, states) = sim.contact_history();
-    for &k in pairs {
-        hs.write_u32(k);
-    }
-    for c in states.shear.cols().into_iter().chain([&states.ks[..]]) {
-        for v in c {
-            hs.write_u64(v.to_bits());
-        }
-    }
-    let l = &sim.ledger;
-    for v in [
-        l.work_in,
-        l.damping_normal,
-        l.damping_tangential,
-        l.friction_slip,
-        l.mindlin_stiffness,
-        sim.stats.elastic_energy,
-    ] {
-        hs.write_u64(v.to_bits());
-    }
-    hs.finish()
 }
 
 #[test]

@@ -47,6 +47,45 @@ fn tick(v: f64) -> String {
 
 type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// A log–log chart with the house style: caption, axis titles, plain tick labels.
+fn log_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    caption: impl AsRef<str>,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> std::result::Result<LogChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x.log_scale(), y.log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()?;
+    Ok(chart)
+}
+
+/// The legend, top left, on a translucent white box.
+fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut LogChart<'a, DB>) -> Drawn<DB> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+}
+
 fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> Drawn<DB> {
     root.fill(&WHITE)?;
     let pts: Vec<(f64, f64, f64)> = a
@@ -63,20 +102,14 @@ fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         ),
         None => "Figure 4: d = 4 cm, e ≈ 1.175".into(),
     };
-    let mut chart = ChartBuilder::on(root)
-        .caption(caption, ("sans-serif", 24))
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(xr.clone().log_scale(), yr.log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc("shear rate (1/s)")
-        .y_desc("vertical normal stress (Pa)")
-        .label_style(("sans-serif", 16))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()?;
+    let mut chart = log_chart(
+        root,
+        caption,
+        xr.clone(),
+        yr,
+        "shear rate (1/s)",
+        "vertical normal stress (Pa)",
+    )?;
     chart.draw_series(pts.iter().map(|&(x, y, e)| {
         ErrorBar::new_horizontal(y, (x - e).max(x * 0.5), x, x + e, BLACK.stroke_width(1), 6)
     }))?;
@@ -104,13 +137,7 @@ fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
             .label("slope 2 (pure collisional, the paper)")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(1)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(("sans-serif", 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart)?;
     root.present()
 }
 
@@ -128,23 +155,14 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
     let xr = log_range(pts.iter().map(|p| p.0).chain(refs.iter().copied()), 1.5);
     let heights = a.worked.iter().flat_map(|w| [w.3, w.4]);
     let yr = log_range(pts.iter().map(|p| p.1).chain(heights), 1.8);
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Figure 5: flow thickness against mean velocity × d (Eq. 4–5)",
-            ("sans-serif", 24),
-        )
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(xr.clone().log_scale(), yr.clone().log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc("mean velocity × d (m²/s)")
-        .y_desc("flow thickness H (m)")
-        .label_style(("sans-serif", 16))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()?;
+    let mut chart = log_chart(
+        root,
+        "Figure 5: flow thickness against mean velocity × d (Eq. 4–5)",
+        xr.clone(),
+        yr.clone(),
+        "mean velocity × d (m²/s)",
+        "flow thickness H (m)",
+    )?;
     if let Some(f) = a.figure5_fit {
         // The fitted law traced in (Ūd, H): H from σn, γ̇d from the law, Ūd = γ̇d H / 2.
         let c = super::report::RHO_P
@@ -193,13 +211,7 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         .draw_series(ex.iter().map(|&p| Cross::new(p, 8, BLACK.stroke_width(2))))?
         .label("worked examples (bagnold's law)")
         .legend(|(x, y)| Cross::new((x, y), 6, BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(("sans-serif", 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart)?;
     root.present()
 }
 
@@ -221,23 +233,14 @@ fn figure3<DB: DrawingBackend>(
             .chain([966.0]),
         1.6,
     );
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Figure 3: d = 1 mm, normal (filled) and shear (open) stress",
-            ("sans-serif", 24),
-        )
-        .margin(16)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(xr.log_scale(), yr.log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc("shear rate (1/s)")
-        .y_desc("stress (Pa)")
-        .label_style(("sans-serif", 16))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()?;
+    let mut chart = log_chart(
+        root,
+        "Figure 3: d = 1 mm, normal (filled) and shear (open) stress",
+        xr,
+        yr,
+        "shear rate (1/s)",
+        "stress (Pa)",
+    )?;
     let palette = [BLUE, RED, GREEN, MAGENTA, CYAN];
     let mut targets: Vec<f64> = pts.iter().map(|r| figure3_series(r)).collect();
     targets.sort_by(f64::total_cmp);
@@ -267,13 +270,7 @@ fn figure3<DB: DrawingBackend>(
         )?
         .label("experiments (E): Table 2 D (e 1.169), H (e 0.908)")
         .legend(|(x, y)| TriangleMarker::new((x, y), 6, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(("sans-serif", 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart)?;
     root.present()
 }
 

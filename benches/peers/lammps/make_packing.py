@@ -37,6 +37,11 @@ def main(argv=None):
     p.add_argument("--phi", type=float, default=0.30,
                    help="solid fraction of the loose start between the platforms (default 0.30)")
     p.add_argument("--seed", type=int, default=2024)
+    p.add_argument("--bagnold-geometry", action="store_true",
+                   help="start like bagnold's ShearCell::new: platform spheres with diameters"
+                        " drawn from the same distribution, flowing centres in [2 rmax, z_top - 2 rmax],"
+                        " z_top = max(4 rmax + h_free, height_d d)")
+    p.add_argument("--height-d", type=float, default=10.0)
     p.add_argument("--out", required=True, help="LAMMPS data file to write")
     p.add_argument("--csv", help="also write group,x,y,z,diameter (m) to this CSV")
     a = p.parse_args(argv)
@@ -59,6 +64,9 @@ def main(argv=None):
     # a platform sphere reaches 0.5 d above (below) its layer
     z_lo = 0.5 * d
     z_top = z_lo + h_free + 0.5 * d
+    rmax = 0.5 * a.dmax * d
+    if a.bagnold_geometry:
+        z_top = max(4 * rmax + h_free, a.height_d * d)
 
     # cell list for the overlap test (periodic in x, y)
     cs = a.dmax * d
@@ -93,13 +101,17 @@ def main(argv=None):
     for typ, zl in ((2, 0.0), (3, z_top)):
         for i in range(a.nx):
             for j in range(a.ny):
-                add((i + 0.5) * d, (j + 0.5) * d, zl, d, typ)
+                pd = d * rng.uniform(a.dmin, a.dmax) if a.bagnold_geometry else d
+                add((i + 0.5) * d, (j + 0.5) * d, zl, pd, typ)
 
     for dia in diam:
         r = 0.5 * dia
         for _attempt in range(200000):
             x, y = rng.uniform(0, lx), rng.uniform(0, ly)
-            z = rng.uniform(z_lo + r, z_top - 0.5 * d - r)
+            if a.bagnold_geometry:
+                z = rng.uniform(2 * rmax, z_top - 2 * rmax)
+            else:
+                z = rng.uniform(z_lo + r, z_top - 0.5 * d - r)
             if not overlaps(x, y, z, dia):
                 add(x, y, z, dia, 1)
                 break
