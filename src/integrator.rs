@@ -76,33 +76,13 @@ pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool, par
     let (h, c) = (&mut p.hot, &p.cold);
     // Kick and drift fused per component (one pass reads the velocity once); the same
     // arithmetic per element as a kick pass then a drift pass.
-    kick_drift_col(
-        &mut h.pos.x,
-        &mut h.vel.x,
-        &h.force.x,
-        &c.inv_mass,
-        hdt,
-        dt,
-        par,
-    );
-    kick_drift_col(
-        &mut h.pos.y,
-        &mut h.vel.y,
-        &h.force.y,
-        &c.inv_mass,
-        hdt,
-        dt,
-        par,
-    );
-    kick_drift_col(
-        &mut h.pos.z,
-        &mut h.vel.z,
-        &h.force.z,
-        &c.inv_mass,
-        hdt,
-        dt,
-        par,
-    );
+    for (pos, vel, force) in [
+        (&mut h.pos.x, &mut h.vel.x, &h.force.x),
+        (&mut h.pos.y, &mut h.vel.y, &h.force.y),
+        (&mut h.pos.z, &mut h.vel.z, &h.force.z),
+    ] {
+        kick_drift_col(pos, vel, force, &c.inv_mass, hdt, dt, par);
+    }
     if rotation {
         fma_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
         fma_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
