@@ -2,14 +2,16 @@
 //! 4 and 5, and the cell-size check, each state point a steady shear-cell run.
 //!
 //! The plan is a tree of state points. A root starts from a fresh packing (a built-in
-//! profile of `profiles/`); a child continues from its parent's final state, changed in
-//! one of three ways, each cheaper than a fresh start because the slow compaction of a
-//! loose packing (≈ 200 strain, see `profiles/table3-a.toml`) is paid once per root:
-//! - a new target stress, with V scaled by √(σ/σ_parent) — Bagnold's scaling, exact for
-//!   rigid grains in collisional flow (σ ∝ ρ d² γ̇²), so the state hardly moves;
+//! profile of `profiles/`, with overrides); a child continues from its parent's final
+//! state, changed in one of two ways:
 //! - a new diameter: the state rescaled in d ([`ShearCell::rescaled`]), which the
-//!   dynamics do not see (the paper's collapse, Tables 2 and 3);
-//! - a new V guess for another void ratio.
+//!   dynamics do not see (the paper's collapse, Tables 2 and 3) — the quick plan's 1 cm
+//!   and 1 mm rows;
+//! - a new target stress with V scaled by √(σ/σ_parent), Bagnold's scaling (σ ∝ ρ d² γ̇²
+//!   for rigid grains) — used for dense states only, which settle in a few strain. A
+//!   loose state continued at another stress first dilates and then compacts for
+//!   ≈ 200 strain, as slowly as a fresh packing (measured: e = 1.45 sixty strain after a
+//!   step from 25 to 8.7 kPa), so loose points are roots of their own.
 //!
 //! A point with a target void ratio is searched for with [`target_void_ratio`]. Children
 //! run in parallel on the rayon pool; each point's result depends only on its path from
@@ -58,8 +60,6 @@ pub enum Velocity {
     Inherit,
     /// V_parent √(σ / σ_parent): Bagnold's collisional scaling.
     Bagnold,
-    /// A given first guess (m/s).
-    Guess(f64),
 }
 
 /// Where a point starts.
@@ -547,7 +547,6 @@ fn run_point(
             let v = match p.velocity {
                 Velocity::Inherit => v_old,
                 Velocity::Bagnold => v_old * (c.target_sigma_pa / sigma_old).sqrt(),
-                Velocity::Guess(v) => v,
             };
             c.set_shear_velocity(v)?;
             let how = match (p.d_m, p.sigma_n_pa) {
