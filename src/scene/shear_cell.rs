@@ -345,6 +345,28 @@ impl ShearCell {
         Ok(())
     }
 
+    /// Particle `i` as it is now, to build a copy of the cell from.
+    fn particle_init(&self, i: usize) -> ParticleInit {
+        let (h, c) = (&self.sim.particles.hot, &self.sim.particles.cold);
+        ParticleInit {
+            pos: h.pos.get(i),
+            vel: h.vel.get(i),
+            omega: h.omega.get(i),
+            radius: c.radius[i],
+            density: self.spec.material.density_kg_m3,
+            kind: c.kind[i],
+            material: c.material[i],
+            group: c.group[i],
+        }
+    }
+
+    /// A simulation of `p` in an lx × ly periodic box with this cell's materials (contact
+    /// history starts afresh).
+    fn sim_like(&self, p: Particles, lx: f64, ly: f64, config: SimConfig) -> Result<Simulation> {
+        let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
+        Simulation::new(p, dom, self.sim.materials.clone(), vec![], config)
+    }
+
     /// The cell copied `nx` × `ny` times in x and y (platforms and lid included, the lid
     /// still one body): a large scene with the same state. Contact history starts afresh.
     pub fn tiled(&self, nx: usize, ny: usize) -> Result<ShearCell> {
@@ -355,31 +377,19 @@ impl ShearCell {
                 "at least 1 x 1",
             ));
         }
-        let src = &self.sim.particles;
+        let (lx, ly) = (self.lx * nx as f64, self.ly * ny as f64);
         let mut p = Particles::new();
         for ty in 0..ny {
             for tx in 0..nx {
-                for i in 0..src.len() {
-                    let mut pos = src.hot.pos.get(i);
-                    pos[0] += tx as f64 * self.lx;
-                    pos[1] += ty as f64 * self.ly;
-                    let c = &src.cold;
-                    p.push(ParticleInit {
-                        pos,
-                        vel: src.hot.vel.get(i),
-                        omega: src.hot.omega.get(i),
-                        radius: c.radius[i],
-                        density: self.spec.material.density_kg_m3,
-                        kind: c.kind[i],
-                        material: c.material[i],
-                        group: c.group[i],
-                    });
+                for i in 0..self.sim.particles.len() {
+                    let mut init = self.particle_init(i);
+                    init.pos[0] += tx as f64 * self.lx;
+                    init.pos[1] += ty as f64 * self.ly;
+                    p.push(init);
                 }
             }
         }
-        let (lx, ly) = (self.lx * nx as f64, self.ly * ny as f64);
-        let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
-        let mut sim = Simulation::new(p, dom, self.sim.materials.clone(), vec![], self.sim.config)?;
+        let mut sim = self.sim_like(p, lx, ly, self.sim.config)?;
         sim.reference_flow = self.sim.reference_flow;
         let k = (nx * ny) as f64;
         let mut spec = self.spec.clone();
@@ -409,29 +419,19 @@ impl ShearCell {
             return Err(Error::invalid("particles.d_m", d_m, "a diameter > 0 m"));
         }
         let s = d_m / self.spec.d_m;
-        let src = &self.sim.particles;
         let mut p = Particles::new();
-        for i in 0..src.len() {
-            let pos = src.hot.pos.get(i);
-            let w = src.hot.omega.get(i);
-            let c = &src.cold;
-            p.push(ParticleInit {
-                pos: [pos[0] * s, pos[1] * s, pos[2] * s],
-                vel: src.hot.vel.get(i),
-                omega: [w[0] / s, w[1] / s, w[2] / s],
-                radius: c.radius[i] * s,
-                density: self.spec.material.density_kg_m3,
-                kind: c.kind[i],
-                material: c.material[i],
-                group: c.group[i],
-            });
+        for i in 0..self.sim.particles.len() {
+            let mut init = self.particle_init(i);
+            init.pos = init.pos.map(|x| x * s);
+            init.omega = init.omega.map(|w| w / s);
+            init.radius *= s;
+            p.push(init);
         }
         let (lx, ly) = (self.lx * s, self.ly * s);
-        let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
         let mut config = self.sim.config;
         config.dt *= s;
         config.skin *= s;
-        let mut sim = Simulation::new(p, dom, self.sim.materials.clone(), vec![], config)?;
+        let mut sim = self.sim_like(p, lx, ly, config)?;
         sim.reference_flow = self.sim.reference_flow.map(|f| HorizontalFlow {
             u0: f.u0,
             z0: f.z0 * s,
