@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# A hash of whole runs, to show that a refactor leaves every bit where it was.
+# Runs the seed cell (both bench profiles' states from fresh packings, a short strain),
+# one wall impact and one sphere impact, and prints one sha256 per output with the
+# timing fields (wall_s, particle_steps_per_s) removed.
+# Usage: scripts/run-hash.sh [BINARY]   (default target/release/bagnold)
+set -euo pipefail
+bin=${1:-target/release/bagnold}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+strip() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k,None) for k in ("wall_s","particle_steps_per_s")]; print(json.dumps(d,sort_keys=True))' "$1"; }
+for p in seed-collisional seed-dense; do
+  "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
+    --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null
+  echo "$p summary    $(strip "$tmp/$p/summary.json" | sha256sum | cut -c1-16)"
+  echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
+done
+for w in "" "--wall" "--angle-deg 40 --spin 30 --diameter2 0.03" "--wall --angle-deg 40"; do
+  echo "collide $w: $("$bin" collide $w --json | sha256sum | cut -c1-16)"
+done
