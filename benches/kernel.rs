@@ -1,7 +1,7 @@
 //! The contact kernel alone: the force pass of one step (filter, law, scatter) with the
 //! neighbour list fixed, on the prepared seed cells, in particles per second.
 
-use bagnold::bench::prepare;
+use bagnold::shear::bench::prepare;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn kernel(c: &mut Criterion) {

@@ -1,8 +1,8 @@
 //! The neighbour build alone (Morton-ordered cells, half stencil) on the prepared seed
 //! collisional cell and its 100 000-particle tiling, in particles per second.
 
-use bagnold::bench::prepare;
-use bagnold::neighbor::NeighborList;
+use bagnold::engine::neighbor::NeighborList;
+use bagnold::shear::bench::prepare;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn build(c: &mut Criterion) {

@@ -1,7 +1,7 @@
 //! Whole steps of the three standard scenes (steady sheared states), in particle-steps
 //! per second. The scenes are those of `bagnold bench` and the LAMMPS peer.
 
-use bagnold::bench::prepare;
+use bagnold::shear::bench::prepare;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn steps(c: &mut Criterion) {

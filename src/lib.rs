@@ -1,32 +1,27 @@
 //! bagnold: a discrete-element engine for granular shear flows.
 //!
-//! The pipeline, one module per stage: [`store`] (structure-of-arrays particles),
-//! [`neighbor`] (Morton-ordered cell grid and Verlet list), [`contact`] (the seed paper's
-//! Hertz–Mindlin law, Eq. 1–3, and its damping calibration), [`integrator`] (velocity
-//! Verlet), [`sim`] (the step), and the experiments built on them ([`collide`]).
+//! The pipeline, from the bottom up (each layer uses only the ones above it in this list;
+//! `ARCHITECTURE.md` has the map):
+//! - [`engine`]: the DEM core: [`engine::store`] (structure-of-arrays particles),
+//!   [`engine::neighbor`] (Morton-ordered cell grid and Verlet list), [`engine::contact`]
+//!   (materials and the seed paper's Hertz–Mindlin law, Eq. 1–3), [`engine::kernel`] (the
+//!   pair loop: filter, force, scatter), [`engine::integrator`] (velocity Verlet) and
+//!   [`engine::sim`] (the step);
+//! - [`scene`]: what is simulated: the plane-shear cell with its platforms and servo, a
+//!   periodic gas, a binary impact;
+//! - [`measure`]: the measurement sphere, stresses, the velocity gradient, batch means;
+//! - [`shear`]: runs of the shear cell: profiles, the steady-state run, the void-ratio
+//!   target, the benchmark scenes;
+//! - [`paper`]: the seed paper's experiments, its report and charts.
+//!
+//! [`error`] and [`io`] serve every layer.
 
-pub mod bench;
-pub mod collide;
-pub mod contact;
-pub mod domain;
+pub mod engine;
 pub mod error;
-pub mod figures;
-pub mod history;
-pub mod integrator;
-pub mod kernel;
-pub mod material;
+pub mod io;
 pub mod measure;
-pub mod neighbor;
-pub mod output;
 pub mod paper;
-pub mod profile;
-pub mod real;
-pub mod rng;
-pub mod run;
-pub mod scatter;
 pub mod scene;
-pub mod sim;
-pub mod store;
-pub mod target;
+pub mod shear;
 
 pub use error::{Error, Result};

@@ -13,12 +13,12 @@
 //!   common contact point, so Σ x × F + τ vanishes pair by pair at each configuration,
 //!   and the drift x += v dt leaves Σ m x × v unchanged.
 
-use bagnold::contact::{hertz_contact_time, LawParts};
-use bagnold::domain::Domain;
-use bagnold::material::{Material, PairCoeffs};
+use bagnold::engine::contact::material::{Material, PairCoeffs};
+use bagnold::engine::contact::{hertz_contact_time, LawParts};
+use bagnold::engine::domain::Domain;
+use bagnold::engine::sim::{SimConfig, Simulation};
+use bagnold::engine::store::{cross, Particles};
 use bagnold::scene::gas::{periodic_gas, GasSpec};
-use bagnold::sim::{SimConfig, Simulation};
-use bagnold::store::{cross, Particles};
 
 fn dt_for(mat: &Material, v: f64, steps_per_contact: f64) -> f64 {
     let c = PairCoeffs::mix(mat, mat).unwrap();

@@ -55,7 +55,7 @@ fn same_state_on_one_and_two_threads_from_a_loose_start() {
 
 #[test]
 fn same_state_on_one_and_two_threads_in_a_steady_tiled_state() {
-    let cell = bagnold::bench::prepare("seed-collisional")
+    let cell = bagnold::shear::bench::prepare("seed-collisional")
         .unwrap()
         .tiled(3, 2)
         .unwrap();

@@ -12,8 +12,8 @@
 //! --set measure.min_strain=3 --set measure.max_strain=6`). S is reported, not hidden:
 //! it is a few percent of W and must be booked for the audit to close at all.
 
-use bagnold::run::{run_to_steady, RunSettings};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
+use bagnold::shear::run::{run_to_steady, RunSettings};
 
 #[test]
 fn ledger_closes_over_a_steady_window() {

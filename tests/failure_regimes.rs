@@ -12,12 +12,12 @@
 //!   test's bound is a property of the resolution, not luck (measured 1.8e-5 at 20 steps
 //!   per contact against < 1e-5 at 100; the error scales as (dt/tc)²).
 
-use bagnold::collide::{simulate, Impact};
-use bagnold::contact::{hertz_contact_time, LawParts};
-use bagnold::material::{Material, PairCoeffs};
+use bagnold::engine::contact::material::{Material, PairCoeffs};
+use bagnold::engine::contact::{hertz_contact_time, LawParts};
+use bagnold::engine::sim::{SimConfig, Simulation};
 use bagnold::scene::gas::{periodic_gas, GasSpec};
+use bagnold::scene::impact::{simulate, Impact};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
-use bagnold::sim::{SimConfig, Simulation};
 use bagnold::Error;
 
 #[test]

@@ -7,9 +7,9 @@
 //! contact the discretisation error is ~1e-4 (peak sampling O((dt/tc)²), duration
 //! interpolated at both ends), and the constant 2.868 itself is quoted to 4 figures.
 
-use bagnold::collide::{simulate, Impact};
-use bagnold::contact::{hertz_contact_time, hertz_max_force, hertz_max_overlap};
-use bagnold::material::{Damping, Material};
+use bagnold::engine::contact::material::{Damping, Material};
+use bagnold::engine::contact::{hertz_contact_time, hertz_max_force, hertz_max_overlap};
+use bagnold::scene::impact::{simulate, Impact};
 
 fn elastic(young: f64, poisson: f64, density: f64) -> Material {
     Material {

@@ -14,12 +14,12 @@ use std::collections::BTreeSet;
 mod common;
 use common::random_packing;
 
-use bagnold::domain::Domain;
-use bagnold::material::Material;
-use bagnold::neighbor::{morton_order, NeighborList};
-use bagnold::rng::Rng;
-use bagnold::sim::{SimConfig, Simulation};
-use bagnold::store::{Kind, ParticleInit, Particles};
+use bagnold::engine::contact::material::Material;
+use bagnold::engine::domain::Domain;
+use bagnold::engine::neighbor::{morton_order, NeighborList};
+use bagnold::engine::rng::Rng;
+use bagnold::engine::sim::{SimConfig, Simulation};
+use bagnold::engine::store::{Kind, ParticleInit, Particles};
 
 fn brute_force(p: &Particles, dom: &Domain, skin: f64) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();

@@ -11,8 +11,8 @@
 //!   restitution lies above the sliding line and the spin is smaller than sliding theory
 //!   gives (Mindlin stick–slip, Maw et al. 1976).
 
-use bagnold::collide::{simulate, Impact};
-use bagnold::material::{Damping, Material};
+use bagnold::engine::contact::material::{Damping, Material};
+use bagnold::scene::impact::{simulate, Impact};
 
 const MU: f64 = 0.092;
 const EPS: f64 = 0.98;

@@ -27,8 +27,8 @@
 //!    identical dynamics imply identical steady averages.
 
 use bagnold::paper::{self, report};
-use bagnold::run::run_to_steady;
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
+use bagnold::shear::run::run_to_steady;
 use rayon::prelude::*;
 
 #[test]

@@ -14,8 +14,8 @@
 //!   at ε = 0.75 it gives 0.744 (tangent k) and 0.784 (secant k), the values REFERENCES
 //!   quotes from an independent computation, within 2e-3 (the third figure).
 
-use bagnold::collide::{simulate, Impact};
-use bagnold::material::{Damping, DampingStiffness, Material};
+use bagnold::engine::contact::material::{Damping, DampingStiffness, Material};
+use bagnold::scene::impact::{simulate, Impact};
 
 fn impact(eps: f64, v: f64, wall: bool, n: f64, damping: Damping) -> f64 {
     let mat = Material {

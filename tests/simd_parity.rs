@@ -19,13 +19,15 @@
 mod common;
 use common::{random_packing, state_hash};
 
-use bagnold::domain::Domain;
-use bagnold::history::HistoryCols;
-use bagnold::kernel::{filter, filter_simd, forces, ForceOut, OldHistory, PairOut, PairView};
-use bagnold::material::{Material, PairTable};
-use bagnold::neighbor::NeighborList;
-use bagnold::real::SimdReal;
-use bagnold::rng::Rng;
+use bagnold::engine::contact::material::{Material, PairTable};
+use bagnold::engine::domain::Domain;
+use bagnold::engine::history::HistoryCols;
+use bagnold::engine::kernel::{
+    filter, filter_simd, forces, ForceOut, OldHistory, PairOut, PairView,
+};
+use bagnold::engine::neighbor::NeighborList;
+use bagnold::engine::real::SimdReal;
+use bagnold::engine::rng::Rng;
 
 #[test]
 fn touching_lists_are_identical() {
@@ -212,7 +214,7 @@ fn force_pass_matches_scalar_bitwise() {
 #[test]
 fn whole_runs_match_scalar_bitwise() {
     for scene in ["seed-collisional", "seed-dense"] {
-        let start = bagnold::bench::prepare(scene).unwrap();
+        let start = bagnold::shear::bench::prepare(scene).unwrap();
         let run = |simd: bool| {
             let mut cell = start.clone();
             cell.sim.config.simd = simd;

@@ -7,9 +7,9 @@
 //! units: a single window's e scatters by ±0.01–0.03 at one V (measured), so ±0.005 needs
 //! windows several times longer than CI can afford.
 
-use bagnold::run::RunSettings;
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
-use bagnold::target::{target_void_ratio, TargetSettings};
+use bagnold::shear::run::RunSettings;
+use bagnold::shear::target::{target_void_ratio, TargetSettings};
 
 fn search(v0: f64) -> f64 {
     let spec = ShearCellSpec::seed(0.01, 25_000.0, v0);

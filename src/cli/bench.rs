@@ -1,6 +1,6 @@
 //! `bagnold bench`: time the standard scenes outside criterion.
 
-use bagnold::bench::{prepare, time_steps, SCENES};
+use bagnold::shear::bench::{prepare, time_steps, SCENES};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {

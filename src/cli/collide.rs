@@ -1,7 +1,7 @@
 //! `bagnold collide`: one impact, its rebound printed as text or JSON.
 
-use bagnold::collide::{simulate, Impact};
-use bagnold::material::{Damping, DampingStiffness, Material};
+use bagnold::engine::contact::material::{Damping, DampingStiffness, Material};
+use bagnold::scene::impact::{simulate, Impact};
 use clap::{ArgGroup, ValueEnum};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use bagnold::output::{timeseries_csv, write_atomic};
-use bagnold::run::run_to_steady;
+use bagnold::io::write_atomic;
 use bagnold::scene::shear_cell::ShearCell;
+use bagnold::shear::run::{run_to_steady, timeseries_csv};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(clap::Args, Debug)]
@@ -20,7 +20,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let profile = bagnold::profile::load(&a.profile, &a.set)?;
+    let profile = bagnold::shear::profile::load(&a.profile, &a.set)?;
     let name = profile.name.clone().unwrap_or_else(|| {
         a.profile
             .file_stem()

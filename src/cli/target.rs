@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use bagnold::output::write_atomic;
+use bagnold::io::write_atomic;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::target::{target_void_ratio, TargetSettings};
+use bagnold::shear::target::{target_void_ratio, TargetSettings};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -28,7 +28,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let profile = bagnold::profile::load(&a.profile, &a.set)?;
+    let profile = bagnold::shear::profile::load(&a.profile, &a.set)?;
     if a.max_trials == 0 {
         return Err(bagnold::Error::invalid("--max-trials", 0, ">= 1"));
     }

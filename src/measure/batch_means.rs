@@ -243,7 +243,7 @@ pub fn transient_ended(samples: &[f64], criteria: &SteadyStateCriteria) -> bool 
 mod tests {
     use super::*;
 
-    use crate::rng::Rng;
+    use crate::engine::rng::Rng;
 
     /// Stationary AR(1): x₀ ~ N(0, σ²), x_t = ρ x_{t−1} + σ √(1 − ρ²) ε_t, so every
     /// x_t ~ N(0, σ²) and corr(x_t, x_{t+k}) = ρ^k.

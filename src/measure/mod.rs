@@ -8,9 +8,9 @@ pub mod velocity_gradient;
 
 use serde::Serialize;
 
+use crate::engine::store::dot;
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
-use crate::store::dot;
 
 /// Centre and radius of the measurement sphere (m).
 #[derive(Clone, Copy, Debug, PartialEq)]

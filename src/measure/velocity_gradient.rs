@@ -293,7 +293,7 @@ pub fn fluctuation_kinetic_stress(
 mod tests {
     use super::*;
 
-    use crate::rng::Rng;
+    use crate::engine::rng::Rng;
 
     /// A point uniform in the ball of centre `c` and radius `r` (rejection sampling).
     fn in_ball(rng: &mut Rng, c: [f64; 3], r: f64) -> [f64; 3] {

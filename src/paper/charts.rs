@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use super::report::{figure3_points, figure3_series, Analysis, REFERENCE_U, WORKED};
 use super::PointResult;
 use crate::error::{Error, Result};
-use crate::output::write_atomic;
+use crate::io::write_atomic;
 
 const FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
 const SIZE: (u32, u32) = (900, 640);
@@ -166,13 +166,13 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
     if let Some(f) = a.figure5_fit {
         // The fitted law traced in (Ūd, H): H from σn, γ̇d from the law, Ūd = γ̇d H / 2.
         let c = super::report::RHO_P
-            * crate::figures::mean_solid_fraction(super::E_LOOSE)
+            * crate::paper::figures::mean_solid_fraction(super::E_LOOSE)
             * super::report::G;
         let curve: Vec<(f64, f64)> = (0..=60)
             .map(|k| {
                 let h = (yr.start.ln() + (yr.end.ln() - yr.start.ln()) * k as f64 / 60.0).exp();
                 let gd = ((c * h).ln() - f.intercept) / f.slope;
-                (crate::figures::u_bar_d(gd.exp(), h), h)
+                (crate::paper::figures::u_bar_d(gd.exp(), h), h)
             })
             .filter(|p| p.0 >= xr.start && p.0 <= xr.end)
             .collect();

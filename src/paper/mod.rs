@@ -22,6 +22,7 @@
 //! the target, within ±0.02 counted as converged).
 
 pub mod charts;
+pub mod figures;
 pub mod report;
 
 use std::time::Instant;
@@ -30,10 +31,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::profile;
-use crate::run::{run_to_steady, RunSettings, Summary};
 use crate::scene::shear_cell::ShearCell;
-use crate::target::{target_void_ratio, TargetSettings};
+use crate::shear::profile;
+use crate::shear::run::{run_to_steady, RunSettings, Summary};
+use crate::shear::target::{target_void_ratio, TargetSettings};
 
 /// Which table or figure a point belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -636,7 +637,7 @@ pub fn write_outputs(
     wall_s: f64,
     threads: usize,
 ) -> Result<report::Analysis> {
-    use crate::output::write_atomic;
+    use crate::io::write_atomic;
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
     let results = &outcome.results;
     let a = report::analyse(results);

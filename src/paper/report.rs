@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::{Group, PointResult, E_LOOSE};
 use crate::error::Result;
-use crate::figures::{self, SlopeFit};
+use crate::paper::figures::{self, SlopeFit};
 
 /// A row of the paper's Tables 2 and 3: (id, e, σn Pa, d m, γ̇ 1/s, γ̇d m/s).
 type PaperRow = (&'static str, f64, f64, f64, f64, f64);

@@ -2,10 +2,10 @@
 //! overlapping), random velocities with zero total momentum. Used by the conservation
 //! tests and as the dilute-regime scene.
 
-use crate::domain::Domain;
+use crate::engine::domain::Domain;
+use crate::engine::rng::Rng;
+use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
-use crate::rng::Rng;
-use crate::store::{Kind, ParticleInit, Particles};
 
 #[derive(Clone, Copy, Debug)]
 pub struct GasSpec {

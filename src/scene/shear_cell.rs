@@ -25,14 +25,14 @@
 //! 2√(M k), k the stiffness of one contact layer, made the lid crawl; a drag of σA/w_max
 //! biased the mean stress by ±2 % over 4 strain units while the gap breathed.
 
-use crate::contact::{hertz_contact_time, LawParts};
-use crate::domain::Domain;
+use crate::engine::contact::material::{Material, PairCoeffs};
+use crate::engine::contact::{hertz_contact_time, LawParts};
+use crate::engine::domain::Domain;
+use crate::engine::neighbor::HorizontalFlow;
+use crate::engine::rng::Rng;
+use crate::engine::sim::{SimConfig, Simulation};
+use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
-use crate::material::{Material, PairCoeffs};
-use crate::neighbor::HorizontalFlow;
-use crate::rng::Rng;
-use crate::sim::{SimConfig, Simulation};
-use crate::store::{Kind, ParticleInit, Particles};
 
 pub const FLOW: u16 = 0;
 pub const BOTTOM: u16 = 1;

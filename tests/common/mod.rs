@@ -3,9 +3,9 @@
 use std::collections::hash_map::DefaultHasher;
 use std::hash::Hasher;
 
-use bagnold::rng::Rng;
+use bagnold::engine::rng::Rng;
+use bagnold::engine::store::{Kind, ParticleInit, Particles};
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::store::{Kind, ParticleInit, Particles};
 
 #[allow(dead_code)] // not every test file uses every helper
 /// `n` seed-paper spheres (d = 4 cm, 0.81–1.13 d) at uniform random positions in a cube of

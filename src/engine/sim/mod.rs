@@ -4,23 +4,25 @@
 //! pure function of its initial state and configuration: the same on every thread count
 //! and resumable from a copy of this struct.
 //!
-//! One step (velocity Verlet, see [`crate::integrator`]):
+//! One step (velocity Verlet, see [`crate::engine::integrator`]):
 //! 1. half kick and drift;
 //! 2. rebuild the neighbour list (with Morton reorder) if some particle moved > skin/2;
 //! 3. forces: particle pairs, then walls, then gravity — each optional part chosen once
 //!    per step outside the loops;
 //! 4. half kick; energy ledger and stability checks.
 
-use crate::contact::{hertz_mindlin, ContactInput, LawParts};
-use crate::domain::Domain;
+use crate::engine::contact::hertz_mindlin::ShearState;
+use crate::engine::contact::material::{Material, PairTable};
+use crate::engine::contact::{hertz_mindlin, ContactInput, LawParts};
+use crate::engine::domain::Domain;
+use crate::engine::history::{HistoryCols, PairHistory};
+use crate::engine::kernel::scatter::scatter;
+use crate::engine::kernel::{self, ForceOut, PairView};
+use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
+use crate::engine::real::LANES;
+use crate::engine::store::{cross, dot, Kind, Particles};
+use crate::engine::{integrator, store};
 use crate::error::{Error, Result};
-use crate::history::{HistoryCols, PairHistory, ShearState};
-use crate::kernel::{self, ForceOut, PairView, LANES};
-use crate::material::{Material, PairTable};
-use crate::neighbor::{morton_order, HorizontalFlow, NeighborList};
-use crate::scatter::scatter;
-use crate::store::{cross, dot, Kind, Particles};
-use crate::{integrator, store};
 
 /// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,7 +41,7 @@ pub struct SimConfig {
     pub skin: f64,
     pub rotation: bool,
     /// Evaluate velocity-dependent forces with the predicted end-of-step velocity
-    /// (see [`crate::integrator`]); off (the default, measured better): the half-step
+    /// (see [`crate::engine::integrator`]); off (the default, measured better): the half-step
     /// velocity, as LAMMPS.
     pub predict_velocity: bool,
     pub parts: LawParts,
@@ -542,7 +544,7 @@ impl Simulation {
         self.times.other_s += t1.elapsed().as_secs_f64();
     }
 
-    /// Particle pairs: filter, force and scatter passes (see [`crate::kernel`]).
+    /// Particle pairs: filter, force and scatter passes (see [`crate::engine::kernel`]).
     fn pair_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
         let Simulation {
             particles,

@@ -295,3 +295,34 @@ pub fn run_to_steady(
     };
     Ok((summary, samples))
 }
+
+/// The time series of samples as CSV, one row per sample.
+pub fn timeseries_csv(samples: &[Sample]) -> String {
+    let mut s = String::from(
+        "time_s,strain,lid_stress_pa,void_ratio,solid_fraction,shear_rate_per_s,sigma_n_pa,tau_pa,\
+         sigma_zz_contact_pa,sigma_zz_kinetic_pa,sigma_xz_contact_pa,sigma_xz_kinetic_pa,\
+         sigma_xx_pa,sigma_yy_pa,particles_in_sphere\n",
+    );
+    for x in samples {
+        let (c, k) = (&x.stress_contact_pa, &x.stress_kinetic_pa);
+        s.push_str(&format!(
+            "{:.9e},{:.6},{:.6e},{:.6},{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}\n",
+            x.time_s,
+            x.strain,
+            x.lid_stress_pa,
+            x.void_ratio,
+            x.solid_fraction,
+            x.shear_rate_per_s,
+            x.sigma_n_pa,
+            x.tau_pa,
+            c[2][2],
+            k[2][2],
+            0.5 * (c[0][2] + c[2][0]),
+            0.5 * (k[0][2] + k[2][0]),
+            c[0][0] + k[0][0],
+            c[1][1] + k[1][1],
+            x.particles_in_sphere
+        ));
+    }
+    s
+}

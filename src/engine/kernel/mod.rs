@@ -7,25 +7,27 @@
 //!    own lane of a block of the output: independent per pair, so it runs in parallel
 //!    chunks, [`LANES`] pairs at a time (gathered once, the law evaluated on lanes, each
 //!    result field stored with one vector store), the tail through the scalar path;
-//! 3. **scatter** ([`crate::scatter`]) — forces and torques added to the particles with
+//! 3. **scatter** ([`crate::engine::kernel::scatter`]) — forces and torques added to the particles with
 //!    every particle's sum in pair order, and the energy sums serially in pair order, so
 //!    every floating-point sum has one order whatever the thread count.
 //!
 //! Both SIMD passes evaluate, lane for lane, the arithmetic of the scalar reference (the
-//! law is written once over [`crate::real::Real`]); `simd = false` forces the reference,
+//! law is written once over [`crate::engine::real::Real`]); `simd = false` forces the reference,
 //! and `tests/simd_parity.rs` holds the two bitwise. Passes run on the caller's rayon pool
 //! when there is enough work; the result is bitwise identical to running them serially.
 
+pub mod scatter;
+
 use rayon::prelude::*;
 
-use crate::contact::hertz_mindlin::{law, ContactInput, LawCoeffs};
-use crate::domain::Domain;
-use crate::history::{HistoryCols, ShearState};
-use crate::material::{PairCoeffs, PairTable};
-use crate::neighbor::NeighborList;
-pub use crate::real::LANES;
-use crate::real::{cross, dot, gather, scale, sub, Real, SimdReal, V3};
-use crate::store::Vec3Cols;
+use crate::engine::contact::hertz_mindlin::ShearState;
+use crate::engine::contact::hertz_mindlin::{law, ContactInput, LawCoeffs};
+use crate::engine::contact::material::{PairCoeffs, PairTable};
+use crate::engine::domain::Domain;
+use crate::engine::history::HistoryCols;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::real::{cross, dot, gather, scale, sub, Real, SimdReal, LANES, V3};
+use crate::engine::store::Vec3Cols;
 
 /// Work items per parallel task.
 const CHUNK: usize = 1024;
@@ -130,7 +132,7 @@ fn filter_simd_range(
     end: usize,
     out: &mut Vec<u32>,
 ) {
-    use crate::real::SimdReal as f64x8;
+    use crate::engine::real::SimdReal as f64x8;
     let (len, inv) = dom.image_lengths();
     let (lx, ly, lz) = (
         f64x8::splat(len[0]),

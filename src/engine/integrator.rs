@@ -21,7 +21,7 @@
 
 use rayon::prelude::*;
 
-use crate::store::Particles;
+use crate::engine::store::Particles;
 
 /// Chunk length of the parallel column updates; below `parallel_min` particles they run
 /// serially. Each element is updated independently, so the result is the same.

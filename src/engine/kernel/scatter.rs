@@ -1,4 +1,4 @@
-//! Pass 3 of the pair loop (see [`crate::kernel`]): the touching pairs' forces and torques
+//! Pass 3 of the pair loop (see [`crate::engine::kernel`]): the touching pairs' forces and torques
 //! added to their particles, with one floating-point order whatever the thread count.
 //!
 //! The reference is the serial scatter: zero every particle, then for each touching pair
@@ -11,8 +11,9 @@
 
 use rayon::prelude::*;
 
-use crate::kernel::{lane3, ForceOut, LANES};
-use crate::store::Vec3Cols;
+use crate::engine::kernel::{lane3, ForceOut};
+use crate::engine::real::LANES;
+use crate::engine::store::Vec3Cols;
 
 /// Set `force` (and `torque` when `TORQUE`, else zero it) to the sum of the touching
 /// pairs' contributions (the force pass's `out`).

@@ -6,17 +6,9 @@
 //! last force pass have one, stored in pair order, so a step reads and writes it in
 //! sequence instead of touching a column as long as the whole neighbour list.
 
-use crate::neighbor::NeighborList;
-use crate::real::Real;
-use crate::store::{self, Vec3Cols};
-
-/// History of one contact (or of a lane of contacts). `ks == 0` means "no contact last
-/// step".
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ShearState<R: Real = f64> {
-    pub shear: [R; 3],
-    pub ks: R,
-}
+use crate::engine::contact::hertz_mindlin::ShearState;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::store::{self, Vec3Cols};
 
 /// History columns aligned with a list of contacts (neighbour pairs, or particles for a
 /// wall).

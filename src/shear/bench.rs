@@ -12,16 +12,16 @@
 
 use serde::Serialize;
 
-use crate::contact::hertz_contact_time;
+use crate::engine::contact::hertz_contact_time;
+use crate::engine::contact::material::PairCoeffs;
 use crate::error::{Error, Result};
-use crate::material::PairCoeffs;
 use crate::scene::shear_cell::ShearCell;
 
 pub const SCENES: [&str; 3] = ["seed-dense", "seed-collisional", "tiled-100k"];
 
 /// The scenes' profiles, compiled in so the benches run from any folder.
-const SEED_DENSE: &str = include_str!("../profiles/bench-seed-dense.toml");
-const SEED_COLLISIONAL: &str = include_str!("../profiles/bench-seed-collisional.toml");
+const SEED_DENSE: &str = include_str!("../../profiles/bench-seed-dense.toml");
+const SEED_COLLISIONAL: &str = include_str!("../../profiles/bench-seed-collisional.toml");
 
 /// Build and prepare a scene.
 pub fn prepare(name: &str) -> Result<ShearCell> {
@@ -37,7 +37,7 @@ pub fn prepare(name: &str) -> Result<ShearCell> {
             ))
         }
     };
-    let spec = crate::profile::parse(text, &[])?.cell_spec();
+    let spec = crate::shear::profile::parse(text, &[])?.cell_spec();
     let mut cell = ShearCell::new(&spec)?;
     let m = &spec.material;
     let c = PairCoeffs::mix(m, m)?;
@@ -110,7 +110,10 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         wall_s,
         particle_steps_per_s: n as f64 * steps as f64 / wall_s,
         kernel: if cell.sim.config.simd {
-            format!("simd filter and force ({} lanes)", crate::kernel::LANES)
+            format!(
+                "simd filter and force ({} lanes)",
+                crate::engine::real::LANES
+            )
         } else {
             "scalar".into()
         },

@@ -13,10 +13,10 @@ pub mod morton;
 
 use rayon::prelude::*;
 
-use crate::domain::Domain;
+use crate::engine::domain::Domain;
+use crate::engine::real::{gather, Real, SimdReal, LANES, V3};
+use crate::engine::store::{Kind, Vec3Cols};
 use crate::error::{Error, Result};
-use crate::real::{gather, Real, SimdReal, LANES, V3};
-use crate::store::{Kind, Vec3Cols};
 
 /// Particles per task of the parallel build.
 const BUILD_CHUNK: usize = 2048;

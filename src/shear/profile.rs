@@ -96,7 +96,7 @@ pub struct MaterialSpec {
 impl Default for MaterialSpec {
     /// The paper's Table 1, from the one place that states it.
     fn default() -> Self {
-        let m = crate::material::Material::seed_polystyrene();
+        let m = crate::engine::contact::material::Material::seed_polystyrene();
         Self {
             young_pa: m.young_pa,
             poisson: m.poisson,
@@ -239,7 +239,7 @@ pub struct MeasureSpec {
 impl Default for MeasureSpec {
     /// The run rules' defaults, from the one place that states them.
     fn default() -> Self {
-        let r = crate::run::RunSettings::default();
+        let r = crate::shear::run::RunSettings::default();
         Self {
             sphere_center_d: r.sphere.center_d,
             sphere_radius_d: r.sphere.radius_d,
@@ -625,7 +625,7 @@ impl Profile {
 impl Profile {
     /// The shear cell this profile describes.
     pub fn cell_spec(&self) -> crate::scene::shear_cell::ShearCellSpec {
-        use crate::material::{Damping, DampingStiffness, Material};
+        use crate::engine::contact::material::{Damping, DampingStiffness, Material};
         let m = &self.material;
         let damping = match m.damping {
             DampingMode::Restitution => Damping::Restitution,
@@ -668,9 +668,9 @@ impl Profile {
     }
 
     /// The sampling and stopping rules this profile asks for.
-    pub fn run_settings(&self) -> crate::run::RunSettings {
+    pub fn run_settings(&self) -> crate::shear::run::RunSettings {
         let m = &self.measure;
-        crate::run::RunSettings {
+        crate::shear::run::RunSettings {
             sample_every_strain: m.sample_every_strain,
             min_strain: m.min_strain,
             batches: m.batches,

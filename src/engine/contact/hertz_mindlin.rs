@@ -10,9 +10,16 @@
 //!    slip check: no viscous shear force while sliding; the total normal force
 //!    Fn + Dn is never attractive (Dn ≥ −Fn).
 
-use crate::history::ShearState;
-use crate::material::PairCoeffs;
-use crate::real::{add, dot, norm, scale, select3, sub, Real, V3};
+use crate::engine::contact::material::PairCoeffs;
+use crate::engine::real::{add, dot, norm, scale, select3, sub, Real, V3};
+
+/// History of one contact (or of a lane of contacts). `ks == 0` means "no contact last
+/// step".
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShearState<R: Real = f64> {
+    pub shear: [R; 3],
+    pub ks: R,
+}
 
 /// What the law needs of one touching pair (or of a lane of pairs). `n` points from body j
 /// to body i; `vrel` is the velocity of i's contact point relative to j's.
@@ -52,7 +59,7 @@ pub struct ContactOutput<R: Real = f64> {
 }
 
 /// Which optional parts of the law a scene uses, fixed for a whole run so the pair loop
-/// is specialised once (see [`crate::sim`]) and an unused part costs nothing.
+/// is specialised once, outside the loop, and an unused part costs nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LawParts {
     pub friction: bool,
@@ -182,7 +189,7 @@ pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::material::{Material, PairCoeffs};
+    use crate::engine::contact::material::{Material, PairCoeffs};
 
     fn coeffs() -> PairCoeffs {
         let m = Material::seed_polystyrene();

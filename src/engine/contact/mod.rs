@@ -2,6 +2,7 @@
 
 pub mod calibration;
 pub mod hertz_mindlin;
+pub mod material;
 
 pub use hertz_mindlin::{hertz_mindlin, ContactInput, ContactOutput, LawParts};
 

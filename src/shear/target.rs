@@ -1,7 +1,7 @@
 //! Void-ratio targeting: the shear velocity V that gives a target void ratio at the
 //! profile's stress (the paper found it by trial and error).
 //!
-//! Each trial runs the cell to a steady answer (the run rules of [`crate::run`]),
+//! Each trial runs the cell to a steady answer (the run rules of [`crate::shear::run`]),
 //! continuing from the previous trial's state so the start-up is paid once. e rises with
 //! V at fixed σn, so the search is a Newton step in log V with the slope de/dln V fitted
 //! by least squares over all trials (single windows are noisy), started by a
@@ -11,8 +11,8 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::run::{run_to_steady, RunSettings, Summary};
 use crate::scene::shear_cell::ShearCell;
+use crate::shear::run::{run_to_steady, RunSettings, Summary};
 
 #[derive(Clone, Copy, Debug)]
 pub struct TargetSettings {

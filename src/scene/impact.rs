@@ -8,12 +8,12 @@
 
 use serde::Serialize;
 
-use crate::contact::{hertz_contact_time, LawParts};
-use crate::domain::Domain;
+use crate::engine::contact::material::{Material, PairCoeffs};
+use crate::engine::contact::{hertz_contact_time, LawParts};
+use crate::engine::domain::Domain;
+use crate::engine::sim::{SimConfig, Simulation, Wall};
+use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
-use crate::material::{Material, PairCoeffs};
-use crate::sim::{SimConfig, Simulation, Wall};
-use crate::store::{Kind, ParticleInit, Particles};
 
 /// The impact to simulate.
 #[derive(Clone, Copy, Debug)]
@@ -203,9 +203,12 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
             2 => {
                 let i2 = 1 - i1;
                 let v2 = h.vel.get(i2);
-                let dist = crate::store::norm(crate::store::sub(h.pos.get(i1), h.pos.get(i2)));
+                let dist = crate::engine::store::norm(crate::engine::store::sub(
+                    h.pos.get(i1),
+                    h.pos.get(i2),
+                ));
                 (
-                    crate::store::sub(v1, v2),
+                    crate::engine::store::sub(v1, v2),
                     r1 + s.particles.cold.radius[i2] - dist,
                 )
             }
@@ -242,7 +245,7 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
         let fn_total = sim
             .contacts
             .first()
-            .map(|c| crate::store::dot(c.force, [0.0, 0.0, 1.0]).abs())
+            .map(|c| crate::engine::store::dot(c.force, [0.0, 0.0, 1.0]).abs())
             .unwrap_or(0.0);
         max_overlap = max_overlap.max(overlap);
         max_force = max_force.max(fn_total);

@@ -93,7 +93,7 @@ pub struct Hot {
     pub vel: Vec3Cols,
     pub omega: Vec3Cols,
     /// Velocity and spin predicted at the end of the step, v(t+dt/2) + F(t) dt/(2m), for
-    /// the velocity-dependent forces (see [`crate::integrator`]).
+    /// the velocity-dependent forces (the integrator writes them).
     pub vel_pred: Vec3Cols,
     pub omega_pred: Vec3Cols,
     pub force: Vec3Cols,

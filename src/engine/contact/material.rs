@@ -1,10 +1,10 @@
 //! Materials and the per-pair coefficients of the contact law.
 //!
 //! Coefficient parsing and mixing live here, apart from the force math in
-//! [`crate::contact`]: a [`PairTable`] is computed once per simulation from the material
+//! [`crate::engine::contact`]: a [`PairTable`] is computed once per simulation from the material
 //! list, and the pair loop only reads it.
 
-use crate::contact::calibration;
+use crate::engine::contact::calibration;
 use crate::error::{Error, Result};
 
 /// Which stiffness the seed paper's Eq. 3c dashpot uses for `k`.

@@ -1,0 +1,8 @@
+//! Runs of the plane-shear cell: run profiles ([`profile`]), the run to a steady state
+//! ([`run`]), the search for a target void ratio ([`target`]) and the benchmark scenes
+//! ([`bench`]).
+
+pub mod bench;
+pub mod profile;
+pub mod run;
+pub mod target;
