@@ -2,6 +2,7 @@
 //! collisional cell and its 100 000-particle tiling, in particles per second.
 
 use bagnold::engine::neighbor::NeighborList;
+use bagnold::engine::real::SimdReal;
 use bagnold::shear::bench::prepare;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -15,8 +16,14 @@ fn build(c: &mut Criterion) {
         g.throughput(Throughput::Elements(p.len() as u64));
         g.bench_function(name, |b| {
             b.iter(|| {
-                nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &cell.sim.domain)
-                    .expect("build")
+                nl.build::<SimdReal>(
+                    &p.hot.pos,
+                    &p.cold.radius,
+                    &p.cold.kind,
+                    &cell.sim.domain,
+                    usize::MAX,
+                )
+                .expect("build")
             })
         });
     }

@@ -17,6 +17,7 @@ use common::random_packing;
 use bagnold::engine::contact::material::Material;
 use bagnold::engine::domain::Domain;
 use bagnold::engine::neighbor::{morton_order, NeighborList};
+use bagnold::engine::real::SimdReal;
 use bagnold::engine::rng::Rng;
 use bagnold::engine::sim::{SimConfig, Simulation};
 use bagnold::engine::store::{Kind, ParticleInit, Particles};
@@ -54,7 +55,7 @@ fn verlet_list_equals_brute_force() {
             let order = morton_order(&p.hot.pos, &p.cold.radius, &dom, skin).unwrap();
             p.permute(&order);
             let mut nl = NeighborList::new(skin);
-            nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+            nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
                 .unwrap();
             let got: BTreeSet<(u32, u32)> =
                 nl.i.iter()
@@ -77,7 +78,7 @@ fn two_cell_periodic_box_equals_brute_force() {
     let p = random_packing(120, l, 7);
     let dom = Domain::new([0.0; 3], [l; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(skin);
-    nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+    nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
         .unwrap();
     let got: BTreeSet<(u32, u32)> =
         nl.i.iter()
@@ -94,7 +95,7 @@ fn too_small_periodic_box_is_refused() {
     let dom = Domain::new([0.0; 3], [0.05; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(0.006);
     let err = nl
-        .build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+        .build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
         .unwrap_err();
     assert!(
         err.to_string().contains("twice the interaction range"),

@@ -22,9 +22,7 @@ use common::{random_packing, state_hash};
 use bagnold::engine::contact::material::{Material, PairTable};
 use bagnold::engine::domain::Domain;
 use bagnold::engine::history::HistoryCols;
-use bagnold::engine::kernel::{
-    filter, filter_simd, forces, ForceOut, OldHistory, PairOut, PairView,
-};
+use bagnold::engine::kernel::{filter, forces, PairForces, PairResult, PairView};
 use bagnold::engine::neighbor::NeighborList;
 use bagnold::engine::real::SimdReal;
 use bagnold::engine::rng::Rng;
@@ -40,36 +38,33 @@ fn touching_lists_are_identical() {
         let p = random_packing(n, l, seed);
         let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
         let mut nl = NeighborList::new(0.006);
-        nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+        nl.build::<f64>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
             .unwrap();
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        filter(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut a);
-        filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut b);
+        filter::<f64>(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut a);
+        filter::<SimdReal>(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut b);
         assert!(!a.is_empty());
         assert_eq!(a, b, "seed {seed}");
         // The parallel chunked path (chunks of 1024 pairs, tails inside each chunk).
-        filter_simd(&nl, &p.hot.pos, &p.cold.radius, &dom, 1, &mut b);
+        filter::<SimdReal>(&nl, &p.hot.pos, &p.cold.radius, &dom, 1, &mut b);
         assert_eq!(a, b, "seed {seed}, parallel chunks");
         // The neighbour build's candidate test in lanes, serial and in parallel ranges.
-        for (parallel_min, simd) in [(usize::MAX, false), (1, true), (1, false)] {
+        for (parallel_min, simd) in [(usize::MAX, true), (1, true), (1, false)] {
             let mut other = NeighborList::new(0.006);
-            other
-                .build_with(
-                    &p.hot.pos,
-                    &p.cold.radius,
-                    &p.cold.kind,
-                    &dom,
-                    parallel_min,
-                    simd,
-                )
-                .unwrap();
+            let (pos, r, kind) = (&p.hot.pos, &p.cold.radius, &p.cold.kind);
+            if simd {
+                other.build::<SimdReal>(pos, r, kind, &dom, parallel_min)
+            } else {
+                other.build::<f64>(pos, r, kind, &dom, parallel_min)
+            }
+            .unwrap();
             assert_eq!((&other.i, &other.j), (&nl.i, &nl.j), "seed {seed}, build");
         }
     }
 }
 
 /// Every lane of every field of the force pass's output, as bits.
-fn out_bits(out: &[PairOut]) -> Vec<u64> {
+fn out_bits(out: &[PairResult<SimdReal>]) -> Vec<u64> {
     let mut v = Vec::new();
     for o in out {
         let mut put = |x: &SimdReal| v.extend(x.to_array().map(f64::to_bits));
@@ -101,12 +96,16 @@ fn out_bits(out: &[PairOut]) -> Vec<u64> {
 fn force_pass<const F: bool, const D: bool>(
     view: &PairView,
     nl: &NeighborList,
-    old: OldHistory,
+    (hist, src): (&HistoryCols, &[u32]),
     touching: &[u32],
     simd: bool,
 ) -> Vec<u64> {
-    let mut out = ForceOut::default();
-    forces::<F, D>(view, nl, old, touching, simd, true, &mut out);
+    let mut out = PairForces::default();
+    if simd {
+        forces::<SimdReal, F, D>(view, nl, hist, src, touching, true, &mut out);
+    } else {
+        forces::<f64, F, D>(view, nl, hist, src, touching, true, &mut out);
+    }
     let mut bits = out_bits(&out.blocks);
     bits.extend(out.ends.iter().flatten().map(|&e| e as u64));
     bits
@@ -134,10 +133,10 @@ fn force_pass_matches_scalar_bitwise() {
     let table = PairTable::new(&[Material::seed_polystyrene(), soft]).unwrap();
     let dom = Domain::new([0.0; 3], [l; 3], [true, true, false]).unwrap();
     let mut nl = NeighborList::new(0.006);
-    nl.build(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom)
+    nl.build::<f64>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
         .unwrap();
     let mut touching = Vec::new();
-    filter(
+    filter::<f64>(
         &nl,
         &p.hot.pos,
         &p.cold.radius,
@@ -166,10 +165,7 @@ fn force_pass_matches_scalar_bitwise() {
     let src: Vec<u32> = (0..nt as u32)
         .map(|c| if c % 7 == 0 { nt as u32 } else { c })
         .collect();
-    let old = OldHistory {
-        cols: &cols,
-        src: &src,
-    };
+    let old = (&cols, &src[..]);
     for rotation in [true, false] {
         for parallel_min in [usize::MAX, 1] {
             let view = PairView {

@@ -1,5 +1,6 @@
 //! The simulation box: periodic or open along each axis.
 
+use crate::engine::real::{Real, V3};
 use crate::error::{Error, Result};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,21 +59,17 @@ impl Domain {
         self.hi[k] - self.lo[k]
     }
 
-    /// Minimum-image separation vector. Branch free: on an open axis len = inv_len = 0
-    /// and the correction vanishes.
+    /// Minimum-image separation vector, of one pair or of a lane of pairs: the one
+    /// definition every kernel, the neighbour search and the measurements use. Branch
+    /// free: on an open axis len = inv_len = 0 and the correction vanishes.
     #[inline(always)]
-    pub fn min_image(&self, d: [f64; 3]) -> [f64; 3] {
+    pub fn min_image<R: Real>(&self, d: V3<R>) -> V3<R> {
+        let (l, inv) = (self.len, self.inv_len);
         [
-            d[0] - self.len[0] * (d[0] * self.inv_len[0]).round(),
-            d[1] - self.len[1] * (d[1] * self.inv_len[1]).round(),
-            d[2] - self.len[2] * (d[2] * self.inv_len[2]).round(),
+            d[0] - R::splat(l[0]) * (d[0] * R::splat(inv[0])).round(),
+            d[1] - R::splat(l[1]) * (d[1] * R::splat(inv[1])).round(),
+            d[2] - R::splat(l[2]) * (d[2] * R::splat(inv[2])).round(),
         ]
-    }
-
-    /// Lengths of the periodic axes and their inverses (0 on open axes), for kernels
-    /// that apply the minimum image lane-wise.
-    pub fn image_lengths(&self) -> ([f64; 3], [f64; 3]) {
-        (self.len, self.inv_len)
     }
 
     /// Map a coordinate into [lo, hi) along the periodic axes.

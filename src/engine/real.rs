@@ -36,6 +36,24 @@ pub trait Real:
     /// The result of a comparison: `bool`, or a lane mask.
     type Mask: Copy + Debug + Default + PartialEq;
 
+    /// Lanes in one value: 1 for `f64`, [`LANES`] for [`SimdReal`]. The kernels process
+    /// their items in blocks of this many, so one generic loop is both the scalar
+    /// reference (`f64`) and the SIMD path (`SimdReal`, with an `f64` tail).
+    const WIDTH: usize;
+
+    /// Lane `l` is `col[idx[l]]` (`idx.len() == WIDTH`); see [`gather`].
+    fn gather(col: &[f64], idx: &[u32]) -> Self;
+    /// Lane `l` is `col[at + l]`.
+    fn load(col: &[f64], at: usize) -> Self;
+    /// Lane `l` is `f(l)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// Lane `l` as an `f64`.
+    fn lane(self, l: usize) -> f64;
+    /// Bit `l` set where lane `l` of `m` is true.
+    fn bitmask(m: Self::Mask) -> u32;
+    /// Write this value into `dst` from lane `l` on (`l + WIDTH <= LANES`).
+    fn store_into(self, dst: &mut SimdReal, l: usize);
+
     fn splat(x: f64) -> Self;
     fn sqrt(self) -> Self;
     /// Round half away from zero (as `f64::round`).
@@ -62,6 +80,32 @@ pub trait Real:
 
 impl Real for f64 {
     type Mask = bool;
+    const WIDTH: usize = 1;
+
+    #[inline(always)]
+    fn gather(col: &[f64], idx: &[u32]) -> Self {
+        col[idx[0] as usize]
+    }
+    #[inline(always)]
+    fn load(col: &[f64], at: usize) -> Self {
+        col[at]
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn lane(self, _l: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn bitmask(m: bool) -> u32 {
+        m as u32
+    }
+    #[inline(always)]
+    fn store_into(self, dst: &mut SimdReal, l: usize) {
+        dst.as_mut_array()[l] = self;
+    }
 
     #[inline(always)]
     fn splat(x: f64) -> Self {
@@ -104,6 +148,33 @@ impl Real for f64 {
 impl Real for f64x8 {
     /// All-ones lanes for true, as `wide`'s compares return.
     type Mask = f64x8;
+    const WIDTH: usize = LANES;
+
+    #[inline(always)]
+    fn gather(col: &[f64], idx: &[u32]) -> Self {
+        gather(col, idx.try_into().expect("one index per lane"))
+    }
+    #[inline(always)]
+    fn load(col: &[f64], at: usize) -> Self {
+        f64x8::from(<[f64; LANES]>::try_from(&col[at..at + LANES]).expect("lanes"))
+    }
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        f64x8::from(std::array::from_fn::<f64, LANES, _>(f))
+    }
+    #[inline(always)]
+    fn lane(self, l: usize) -> f64 {
+        self.as_array()[l]
+    }
+    #[inline(always)]
+    fn bitmask(m: Self) -> u32 {
+        m.to_bitmask()
+    }
+    #[inline(always)]
+    fn store_into(self, dst: &mut SimdReal, l: usize) {
+        debug_assert_eq!(l, 0, "a whole block starts at lane 0");
+        *dst = self;
+    }
 
     #[inline(always)]
     fn splat(x: f64) -> Self {

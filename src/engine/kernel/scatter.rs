@@ -1,4 +1,4 @@
-//! Pass 3 of the pair loop (see [`crate::engine::kernel`]): the touching pairs' forces and torques
+//! Pass 3 of the pair loop (see [`super`]): the touching pairs' forces and torques
 //! added to their particles, with one floating-point order whatever the thread count.
 //!
 //! The reference is the serial scatter: zero every particle, then for each touching pair
@@ -11,8 +11,7 @@
 
 use rayon::prelude::*;
 
-use crate::engine::kernel::{lane3, ForceOut};
-use crate::engine::real::LANES;
+use super::{lane3, PairForces};
 use crate::engine::store::Vec3Cols;
 
 /// Set `force` (and `torque` when `TORQUE`, else zero it) to the sum of the touching
@@ -20,7 +19,7 @@ use crate::engine::store::Vec3Cols;
 /// Serially below `parallel_min` particles or on one thread, else over particle ranges
 /// in parallel; the result is bitwise the same.
 pub fn scatter<const TORQUE: bool>(
-    out: &ForceOut,
+    out: &PairForces,
     force: &mut Vec3Cols,
     torque: &mut Vec3Cols,
     parallel_min: usize,
@@ -62,7 +61,7 @@ pub fn scatter<const TORQUE: bool>(
 /// The serial scatter restricted to particles `lo..lo + cols.0[0].len()`, whose force
 /// and torque columns `cols` are (indexed from `lo`).
 fn scatter_range<const TORQUE: bool>(
-    out: &ForceOut,
+    out: &PairForces,
     lo: usize,
     cols: ([&mut [f64]; 3], [&mut [f64]; 3]),
 ) {
@@ -82,7 +81,7 @@ fn scatter_range<const TORQUE: bool>(
         if !(own_i || own_j) {
             continue;
         }
-        let (o, l) = (&out.blocks[c / LANES], c % LANES);
+        let (o, l) = out.at(c);
         let fc = lane3(&o.force, l);
         if own_i {
             add(&mut f, i - lo, fc);

@@ -1,0 +1,46 @@
+//! Pass 1 of the pair loop: the neighbour pairs that touch now.
+
+use rayon::prelude::*;
+
+use super::CHUNK;
+use crate::engine::domain::Domain;
+use crate::engine::neighbor::within::select_within;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::real::Real;
+use crate::engine::store::Vec3Cols;
+
+/// Indices (ascending) of the neighbour pairs whose spheres overlap now, tested in blocks
+/// of `L::WIDTH` lanes; in parallel chunks concatenated in order from `parallel_min`
+/// pairs. The list is the same on every path.
+pub fn filter<L: Real>(
+    nl: &NeighborList,
+    pos: &Vec3Cols,
+    radius: &[f64],
+    dom: &Domain,
+    parallel_min: usize,
+    out: &mut Vec<u32>,
+) {
+    let range = |start: usize, end: usize, out: &mut Vec<u32>| {
+        let (gi, gj) = (&nl.i[start..end], &nl.j[start..end]);
+        select_within::<L>(pos, radius, dom, 0.0, gi, gj, |q| {
+            out.push((start + q) as u32)
+        });
+    };
+    let n = nl.len();
+    out.clear();
+    if n < parallel_min {
+        range(0, n, out);
+    } else {
+        let parts: Vec<Vec<u32>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut v = Vec::new();
+                range(c * CHUNK, ((c + 1) * CHUNK).min(n), &mut v);
+                v
+            })
+            .collect();
+        for p in parts {
+            out.extend_from_slice(&p);
+        }
+    }
+}

@@ -1,0 +1,284 @@
+//! Pass 2 of the pair loop: the contact law for every touching pair, a block of lanes at
+//! a time.
+
+use rayon::prelude::*;
+
+use super::{PairForces, PairResult, PairView, CHUNK};
+use crate::engine::contact::hertz_mindlin::{law, ContactInput, LawCoeffs, ShearState};
+use crate::engine::contact::material::PairCoeffs;
+use crate::engine::history::HistoryCols;
+use crate::engine::neighbor::NeighborList;
+use crate::engine::real::{cross, dot, scale, sub, Real, SimdReal, LANES, V3};
+use crate::engine::store::Vec3Cols;
+
+/// What the law reads of one touching pair (or of a lane of pairs), gathered from the
+/// particle columns and the pair's history.
+#[derive(Clone, Copy, Debug)]
+struct PairIn<R: Real> {
+    pos_i: V3<R>,
+    pos_j: V3<R>,
+    vel_i: V3<R>,
+    vel_j: V3<R>,
+    omega_i: V3<R>,
+    omega_j: V3<R>,
+    r_i: R,
+    r_j: R,
+    m_i: R,
+    m_j: R,
+    old: ShearState<R>,
+    coeffs: LawCoeffs<R>,
+}
+
+/// Which fields of the output the force pass writes.
+#[derive(Clone, Copy, Debug)]
+struct Writes {
+    torques: bool,
+    history: bool,
+    geometry: bool,
+}
+
+/// Contact geometry and kinematics of a pair, then the law (paper Eq. 1–3): one formula
+/// for the scalar path and the SIMD lanes.
+#[inline(always)]
+fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
+    p: &PairIn<R>,
+    v: &PairView,
+) -> PairResult<R> {
+    let d = v.domain.min_image(sub(p.pos_i, p.pos_j));
+    let (ri, rj) = (p.r_i, p.r_j);
+    let rsum = ri + rj;
+    let dist = dot(d, d).sqrt();
+    let n = scale(d, R::splat(1.0) / dist);
+    let overlap = rsum - dist;
+    // Contact point on the plane of the overlap lens, arms from each centre.
+    let half = R::splat(0.5);
+    let ai = ri - half * overlap;
+    let aj = rj - half * overlap;
+    let mut vrel = sub(p.vel_i, p.vel_j);
+    if v.rotation {
+        let wsum = [
+            ai * p.omega_i[0] + aj * p.omega_j[0],
+            ai * p.omega_i[1] + aj * p.omega_j[1],
+            ai * p.omega_i[2] + aj * p.omega_j[2],
+        ];
+        vrel = sub(vrel, cross(wsum, n));
+    }
+    let (mi, mj) = (p.m_i, p.m_j);
+    let inp = ContactInput {
+        n,
+        overlap,
+        r_eff: ri * rj / rsum,
+        m_eff: mi * mj / (mi + mj),
+        vrel,
+        dt: R::splat(v.dt),
+    };
+    let out = law::<R, FRICTION, DAMPING>(&p.coeffs, &inp, p.old);
+    let f = out.force;
+    let zero = [R::splat(0.0); 3];
+    let (torque_i, torque_j) = if FRICTION && v.rotation {
+        // Torque about each centre: (contact point − centre) × force.
+        let nxf = cross(n, f);
+        (scale(nxf, -ai), scale(nxf, -aj))
+    } else {
+        (zero, zero)
+    };
+    PairResult {
+        force: f,
+        torque_i,
+        torque_j,
+        history: out.history,
+        point: sub(p.pos_i, scale(n, ai)),
+        branch: d,
+        overlap_ratio: overlap / ri.min(rj),
+        elastic_energy: out.elastic_energy,
+        damping_power_n: out.damping_power_n,
+        damping_power_t: out.damping_power_t,
+        slip_energy: out.slip_energy,
+        stiffness_energy: out.stiffness_energy,
+    }
+}
+
+/// Gather the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes,
+/// once per block; their old histories at `src` of `hist` (unread without friction).
+/// `uniform`: the coefficients when every pair has the same (one material).
+#[inline(always)]
+fn gather_pairs<R: Real, const FRICTION: bool>(
+    v: &PairView,
+    hist: &HistoryCols,
+    src: &[u32],
+    (gi, gj): (&[u32], &[u32]),
+    uniform: Option<&LawCoeffs<R>>,
+) -> PairIn<R> {
+    let lane = R::gather;
+    let lane3 = |c: &Vec3Cols, g: &[u32]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
+    let coeffs = match uniform {
+        Some(c) => *c,
+        None => {
+            let pair = |l: usize| {
+                let (i, j) = (gi[l] as usize, gj[l] as usize);
+                v.table.get(v.material[i], v.material[j])
+            };
+            let mut per: [&PairCoeffs; LANES] = [pair(0); LANES];
+            for (l, c) in per.iter_mut().enumerate().take(R::WIDTH).skip(1) {
+                *c = pair(l);
+            }
+            let f = |get: fn(&PairCoeffs) -> f64| R::from_fn(|l| get(per[l]));
+            LawCoeffs {
+                k_hertz: f(|c| c.k_hertz),
+                kt_coef: f(|c| c.kt_coef),
+                mu: f(|c| c.mu),
+                gamma_n: f(|c| c.gamma_n),
+                gamma_t: f(|c| c.gamma_t),
+            }
+        }
+    };
+    PairIn {
+        pos_i: lane3(v.pos, gi),
+        pos_j: lane3(v.pos, gj),
+        vel_i: lane3(v.vel, gi),
+        vel_j: lane3(v.vel, gj),
+        omega_i: lane3(v.omega, gi),
+        omega_j: lane3(v.omega, gj),
+        r_i: lane(v.radius, gi),
+        r_j: lane(v.radius, gj),
+        m_i: lane(v.mass, gi),
+        m_j: lane(v.mass, gj),
+        old: if FRICTION {
+            ShearState {
+                shear: lane3(&hist.shear, src),
+                ks: lane(&hist.ks, src),
+            }
+        } else {
+            ShearState::default()
+        },
+        coeffs,
+    }
+}
+
+/// Store the results `r` (the fields `w` asks for) into block `o` from lane `l` on.
+#[inline(always)]
+fn store<R: Real>(o: &mut PairResult<SimdReal>, l: usize, r: &PairResult<R>, w: Writes) {
+    let put3 = |x: &mut V3<SimdReal>, v: V3<R>| {
+        for c in 0..3 {
+            v[c].store_into(&mut x[c], l);
+        }
+    };
+    put3(&mut o.force, r.force);
+    if w.torques {
+        put3(&mut o.torque_i, r.torque_i);
+        put3(&mut o.torque_j, r.torque_j);
+    }
+    if w.history {
+        put3(&mut o.history.shear, r.history.shear);
+        r.history.ks.store_into(&mut o.history.ks, l);
+    }
+    if w.geometry {
+        put3(&mut o.point, r.point);
+        put3(&mut o.branch, r.branch);
+    }
+    r.overlap_ratio.store_into(&mut o.overlap_ratio, l);
+    r.elastic_energy.store_into(&mut o.elastic_energy, l);
+    r.damping_power_n.store_into(&mut o.damping_power_n, l);
+    r.damping_power_t.store_into(&mut o.damping_power_t, l);
+    r.slip_energy.store_into(&mut o.slip_energy, l);
+    r.stiffness_energy.store_into(&mut o.stiffness_energy, l);
+}
+
+/// The law for touching pairs `c0..c0 + R::WIDTH` of one run (`ends` and `src` aligned
+/// with it), into `out` (the run's blocks).
+#[inline(always)]
+fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
+    v: &PairView,
+    (hist, src): (&HistoryCols, &[u32]),
+    ends: &[[u32; 2]],
+    c0: usize,
+    uniform: Option<&LawCoeffs<R>>,
+    out: &mut [PairResult<SimdReal>],
+    w: Writes,
+) {
+    let mut gi = [0u32; LANES];
+    let mut gj = [0u32; LANES];
+    for l in 0..R::WIDTH {
+        [gi[l], gj[l]] = ends[c0 + l];
+    }
+    let g = (&gi[..R::WIDTH], &gj[..R::WIDTH]);
+    let s = if FRICTION {
+        &src[c0..c0 + R::WIDTH]
+    } else {
+        &[]
+    };
+    let p = gather_pairs::<R, FRICTION>(v, hist, s, g, uniform);
+    let r = pair_law::<R, FRICTION, DAMPING>(&p, v);
+    store(&mut out[c0 / LANES], c0 % LANES, &r, w);
+}
+
+/// Pass 2 over one run of touching pairs (`touching.len() <= out.len() * LANES`): blocks
+/// of `L::WIDTH`, then the tail through `f64`; `ends[c]` gets the particles of
+/// `touching[c]`.
+#[allow(clippy::too_many_arguments)]
+fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
+    v: &PairView,
+    nl: &NeighborList,
+    hist: (&HistoryCols, &[u32]),
+    touching: &[u32],
+    out: &mut [PairResult<SimdReal>],
+    ends: &mut [[u32; 2]],
+    w: Writes,
+) {
+    for (e, &k) in ends.iter_mut().zip(touching) {
+        *e = [nl.i[k as usize], nl.j[k as usize]];
+    }
+    // One material pair (the usual case): the coefficients are the same in every lane.
+    let one_material = (v.table.len() == 1).then(|| *v.table.get(0, 0));
+    let full = touching.len() / L::WIDTH * L::WIDTH;
+    let lanes = one_material.map(|c| LawCoeffs::<L>::splat(&c));
+    for c0 in (0..full).step_by(L::WIDTH) {
+        law_block::<L, FRICTION, DAMPING>(v, hist, ends, c0, lanes.as_ref(), out, w);
+    }
+    let one = one_material.map(|c| LawCoeffs::<f64>::splat(&c));
+    for c0 in full..touching.len() {
+        law_block::<f64, FRICTION, DAMPING>(v, hist, ends, c0, one.as_ref(), out, w);
+    }
+}
+
+/// Pass 2: the law for every touching pair, into `out` (see [`PairForces`]), in blocks
+/// of `L::WIDTH` lanes (`f64`: the scalar reference; the same bits either way). Pair `c`
+/// finds its old history at `src[c]` of `hist` (compact columns whose last entry is zero,
+/// for new contacts; `src` is empty without friction). `record` asks for the contact
+/// points and branch vectors too.
+#[allow(clippy::too_many_arguments)]
+pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
+    v: &PairView,
+    nl: &NeighborList,
+    hist: &HistoryCols,
+    src: &[u32],
+    touching: &[u32],
+    record: bool,
+    out: &mut PairForces,
+) {
+    let w = Writes {
+        torques: FRICTION && v.rotation,
+        history: FRICTION,
+        geometry: record,
+    };
+    let (blocks, ends) = (&mut out.blocks, &mut out.ends);
+    blocks.resize(touching.len().div_ceil(LANES), PairResult::default());
+    ends.resize(touching.len(), [0; 2]);
+    if touching.len() < v.parallel_min {
+        forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), touching, blocks, ends, w);
+    } else {
+        blocks
+            .par_chunks_mut(CHUNK / LANES)
+            .zip(ends.par_chunks_mut(CHUNK))
+            .zip(touching.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((o, e), t))| {
+                let src = if FRICTION {
+                    &src[c * CHUNK..c * CHUNK + t.len()]
+                } else {
+                    &[]
+                };
+                forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), t, o, e, w)
+            });
+    }
+}

@@ -1,0 +1,100 @@
+//! When the list must be rebuilt: the Verlet criterion, sharpened by the flow the scene
+//! imposes.
+
+use rayon::prelude::*;
+
+use super::grid::BUILD_CHUNK;
+use super::NeighborList;
+use crate::engine::domain::Domain;
+use crate::engine::real::{Real, V3};
+use crate::engine::store::Vec3Cols;
+
+/// An expected horizontal flow u(z) = u0 + g (z − z0) (x and y components only), e.g.
+/// the shear a cell's platforms impose. It changes only how often the list is rebuilt,
+/// never which pairs it holds (see [`NeighborList::needs_rebuild`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HorizontalFlow {
+    pub u0: [f64; 2],
+    pub z0: f64,
+    pub gradient: [f64; 2],
+}
+
+/// The squared excess displacement of one particle (or a lane of them) at `p` since the
+/// build at `r`, beyond what the flow moved it in time `t` (minimum image).
+#[inline(always)]
+fn excess2<R: Real>(p: V3<R>, r: V3<R>, flow: &HorizontalFlow, t: f64, domain: &Domain) -> R {
+    let s = R::splat;
+    let (u0, g, t) = (flow.u0.map(s), flow.gradient.map(s), s(t));
+    let zr = r[2] - s(flow.z0);
+    let d = [
+        p[0] - r[0] - (u0[0] + g[0] * zr) * t,
+        p[1] - r[1] - (u0[1] + g[1] * zr) * t,
+        p[2] - r[2],
+    ];
+    let d = domain.min_image(d);
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
+impl NeighborList {
+    /// True when a pair outside the list may have come into contact since the last build
+    /// (or the list was never built for these particles).
+    ///
+    /// Without a flow: when some particle has moved more than half the skin. With a
+    /// horizontal flow u(z) and `elapsed` time since the build, each particle's excess
+    /// displacement e = Δx − u(z_build) t is bounded by e_max; a pair not listed was at
+    /// least rᵢ + rⱼ + skin apart, it can only touch while |Δz| < 2 r_max, so the flow
+    /// moved it by at most |g| t (2 r_max + 2 e_max) relative to its partner, and it is
+    /// safe while 2 e_max + |g| t (2 r_max + 2 e_max) < skin. In a sheared cell most of a
+    /// particle's motion is the imposed flow, so this rebuilds several times less often.
+    ///
+    /// Particles in blocks of `L::WIDTH` lanes; in parallel from `parallel_min`
+    /// particles. A maximum is exact in any order (the values are never −0), so every
+    /// path gives the same answer.
+    pub fn needs_rebuild<L: Real>(
+        &self,
+        pos: &Vec3Cols,
+        domain: &Domain,
+        flow: Option<&HorizontalFlow>,
+        elapsed: f64,
+        parallel_min: usize,
+    ) -> bool {
+        if self.ref_pos.len() != pos.len() || self.builds == 0 {
+            return true;
+        }
+        let flow = flow.copied().unwrap_or(HorizontalFlow {
+            u0: [0.0; 2],
+            z0: 0.0,
+            gradient: [0.0; 2],
+        });
+        let rp = &self.ref_pos;
+        // The largest over particles a..b: blocks of lanes, then the rest one by one.
+        let range_max = |a: usize, b: usize| -> f64 {
+            let w = L::WIDTH;
+            let full = a + (b - a) / w * w;
+            let at =
+                |c: &Vec3Cols, i: usize| [L::load(&c.x, i), L::load(&c.y, i), L::load(&c.z, i)];
+            let mut acc = L::splat(0.0);
+            for i in (a..full).step_by(w) {
+                acc = acc.max(excess2(at(pos, i), at(rp, i), &flow, elapsed, domain));
+            }
+            let mut m = (0..w).map(|l| acc.lane(l)).fold(0.0, f64::max);
+            for i in full..b {
+                m = m.max(excess2(pos.get(i), rp.get(i), &flow, elapsed, domain));
+            }
+            m
+        };
+        let n = pos.len();
+        let e2max = if n >= parallel_min {
+            (0..n.div_ceil(BUILD_CHUNK))
+                .into_par_iter()
+                .map(|c| range_max(c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n)))
+                .reduce(|| 0.0, f64::max)
+        } else {
+            range_max(0, n)
+        };
+        let emax = e2max.sqrt();
+        let g = flow.gradient;
+        let gt = (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed;
+        2.0 * emax + gt * (2.0 * self.rmax + 2.0 * emax) >= self.skin
+    }
+}

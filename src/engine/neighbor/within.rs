@@ -1,0 +1,54 @@
+//! The one distance test of the pair search: are two spheres closer than the sum of their
+//! radii plus a margin? The neighbour build asks it with the skin as margin, the force
+//! pass's filter with none. Written once over [`Real`], so the scalar reference (`f64`)
+//! and the SIMD lanes evaluate the same arithmetic in the same order and give the same
+//! answers bit for bit.
+
+use crate::engine::domain::Domain;
+use crate::engine::real::{dot, Real};
+use crate::engine::store::Vec3Cols;
+
+/// Bit `l` set where pair `(gi[l], gj[l])` (one per lane of `R`) has its centres closer
+/// than `r_i + r_j + margin` (minimum image).
+#[inline(always)]
+pub fn within<R: Real>(
+    pos: &Vec3Cols,
+    radius: &[f64],
+    domain: &Domain,
+    margin: f64,
+    gi: &[u32],
+    gj: &[u32],
+) -> u32 {
+    let d = |col: &[f64]| R::gather(col, gi) - R::gather(col, gj);
+    let d = domain.min_image([d(&pos.x), d(&pos.y), d(&pos.z)]);
+    let cut = R::gather(radius, gi) + R::gather(radius, gj) + R::splat(margin);
+    R::bitmask(dot(d, d).lt(cut * cut))
+}
+
+/// Call `keep(q)`, in ascending order, for each pair `q` of `(gi[q], gj[q])` that passes
+/// [`within`]: blocks of `L::WIDTH` pairs, then the rest one at a time.
+#[inline(always)]
+pub fn select_within<L: Real>(
+    pos: &Vec3Cols,
+    radius: &[f64],
+    domain: &Domain,
+    margin: f64,
+    gi: &[u32],
+    gj: &[u32],
+    mut keep: impl FnMut(usize),
+) {
+    let w = L::WIDTH;
+    let full = gi.len() / w * w;
+    for b in (0..full).step_by(w) {
+        let mut mask = within::<L>(pos, radius, domain, margin, &gi[b..b + w], &gj[b..b + w]);
+        while mask != 0 {
+            keep(b + mask.trailing_zeros() as usize);
+            mask &= mask - 1;
+        }
+    }
+    for q in full..gi.len() {
+        if within::<f64>(pos, radius, domain, margin, &gi[q..q + 1], &gj[q..q + 1]) != 0 {
+            keep(q);
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! Run-wide choices of a simulation.
+
+use crate::engine::contact::hertz_mindlin::LawParts;
+
+/// Run-wide choices, fixed for a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    pub dt: f64,
+    /// Verlet skin (m).
+    pub skin: f64,
+    pub rotation: bool,
+    /// Evaluate velocity-dependent forces with the predicted end-of-step velocity
+    /// (see [`crate::engine::integrator`]); off (the default, measured better): the
+    /// half-step velocity, as LAMMPS.
+    pub predict_velocity: bool,
+    pub parts: LawParts,
+    pub gravity: Option<[f64; 3]>,
+    /// Reorder particles by Morton code at every neighbour rebuild.
+    pub morton_reorder: bool,
+    /// Largest overlap allowed, as a fraction of the smaller radius in contact.
+    pub max_overlap_ratio: f64,
+    /// Allowed energy growth beyond what is injected, relative to the energy scale of the
+    /// run, before the run is declared unstable.
+    pub max_energy_gain: f64,
+    /// Steps between energy-growth checks (0: never).
+    pub check_every: u64,
+    /// Passes over fewer items than this run serially (results are identical either way).
+    pub parallel_min: usize,
+    /// The one switch between the SIMD kernels and the scalar reference: every pass over
+    /// pairs or particles (neighbour build and rebuild test, filter, force pass) runs
+    /// with lane type `SimdReal` when set, `f64` when not. The results are bitwise equal.
+    pub simd: bool,
+}
+
+impl SimConfig {
+    pub fn new(dt: f64, skin: f64) -> Self {
+        Self {
+            dt,
+            skin,
+            rotation: true,
+            predict_velocity: false,
+            parts: LawParts {
+                friction: true,
+                damping: true,
+            },
+            gravity: None,
+            morton_reorder: true,
+            max_overlap_ratio: 0.1,
+            max_energy_gain: 0.05,
+            check_every: 1000,
+            parallel_min: 4096,
+            simd: true,
+        }
+    }
+}

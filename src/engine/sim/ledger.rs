@@ -1,0 +1,126 @@
+//! What a simulation books as it runs: the energy ledger, the per-step sums of the force
+//! pass, the stage timers, and the contact records the measurement reads.
+
+use crate::engine::kernel::{lane3, PairForces};
+use crate::engine::real::Real;
+
+/// Energy bookkeeping since the start of the run (J).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyLedger {
+    /// Work done on the free particles by kinematic particles, walls and gravity.
+    pub work_in: f64,
+    pub damping_normal: f64,
+    pub damping_tangential: f64,
+    pub friction_slip: f64,
+    /// Energy created in the shear springs by ks changing under a stored force (the
+    /// incremental Mindlin law is not conservative; see `ContactOutput`).
+    pub mindlin_stiffness: f64,
+    /// System energy (free kinetic + elastic) at the start.
+    pub initial_energy: f64,
+}
+
+impl EnergyLedger {
+    pub fn dissipated(&self) -> f64 {
+        self.damping_normal + self.damping_tangential + self.friction_slip
+    }
+
+    /// Book one step of length `dt`: the trapezoidal work of the prescribed motions and
+    /// gravity (`power_before`, `power_after`: the external power at both ends), and the
+    /// step's dissipation and stiffness energy.
+    pub fn book(&mut self, power_before: f64, power_after: f64, s: &StepStats, dt: f64) {
+        self.work_in += 0.5 * (power_before + power_after) * dt;
+        self.damping_normal += s.damping_power_n * dt;
+        self.damping_tangential += s.damping_power_t * dt;
+        self.friction_slip += s.slip_energy;
+        self.mindlin_stiffness += s.stiffness_energy;
+    }
+}
+
+/// One contact as the measurement sees it: force on `i` at `point`, branch vector
+/// `branch` = x_i − x_j (minimum image). For a wall contact `j` is `u32::MAX - wall`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    pub i: u32,
+    pub j: u32,
+    pub force: [f64; 3],
+    pub point: [f64; 3],
+    pub branch: [f64; 3],
+}
+
+/// Per-step observations of the force pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStats {
+    pub contacts: usize,
+    pub max_overlap_ratio: f64,
+    pub elastic_energy: f64,
+    pub damping_power_n: f64,
+    pub damping_power_t: f64,
+    pub slip_energy: f64,
+    pub stiffness_energy: f64,
+}
+
+impl StepStats {
+    /// Count one contact with these observations.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn add(
+        &mut self,
+        overlap_ratio: f64,
+        elastic_energy: f64,
+        damping_power_n: f64,
+        damping_power_t: f64,
+        slip_energy: f64,
+        stiffness_energy: f64,
+    ) {
+        self.contacts += 1;
+        self.max_overlap_ratio = self.max_overlap_ratio.max(overlap_ratio);
+        self.elastic_energy += elastic_energy;
+        self.damping_power_n += damping_power_n;
+        self.damping_power_t += damping_power_t;
+        self.slip_energy += slip_energy;
+        self.stiffness_energy += stiffness_energy;
+    }
+
+    /// Add the touching pairs of a force pass, serially in pair order (one order of the
+    /// sums whatever the thread count), and their contact records when asked for.
+    pub fn add_pairs(&mut self, out: &PairForces, mut records: Option<&mut Vec<ContactRecord>>) {
+        for (c, &[i, j]) in out.ends.iter().enumerate() {
+            let (o, l) = out.at(c);
+            self.add(
+                o.overlap_ratio.lane(l),
+                o.elastic_energy.lane(l),
+                o.damping_power_n.lane(l),
+                o.damping_power_t.lane(l),
+                o.slip_energy.lane(l),
+                o.stiffness_energy.lane(l),
+            );
+            if let Some(records) = records.as_deref_mut() {
+                records.push(ContactRecord {
+                    i,
+                    j,
+                    force: lane3(&o.force, l),
+                    point: lane3(&o.point, l),
+                    branch: lane3(&o.branch, l),
+                });
+            }
+        }
+    }
+}
+
+/// Wall time spent in each stage of the step since the start (s), from `Instant` timers
+/// around each stage (cheap next to a step: a few tens of ns each).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StageTimes {
+    /// Kicks and drift.
+    pub integrate_s: f64,
+    /// Rebuild checks and rebuilds (Morton reorder, cell grid, history remap).
+    pub neighbor_s: f64,
+    /// Distance filter over candidate pairs.
+    pub filter_s: f64,
+    /// Contact law over touching pairs.
+    pub force_s: f64,
+    /// Scatter of forces and torques, energy sums, zeroing.
+    pub scatter_s: f64,
+    /// Walls, gravity, energy ledger, stability checks.
+    pub other_s: f64,
+}
