@@ -8,7 +8,8 @@ set -euo pipefail
 bin=${1:-target/release/bagnold}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-strip() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k,None) for k in ("wall_s","particle_steps_per_s")]; print(json.dumps(d,sort_keys=True))' "$1"; }
+# JSON without the timing fields and any further keys named after the file.
+strip() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k,None) for k in ["wall_s","particle_steps_per_s"]+sys.argv[2:]]; print(json.dumps(d,sort_keys=True))' "$@"; }
 for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
     --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null
@@ -16,5 +17,7 @@ for p in seed-collisional seed-dense; do
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
 done
 for w in "" "--wall" "--angle-deg 40 --spin 30 --diameter2 0.03" "--wall --angle-deg 40"; do
-  echo "collide $w: $("$bin" collide $w --json | sha256sum | cut -c1-16)"
+  "$bin" collide $w --json > "$tmp/collide.json"
+  # energy_closure_rel: added to the impact's output with the wall-ledger fix.
+  echo "collide $w: $(strip "$tmp/collide.json" energy_closure_rel | sha256sum | cut -c1-16)"
 done

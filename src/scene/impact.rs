@@ -111,6 +111,9 @@ pub struct Rebound {
     pub rebound_angle_deg: f64,
     pub dt_s: f64,
     pub steps: u64,
+    /// Energy closure of the impact, (E_end − E_0 − W − S + D) / E_0 (see
+    /// `Simulation::energy_residual`): zero for an exact integrator.
+    pub energy_closure_rel: f64,
 }
 
 /// Simulate the impact until the bodies separate.
@@ -285,5 +288,6 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
         rebound_angle_deg: vt1.atan2(vn1).to_degrees(),
         dt_s: dt,
         steps: sim.steps,
+        energy_closure_rel: sim.energy_residual() / sim.ledger.initial_energy,
     })
 }

@@ -73,7 +73,6 @@ impl Simulation {
                     out.slip_energy,
                     out.stiffness_energy,
                 );
-                self.stats.stiffness_energy += out.stiffness_energy;
                 if self.record_contacts {
                     let p = sub(h.pos.get(i), scale(n, a));
                     self.contacts.push(ContactRecord {
