@@ -16,8 +16,9 @@
 use bagnold::engine::contact::material::{Material, PairCoeffs};
 use bagnold::engine::contact::{hertz_contact_time, LawParts};
 use bagnold::engine::domain::Domain;
+use bagnold::engine::real::cross;
 use bagnold::engine::sim::{SimConfig, Simulation};
-use bagnold::engine::store::{cross, Particles};
+use bagnold::engine::store::Particles;
 use bagnold::scene::gas::{periodic_gas, GasSpec};
 
 fn dt_for(mat: &Material, v: f64, steps_per_contact: f64) -> f64 {

@@ -45,9 +45,10 @@ use std::path::PathBuf;
 
 use bagnold::engine::contact::material::{Damping, Material};
 use bagnold::engine::domain::Domain;
+use bagnold::engine::real::{add, cross, dot, norm, scale, sub};
 use bagnold::engine::rng::Rng;
 use bagnold::engine::sim::{SimConfig, Simulation, Wall};
-use bagnold::engine::store::{add, cross, dot, norm, scale, sub, Kind, ParticleInit, Particles};
+use bagnold::engine::store::{Kind, ParticleInit, Particles};
 
 /// Time step (s): ≥ 75 steps per period of the stiffest contact in the scene.
 const DT: f64 = 5e-7;

@@ -2,7 +2,8 @@
 //!
 //! Contract: with ε = 1 and no friction, the simulated maximum overlap, maximum normal
 //! force and contact duration are within 0.5 % of the analytic Hertz values
-//! (REFERENCES: δmax = (15 m* v²/(16 E* √R*))^{2/5}, Fmax = (4/3)E*√R* δmax^{3/2},
+//! (Johnson 1985, *Contact Mechanics*, ch. 11: δmax = (15 m* v²/(16 E* √R*))^{2/5},
+//! Fmax = (4/3)E*√R* δmax^{3/2},
 //! tc = 2.868 (m*²/(R* E*² v))^{1/5}). The tolerance is the issue's; at 200 steps per
 //! contact the discretisation error is ~1e-4 (peak sampling O((dt/tc)²), duration
 //! interpolated at both ends), and the constant 2.868 itself is quoted to 4 figures.

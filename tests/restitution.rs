@@ -11,8 +11,9 @@
 //!   N = 400; ε = 0.75 is 2.3e-4 high at N = 200.
 //! - the error falls monotonically as steps per contact grow (100 → 200 → 400 → 800).
 //! - `seed-formula` mode (Eq. 3c's linear β) is velocity independent too but misses ε:
-//!   at ε = 0.75 it gives 0.744 (tangent k) and 0.784 (secant k), the values REFERENCES
-//!   quotes from an independent computation, within 2e-3 (the third figure).
+//!   at ε = 0.75 it gives 0.744 (tangent k) and 0.784 (secant k), the values of an
+//!   independent computation of the same dimensionless impact, within 2e-3 (their
+//!   third figure).
 
 use bagnold::engine::contact::material::{Damping, DampingStiffness, Material};
 use bagnold::scene::impact::{simulate, Impact};

@@ -8,7 +8,8 @@
 
 use crate::engine::contact::hertz_mindlin::ShearState;
 use crate::engine::neighbor::NeighborList;
-use crate::engine::store::{self, Vec3Cols};
+use crate::engine::real::scale;
+use crate::engine::store::Vec3Cols;
 
 /// History columns aligned with a list of contacts (neighbour pairs, or particles for a
 /// wall).
@@ -118,7 +119,7 @@ impl PairHistory {
             }
             let (i, j) = (nl.i[k as usize], nl.j[k as usize]);
             if i > j {
-                s.shear = store::scale(s.shear, -1.0);
+                s.shear = scale(s.shear, -1.0);
             }
             keyed.push((i.min(j), i.max(j), s));
         }
@@ -152,7 +153,7 @@ impl PairHistory {
                 if let Some(&(_, s)) = bucket[b0..b1].iter().find(|e| e.0 == hi) {
                     let mut s = s;
                     if i > j {
-                        s.shear = store::scale(s.shear, -1.0);
+                        s.shear = scale(s.shear, -1.0);
                     }
                     self.states.push(s);
                     self.pairs.push(k as u32);

@@ -27,8 +27,9 @@ use crate::engine::store::Particles;
 /// serially. Each element is updated independently, so the result is the same.
 const CHUNK: usize = 4096;
 
-/// dst[i] += a[i] · b[i] · s.
-fn fma_cols(dst: &mut [f64], a: &[f64], b: &[f64], s: f64, par: bool) {
+/// dst[i] += a[i] · b[i] · s, as written: a multiply, a multiply and an add, rounded each
+/// (no fused multiply-add, so the bits do not depend on the CPU).
+fn add_product_cols(dst: &mut [f64], a: &[f64], b: &[f64], s: f64, par: bool) {
     let body = |(d, (a, b)): (&mut [f64], (&[f64], &[f64]))| {
         for ((di, ai), bi) in d.iter_mut().zip(a).zip(b) {
             *di += ai * bi * s;
@@ -50,7 +51,6 @@ fn predict_cols(dst: &mut [f64], v: &[f64], a: &[f64], b: &[f64], s: f64) {
     }
 }
 
-/// dst[i] += v[i] · dt.
 /// v[i] += f[i] · w[i] · s, then x[i] += v[i] · dt.
 fn kick_drift_col(x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64], s: f64, dt: f64, par: bool) {
     let body = |x: &mut [f64], v: &mut [f64], f: &[f64], w: &[f64]| {
@@ -84,9 +84,9 @@ pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool, par
         kick_drift_col(pos, vel, force, &c.inv_mass, hdt, dt, par);
     }
     if rotation {
-        fma_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
-        fma_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
-        fma_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
     }
     if predict {
         predict_cols(&mut h.vel_pred.x, &h.vel.x, &h.force.x, &c.inv_mass, hdt);
@@ -123,13 +123,13 @@ pub fn kick_drift(p: &mut Particles, dt: f64, rotation: bool, predict: bool, par
 pub fn half_kick(p: &mut Particles, dt: f64, rotation: bool, par: bool) {
     let hdt = 0.5 * dt;
     let (h, c) = (&mut p.hot, &p.cold);
-    fma_cols(&mut h.vel.x, &h.force.x, &c.inv_mass, hdt, par);
-    fma_cols(&mut h.vel.y, &h.force.y, &c.inv_mass, hdt, par);
-    fma_cols(&mut h.vel.z, &h.force.z, &c.inv_mass, hdt, par);
+    add_product_cols(&mut h.vel.x, &h.force.x, &c.inv_mass, hdt, par);
+    add_product_cols(&mut h.vel.y, &h.force.y, &c.inv_mass, hdt, par);
+    add_product_cols(&mut h.vel.z, &h.force.z, &c.inv_mass, hdt, par);
     if rotation {
-        fma_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
-        fma_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
-        fma_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.x, &h.torque.x, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.y, &h.torque.y, &c.inv_inertia, hdt, par);
+        add_product_cols(&mut h.omega.z, &h.torque.z, &c.inv_inertia, hdt, par);
     }
 }
 

@@ -3,11 +3,14 @@
 //! Every per-particle quantity is its own contiguous `Vec<f64>` (one column per Cartesian
 //! component), so the step loop streams only the columns it needs, a SIMD kernel can load
 //! lanes directly, and an embedding program can borrow any column as a plain `&[f64]`
-//! (or as bytes through `bytemuck`) without a copy.
+//! (or as bytes through `bytemuck`) without a copy. Vector arithmetic on `[f64; 3]` is
+//! [`crate::engine::real`]'s, the one set of helpers for scalars and lanes.
 //!
 //! Hot columns (touched every step: position, velocity, spin, force, torque) live in
 //! [`Hot`]; cold ones (radius, mass, inertia, kind, material, id) in [`Cold`], which the
 //! step reads but rarely writes.
+
+use crate::engine::real::dot;
 
 /// Three columns, one per Cartesian component.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -242,40 +245,6 @@ impl Particles {
 
 /// Stores at least this large permute their columns in parallel.
 const PERMUTE_PARALLEL_MIN: usize = 16384;
-
-#[inline]
-pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-#[inline]
-pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-#[inline]
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-pub fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
 
 #[cfg(test)]
 mod tests {

@@ -20,6 +20,8 @@
 use std::f64::consts::PI;
 use std::fmt;
 
+use crate::engine::domain::Domain;
+
 /// Volume of a sphere of radius `radius_m`, in m³.
 pub fn sphere_volume_m3(radius_m: f64) -> f64 {
     4.0 / 3.0 * PI * radius_m * radius_m * radius_m
@@ -163,16 +165,6 @@ fn validate(
     Ok(())
 }
 
-/// Separation `x − c` along one axis, folded to the nearest periodic image when the
-/// axis has period `length_m` (Allen & Tildesley §1.5).
-fn axis_separation_m(x_m: f64, c_m: f64, period_m: Option<f64>) -> f64 {
-    let dx = x_m - c_m;
-    match period_m {
-        Some(length_m) => dx - length_m * (dx / length_m).round(),
-        None => dx,
-    }
-}
-
 /// Total solid volume (m³) inside the measurement sphere of centre `center_m` and radius
 /// `radius_m`: the sum over particles of the exact particle–sphere intersection.
 ///
@@ -190,11 +182,20 @@ pub fn solids_volume_in_sphere(
     periodic_m: [Option<f64>; 3],
 ) -> Result<f64, GeometryError> {
     validate(center_m, radius_m, [xs_m, ys_m, zs_m], radii_m, periodic_m)?;
+    // The minimum image (Allen & Tildesley §1.5) of the box these periods describe.
+    let domain = Domain::new(
+        [0.0; 3],
+        periodic_m.map(|p| p.unwrap_or(0.0)),
+        periodic_m.map(|p| p.is_some()),
+    )
+    .expect("periods validated above");
     let mut solid_volume_m3 = 0.0;
     for (i, &r) in radii_m.iter().enumerate() {
-        let dx = axis_separation_m(xs_m[i], center_m[0], periodic_m[0]);
-        let dy = axis_separation_m(ys_m[i], center_m[1], periodic_m[1]);
-        let dz = axis_separation_m(zs_m[i], center_m[2], periodic_m[2]);
+        let [dx, dy, dz] = domain.min_image([
+            xs_m[i] - center_m[0],
+            ys_m[i] - center_m[1],
+            zs_m[i] - center_m[2],
+        ]);
         let distance_m = (dx * dx + dy * dy + dz * dz).sqrt();
         solid_volume_m3 += sphere_sphere_intersection_volume(r, radius_m, distance_m);
     }

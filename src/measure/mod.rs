@@ -8,7 +8,7 @@ pub mod velocity_gradient;
 
 use serde::Serialize;
 
-use crate::engine::store::dot;
+use crate::engine::real::dot;
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
 

@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::engine::contact::material::{Material, PairCoeffs};
 use crate::engine::contact::{hertz_contact_time, LawParts};
 use crate::engine::domain::Domain;
+use crate::engine::real::{dot, norm, sub};
 use crate::engine::sim::{SimConfig, Simulation, Wall};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
@@ -206,14 +207,8 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
             2 => {
                 let i2 = 1 - i1;
                 let v2 = h.vel.get(i2);
-                let dist = crate::engine::store::norm(crate::engine::store::sub(
-                    h.pos.get(i1),
-                    h.pos.get(i2),
-                ));
-                (
-                    crate::engine::store::sub(v1, v2),
-                    r1 + s.particles.cold.radius[i2] - dist,
-                )
+                let dist = norm(sub(h.pos.get(i1), h.pos.get(i2)));
+                (sub(v1, v2), r1 + s.particles.cold.radius[i2] - dist)
             }
             _ => (v1, r1 - z1),
         }
@@ -248,7 +243,7 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
         let fn_total = sim
             .contacts
             .first()
-            .map(|c| crate::engine::store::dot(c.force, [0.0, 0.0, 1.0]).abs())
+            .map(|c| dot(c.force, [0.0, 0.0, 1.0]).abs())
             .unwrap_or(0.0);
         max_overlap = max_overlap.max(overlap);
         max_force = max_force.max(fn_total);

@@ -3,7 +3,8 @@
 //! With Fn = K δ^{3/2} (K = (4/3)E*√R*) and a dashpot C = 2β√(m* s E* √(R*δ)) (s = 2 for
 //! the tangent stiffness, 4/3 for the secant one), scaling δ by δ0 = (m* v²/K)^{2/5} and
 //! time by δ0/v turns a head-on impact at any speed v into one dimensionless problem
-//! (Tsuji et al. 1992; REFERENCES "Damping and restitution"):
+//! (Tsuji, Tanaka & Ishida 1992, Powder Technol. 71; Thornton et al. 2013, Powder
+//! Technol. 233, for the no-tension rule):
 //!
 //!   x'' = −max(0, x^{3/2} + 2β√(3s/4) x^{1/4} x'),   x(0) = 0, x'(0) = 1,
 //!
@@ -151,10 +152,10 @@ mod tests {
         }
     }
 
-    /// REFERENCES lists, for the linear β at ε = 0.75: 0.730 (tangent, tension),
-    /// 0.744 (tangent, no tension), 0.773 (secant, tension), 0.784 (secant, no tension);
-    /// and 0.763 for the LIGGGHTS factor √(5/6) with no tension. These are independent
-    /// computations quoted to three figures.
+    /// Independently computed restitutions, quoted to three figures, for the linear β at
+    /// ε = 0.75: 0.730 (tangent, tension), 0.744 (tangent, no tension), 0.773 (secant,
+    /// tension), 0.784 (secant, no tension); and 0.763 for LIGGGHTS's factor √(5/6)
+    /// (Antypov & Elliott 2011) with no tension.
     #[test]
     fn matches_reference_values_for_linear_beta() {
         let b = linear_beta(0.75);

@@ -11,7 +11,8 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DampingStiffness {
-    /// kn = dF/dδ = 2 E* √(R* δ) (REFERENCES: 1.5 × the secant stiffness).
+    /// kn = dF/dδ = 2 E* √(R* δ), the derivative of Hertz's F = (4/3) E* √R* δ^{3/2}
+    /// (Johnson 1985, *Contact Mechanics*, ch. 4): 1.5 × the secant stiffness.
     Tangent,
     /// Kn = F/δ = (4/3) E* √(R* δ), the paper's Eq. 2a.
     Secant,
@@ -133,7 +134,8 @@ pub struct PairCoeffs {
 }
 
 impl PairCoeffs {
-    /// Mix two materials (REFERENCES, Hertz and Mindlin):
+    /// Mix two materials (Johnson 1985, *Contact Mechanics*, ch. 4 and 7; Mindlin &
+    /// Deresiewicz 1953):
     /// 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2, 1/G* = (2−ν1)/G1 + (2−ν2)/G2, a rigid body adding
     /// nothing. For identical spheres these reduce to the paper's Eq. 2 with
     /// R̃ = 2R*, ⟨G⟩ = G, ⟨ν⟩ = ν. μ and ε of unlike materials mix by geometric mean.
@@ -206,8 +208,9 @@ impl PairTable {
         Ok(Self { n, coeffs })
     }
 
-    /// Coefficients of materials a and b. Panics only on a rigid–rigid pair, which the
-    /// scene never builds (walls are not particles).
+    /// Coefficients of materials a and b. A rigid–rigid pair has none: it cannot occur,
+    /// since `Simulation::new` refuses particles of a rigid material and walls meet only
+    /// particles; asking for one is a bug of the caller, and panics.
     #[inline]
     pub fn get(&self, a: u16, b: u16) -> &PairCoeffs {
         self.coeffs[a as usize * self.n + b as usize]
@@ -239,7 +242,7 @@ mod tests {
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
         assert!(rel(c.k_hertz, 4.0 * g / (3.0 * (1.0 - nu))) < 1e-14);
         assert!(rel(c.kt_coef, 4.0 * g / (2.0 - nu)) < 1e-14);
-        // kt/kn = 2(1−ν)/(2−ν) (REFERENCES), kn = 2E*√(R*δ).
+        // kt/kn = 8G*/(2E*) = 2(1−ν)/(2−ν) for one material (Mindlin 1949), kn = 2E*√(R*δ).
         assert!(rel(c.kt_coef / (2.0 * c.e_star), 2.0 * (1.0 - nu) / (2.0 - nu)) < 1e-14);
     }
 

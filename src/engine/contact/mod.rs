@@ -7,7 +7,7 @@ pub mod material;
 pub use hertz_mindlin::{hertz_mindlin, ContactInput, ContactOutput, LawParts};
 
 /// Hertz contact duration of a head-on elastic impact at relative speed `v`
-/// (REFERENCES: tc = 2.868 (m*² / (R* E*² v))^{1/5}).
+/// (Johnson 1985, *Contact Mechanics*, ch. 11: tc = 2.868 (m*² / (R* E*² v))^{1/5}).
 pub fn hertz_contact_time(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
     2.868 * (m_eff * m_eff / (r_eff * e_star * e_star * v)).powf(0.2)
 }

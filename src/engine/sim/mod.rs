@@ -121,6 +121,20 @@ impl Simulation {
                 "an index into the material table",
             ));
         }
+        // A rigid material is for walls only: two rigid bodies in contact have no
+        // compliance (the pair table has no coefficients for them).
+        if let Some(i) = particles
+            .cold
+            .material
+            .iter()
+            .position(|&m| materials[m as usize].rigid)
+        {
+            return Err(Error::invalid(
+                format!("particle {i} material"),
+                particles.cold.material[i],
+                "the index of a non-rigid material (rigid materials are for walls)",
+            ));
+        }
         for (k, w) in walls.iter().enumerate() {
             if w.material as usize >= nmat {
                 return Err(Error::invalid(
@@ -426,5 +440,41 @@ impl Simulation {
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::store::ParticleInit;
+
+    fn one_sphere(material: u16) -> Particles {
+        let mut p = Particles::new();
+        p.push(ParticleInit {
+            pos: [0.0, 0.0, 0.1],
+            vel: [0.0; 3],
+            omega: [0.0; 3],
+            radius: 0.01,
+            density: 1000.0,
+            kind: Kind::Free,
+            material,
+            group: 0,
+        });
+        p
+    }
+
+    #[test]
+    fn a_particle_of_rigid_material_is_refused() {
+        let m = Material::seed_polystyrene();
+        let mats = vec![m, Material::rigid_wall_for(&m)];
+        let cfg = SimConfig::new(1e-6, 0.001);
+        let err = Simulation::new(one_sphere(1), Domain::open(), mats.clone(), vec![], cfg)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("particle 0 material") && err.contains("rigid"),
+            "{err}"
+        );
+        assert!(Simulation::new(one_sphere(0), Domain::open(), mats, vec![], cfg).is_ok());
     }
 }

@@ -1,0 +1,61 @@
+//! What defines a shear-cell run's physics: the material, the size distribution, the
+//! cell, the drive and the resolution.
+
+use crate::engine::contact::material::Material;
+
+/// Everything that defines a shear cell run's physics (a profile maps onto this).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShearCellSpec {
+    pub material: Material,
+    pub d_m: f64,
+    pub dmin_ratio: f64,
+    pub dmax_ratio: f64,
+    /// Diameters uniform by mass (true) or by number (false).
+    pub by_mass: bool,
+    pub seed: u64,
+    pub lx_d: f64,
+    pub ly_d: f64,
+    /// Nominal platform-to-platform height (the start is looser; the servo closes it).
+    pub height_d: f64,
+    /// Total particles, platforms included.
+    pub particles: usize,
+    /// Jitter the platform lattice in the plane.
+    pub random_platform: bool,
+    pub initial_solid_fraction: f64,
+    pub sigma_n_pa: f64,
+    pub shear_velocity_m_per_s: f64,
+    pub servo_max_speed_ratio: f64,
+    pub steps_per_contact: f64,
+    /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
+    /// speed the drive imposes.
+    pub impact_speed_m_per_s: Option<f64>,
+    pub skin_d: f64,
+    pub max_overlap_ratio: f64,
+}
+
+impl ShearCellSpec {
+    /// The paper's 9d × 9d × 10d, 912-particle cell of Table 1 polystyrene.
+    pub fn seed(d_m: f64, sigma_n_pa: f64, shear_velocity_m_per_s: f64) -> Self {
+        Self {
+            material: Material::seed_polystyrene(),
+            d_m,
+            dmin_ratio: 0.81,
+            dmax_ratio: 1.13,
+            by_mass: false,
+            seed: 1,
+            lx_d: 9.0,
+            ly_d: 9.0,
+            height_d: 10.0,
+            particles: 912,
+            random_platform: false,
+            initial_solid_fraction: 0.35,
+            sigma_n_pa,
+            shear_velocity_m_per_s,
+            servo_max_speed_ratio: 0.2,
+            steps_per_contact: 50.0,
+            impact_speed_m_per_s: None,
+            skin_d: 0.15,
+            max_overlap_ratio: 0.1,
+        }
+    }
+}
