@@ -26,7 +26,7 @@
 //!    thousands of strain per size. The exact-similarity checks are the claim itself:
 //!    identical dynamics imply identical steady averages.
 
-use bagnold::paper::{self, report};
+use bagnold::paper::{self, analysis};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 use bagnold::shear::run::run_to_steady;
 use rayon::prelude::*;
@@ -37,7 +37,7 @@ fn figure4_slope_from_the_quick_plan_is_two() {
     assert_eq!(paper::count(&plan), 5, "four Figure 4 points and Table 3 A");
     let out = paper::execute(&plan, &|_| {});
     assert!(out.failures.is_empty(), "{:?}", out.failures);
-    let a = report::analyse(&out.results);
+    let a = analysis::analyse(&out.results);
     for p in &a.figure4 {
         assert!(
             (p.void_ratio - 1.175).abs() < 0.05,

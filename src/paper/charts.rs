@@ -7,7 +7,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::report::{figure3_points, figure3_series, Analysis, REFERENCE_U, WORKED};
+use super::analysis::{figure3_points, figure3_series, Analysis};
+use super::published::{E_LOOSE, G, REFERENCE_U, RHO_P, WORKED};
 use super::PointResult;
 use crate::error::{Error, Result};
 use crate::io::write_atomic;
@@ -165,9 +166,7 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
     )?;
     if let Some(f) = a.figure5_fit {
         // The fitted law traced in (Ūd, H): H from σn, γ̇d from the law, Ūd = γ̇d H / 2.
-        let c = super::report::RHO_P
-            * crate::paper::figures::mean_solid_fraction(super::E_LOOSE)
-            * super::report::G;
+        let c = RHO_P * crate::paper::figures::mean_solid_fraction(E_LOOSE) * G;
         let curve: Vec<(f64, f64)> = (0..=60)
             .map(|k| {
                 let h = (yr.start.ln() + (yr.end.ln() - yr.start.ln()) * k as f64 / 60.0).exp();

@@ -1,0 +1,185 @@
+//! Running a plan: each root on the rayon pool, each point's children in parallel once it
+//! is done, a failed point reported with its error and its children skipped.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::{Failure, Outcome, Point, PointResult, Start, Velocity};
+use crate::error::{Error, Result};
+use crate::scene::shear_cell::ShearCell;
+use crate::shear::profile;
+use crate::shear::run::run_to_steady;
+use crate::shear::target::{target_void_ratio, TargetSettings};
+
+/// Built-in starting profiles (the files of `profiles/`, compiled in).
+fn builtin(name: &str) -> Result<&'static str> {
+    Ok(match name {
+        "table2-a" => include_str!("../../profiles/table2-a.toml"),
+        "table2-b" => include_str!("../../profiles/table2-b.toml"),
+        "table2-c" => include_str!("../../profiles/table2-c.toml"),
+        "table2-e" => include_str!("../../profiles/table2-e.toml"),
+        "table2-f" => include_str!("../../profiles/table2-f.toml"),
+        "table2-g" => include_str!("../../profiles/table2-g.toml"),
+        "table3-a" => include_str!("../../profiles/table3-a.toml"),
+        "table3-b" => include_str!("../../profiles/table3-b.toml"),
+        "table3-c" => include_str!("../../profiles/table3-c.toml"),
+        other => {
+            return Err(Error::invalid(
+                "paper profile",
+                other,
+                "one of table2-a..c, table2-e..g, table3-a..c",
+            ))
+        }
+    })
+}
+
+fn ids(points: &[Point], out: &mut Vec<String>) {
+    for p in points {
+        out.push(p.id.clone());
+        ids(&p.children, out);
+    }
+}
+
+/// Run the plan. `on_done` sees each point as it finishes (from any worker thread). A
+/// point that fails (an unstable run, say) is reported with its error, its children are
+/// skipped, and the rest of the plan goes on.
+pub fn execute(points: &[Point], on_done: &(dyn Fn(&PointResult) + Sync)) -> Outcome {
+    let parts: Vec<Outcome> = points
+        .par_iter()
+        .map(|p| execute_point(p, None, on_done))
+        .collect();
+    let mut out = Outcome::default();
+    for o in parts {
+        out.results.extend(o.results);
+        out.failures.extend(o.failures);
+    }
+    out
+}
+
+fn execute_point(
+    p: &Point,
+    parent: Option<(&ShearCell, &PointResult)>,
+    on_done: &(dyn Fn(&PointResult) + Sync),
+) -> Outcome {
+    match run_point(p, parent) {
+        Ok((cell, result)) => {
+            on_done(&result);
+            let kids: Vec<Outcome> = p
+                .children
+                .par_iter()
+                .map(|c| execute_point(c, Some((&cell, &result)), on_done))
+                .collect();
+            let mut out = Outcome {
+                results: vec![result],
+                failures: vec![],
+            };
+            for k in kids {
+                out.results.extend(k.results);
+                out.failures.extend(k.failures);
+            }
+            out
+        }
+        Err(e) => {
+            let mut skipped = Vec::new();
+            ids(&p.children, &mut skipped);
+            Outcome {
+                results: vec![],
+                failures: vec![Failure {
+                    id: p.id.clone(),
+                    message: e.to_string(),
+                    skipped,
+                }],
+            }
+        }
+    }
+}
+
+fn run_point(
+    p: &Point,
+    parent: Option<(&ShearCell, &PointResult)>,
+) -> Result<(ShearCell, PointResult)> {
+    let wall = Instant::now();
+    let (mut cell, origin) = match (&p.start, parent) {
+        (Start::Fresh { profile, overrides }, _) => {
+            let prof = profile::parse(builtin(profile)?, overrides)?;
+            let over = if overrides.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", overrides.join(", "))
+            };
+            (
+                ShearCell::new(&prof.cell_spec())?,
+                format!("fresh packing (profiles/{profile}.toml{over})"),
+            )
+        }
+        (Start::Continue, Some((c, r))) => {
+            let mut c = match p.d_m {
+                Some(d) if d != c.spec.d_m => c.rescaled(d)?,
+                _ => c.clone(),
+            };
+            let sigma_old = c.target_sigma_pa;
+            if let Some(sigma) = p.sigma_n_pa {
+                c.set_target_stress(sigma)?;
+            }
+            let v_old = c.spec.shear_velocity_m_per_s;
+            let v = match p.velocity {
+                Velocity::Inherit => v_old,
+                Velocity::Bagnold => v_old * (c.target_sigma_pa / sigma_old).sqrt(),
+            };
+            c.set_shear_velocity(v)?;
+            let how = match (p.d_m, p.sigma_n_pa) {
+                (Some(d), _) => format!("{} rescaled to d = {d} m", r.id),
+                (None, Some(s)) => format!("{} at {s:.0} Pa", r.id),
+                _ => r.id.clone(),
+            };
+            (c, format!("from {how}"))
+        }
+        (Start::Continue, None) => {
+            return Err(Error::Config(format!(
+                "paper point {} continues from a parent but is a root",
+                p.id
+            )))
+        }
+    };
+    let mut run = p.run;
+    run.min_strain += cell.strain;
+    run.max_strain += cell.strain;
+    let (summary, trials, converged, trial_path) = match p.target {
+        Some((e, tol, max_trials)) => {
+            let t = TargetSettings {
+                void_ratio: e,
+                tolerance: tol,
+                max_trials,
+                retrial: Some(p.retrial),
+            };
+            let r = target_void_ratio(&mut cell, &run, &t, |_| {})?;
+            let path = r
+                .trials
+                .iter()
+                .map(|t| (t.shear_velocity_m_per_s, t.void_ratio))
+                .collect();
+            (r.summary, r.trials.len(), Some(r.converged), path)
+        }
+        None => (
+            run_to_steady(&mut cell, &run, |_, _| {})?.0,
+            1,
+            None,
+            vec![],
+        ),
+    };
+    let result = PointResult {
+        id: p.id.clone(),
+        group: p.group,
+        origin,
+        d_m: cell.spec.d_m,
+        particles: cell.sim.particles.len(),
+        target_void_ratio: p.target.map(|t| t.0),
+        trials,
+        converged,
+        trial_path,
+        summary,
+        wall_s: wall.elapsed().as_secs_f64(),
+    };
+    Ok((cell, result))
+}
