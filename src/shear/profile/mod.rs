@@ -1,0 +1,125 @@
+//! Run profiles for the plane-shear cell: a TOML file plus `key.path=value` overrides,
+//! resolved into a [`Profile`] and validated.
+//!
+//! Every mistake is reported by its dotted key (`drive.sigma_n_pa`): unknown keys with the
+//! keys allowed there, wrong types with the key toml was reading, out-of-range values with
+//! the value and the allowed range. Defaults are the seed paper's: Table 1 for the
+//! material, the 9d × 9d × 10d, 912-particle cell of its §2, and the 0.81–1.13 size range
+//! of the polystyrene beads (its Figure 2).
+
+use error::parse_error;
+use keys::{check_known_keys, deserialize_error, REQUIRED};
+use overrides::apply_override;
+use schema::{default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use toml::{Table, Value};
+
+mod checks;
+mod convert;
+mod error;
+mod keys;
+mod overrides;
+mod schema;
+#[cfg(test)]
+mod tests;
+
+pub use error::ProfileError;
+pub use schema::{
+    CellSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, OutputSpec, ParticleSpec,
+    PlatformLayer, SizeDistribution, TimeSpec,
+};
+
+/// One plane-shear run, fully resolved.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    #[serde(default)]
+    pub material: MaterialSpec,
+    pub particles: ParticleSpec,
+    #[serde(default)]
+    pub cell: CellSpec,
+    pub drive: DriveSpec,
+    #[serde(default)]
+    pub time: TimeSpec,
+    #[serde(default)]
+    pub measure: MeasureSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+impl Profile {
+    /// The paper's cell and material with the three required values; every other key at
+    /// its default.
+    pub fn seed(d_m: f64, sigma_n_pa: f64, shear_velocity_m_per_s: f64) -> Self {
+        Self {
+            name: None,
+            description: None,
+            material: MaterialSpec::default(),
+            particles: ParticleSpec {
+                d_m,
+                dmin_ratio: default_dmin_ratio(),
+                dmax_ratio: default_dmax_ratio(),
+                distribution: SizeDistribution::Number,
+                seed: default_seed(),
+            },
+            cell: CellSpec::default(),
+            drive: DriveSpec {
+                sigma_n_pa,
+                shear_velocity_m_per_s,
+                servo_max_speed_ratio: default_servo_max_speed_ratio(),
+            },
+            time: TimeSpec::default(),
+            measure: MeasureSpec::default(),
+            output: OutputSpec::default(),
+        }
+    }
+
+    /// The profile as TOML, to store beside the results; [`parse`] reads it back equal.
+    ///
+    /// # Panics
+    /// If `particles.seed` exceeds `i64::MAX`, which TOML cannot hold; [`Profile::validate`]
+    /// rejects such a seed, so profiles from [`parse`] and [`load`] never panic here.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a validated profile is representable in TOML")
+    }
+}
+
+/// Parse a profile, apply `key.path=value` overrides in order, and validate the result.
+///
+/// An override's value is read as a TOML value (`25000`, `2.5e4`, `[4.5, 4.5, 5]`, `"x"`,
+/// `true`); anything else is taken as a bare string, so `material.damping=seed-formula-secant`
+/// works unquoted. Integers are accepted for float keys.
+pub fn parse(text: &str, overrides: &[String]) -> Result<Profile, ProfileError> {
+    let mut table: Table =
+        toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end()))?;
+    check_known_keys(&table)?;
+    for spec in overrides {
+        apply_override(&mut table, spec)?;
+    }
+    for (section, key, what) in REQUIRED {
+        let present = table.get(section).and_then(Value::as_table);
+        if !present.is_some_and(|t| t.contains_key(key)) {
+            return Err(parse_error(format!(
+                "missing required key `{section}.{key}` ({what}): set it under [{section}] \
+                 or override it with {section}.{key}=<value>"
+            )));
+        }
+    }
+    let profile = Profile::deserialize(table).map_err(deserialize_error)?;
+    profile.validate()?;
+    Ok(profile)
+}
+
+/// [`parse`] the file at `path`.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Profile, ProfileError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    parse(&text, overrides)
+}

@@ -1,0 +1,221 @@
+//! The profile's sections as serde structs, with the seed paper's defaults.
+
+use serde::{Deserialize, Serialize};
+
+/// Contact damping (paper Eq. 3c): calibrated to give exactly the restitution, or the
+/// paper's formula with the tangent or the secant normal stiffness.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DampingMode {
+    #[default]
+    Restitution,
+    SeedFormulaTangent,
+    SeedFormulaSecant,
+}
+
+/// Diameters between `dmin_ratio·d` and `dmax_ratio·d`, uniform by number or by mass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SizeDistribution {
+    #[default]
+    Number,
+    Mass,
+}
+
+/// Platform particles on a square lattice of spacing ≈ d, or that lattice jittered.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatformLayer {
+    #[default]
+    Square,
+    Random,
+}
+
+/// Particle material; the defaults are paper Table 1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaterialSpec {
+    pub young_pa: f64,
+    pub poisson: f64,
+    pub density_kg_m3: f64,
+    pub friction: f64,
+    pub restitution: f64,
+    pub damping: DampingMode,
+}
+
+impl Default for MaterialSpec {
+    /// The paper's Table 1, from the one place that states it.
+    fn default() -> Self {
+        let m = crate::engine::contact::material::Material::seed_polystyrene();
+        Self {
+            young_pa: m.young_pa,
+            poisson: m.poisson,
+            density_kg_m3: m.density_kg_m3,
+            friction: m.friction,
+            restitution: m.restitution,
+            damping: DampingMode::Restitution,
+        }
+    }
+}
+
+/// Particle sizes; `d_m` is required, the rest default to the paper's beads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Nominal diameter d (m); every `_d` length is in units of it.
+    pub d_m: f64,
+    #[serde(default = "default_dmin_ratio")]
+    pub dmin_ratio: f64,
+    #[serde(default = "default_dmax_ratio")]
+    pub dmax_ratio: f64,
+    #[serde(default)]
+    pub distribution: SizeDistribution,
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+pub(super) fn default_dmin_ratio() -> f64 {
+    0.81
+}
+pub(super) fn default_dmax_ratio() -> f64 {
+    1.13
+}
+pub(super) fn default_seed() -> u64 {
+    1
+}
+
+/// Cell geometry in units of d.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CellSpec {
+    pub lx_d: f64,
+    pub ly_d: f64,
+    /// Initial platform-to-platform height; the servo sets it during the run.
+    pub height_d: f64,
+    /// Total particle count, platforms included.
+    pub particles: usize,
+    pub platform_layer: PlatformLayer,
+    /// Solid fraction of the random sequential packing the flow starts from.
+    pub initial_solid_fraction: f64,
+}
+
+impl Default for CellSpec {
+    fn default() -> Self {
+        Self {
+            lx_d: 9.0,
+            ly_d: 9.0,
+            height_d: 10.0,
+            particles: 912,
+            platform_layer: PlatformLayer::Square,
+            initial_solid_fraction: 0.35,
+        }
+    }
+}
+
+/// The drive; the target stress and the shear speed are required.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// Target vertical normal stress σn on the lid (Pa).
+    pub sigma_n_pa: f64,
+    /// Speed V of the bottom platform, which moves in −x (m/s).
+    pub shear_velocity_m_per_s: f64,
+    /// Largest lid speed as a fraction of V.
+    #[serde(default = "default_servo_max_speed_ratio")]
+    pub servo_max_speed_ratio: f64,
+}
+
+pub(super) fn default_servo_max_speed_ratio() -> f64 {
+    0.2
+}
+
+/// Time stepping and neighbour-list settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Time steps per Hertz contact duration at the impact speed.
+    pub steps_per_contact: f64,
+    /// Impact speed that sets the contact duration. 0 derives it from the drive: the shear
+    /// velocity V, the largest relative speed the drive imposes.
+    pub impact_speed_m_per_s: f64,
+    /// Verlet skin in units of d.
+    pub skin_d: f64,
+    /// Largest overlap tolerated, as a fraction of the smaller radius in contact, before
+    /// the run is called unstable.
+    pub max_overlap_ratio: f64,
+}
+
+impl Default for TimeSpec {
+    fn default() -> Self {
+        Self {
+            steps_per_contact: 50.0,
+            impact_speed_m_per_s: 0.0,
+            skin_d: 0.15,
+            max_overlap_ratio: 0.1,
+        }
+    }
+}
+
+impl TimeSpec {
+    /// The impact speed the profile fixes, or `None` when the drive sets it.
+    pub fn explicit_impact_speed_m_per_s(&self) -> Option<f64> {
+        (self.impact_speed_m_per_s > 0.0).then_some(self.impact_speed_m_per_s)
+    }
+}
+
+/// The measurement sphere and the steady-state stopping rule.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MeasureSpec {
+    /// Centre in units of d, from the cell's corner in x, y and the bottom platform in z;
+    /// `None`: the cell centre.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sphere_center_d: Option<[f64; 3]>,
+    /// Radius in units of d; `None`: the largest clear of both platforms.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sphere_radius_d: Option<f64>,
+    pub sample_every_strain: f64,
+    /// Shear strain before which samples are discarded as transient.
+    pub min_strain: f64,
+    /// Batches for the batch-means standard error.
+    pub batches: usize,
+    /// Stop once stderr/mean of the shear rate and of the void ratio are below these.
+    pub tol_shear_rate_rel: f64,
+    pub tol_void_ratio_rel: f64,
+    /// Stop here, converged or not.
+    pub max_strain: f64,
+}
+
+impl Default for MeasureSpec {
+    /// The run rules' defaults, from the one place that states them.
+    fn default() -> Self {
+        let r = crate::shear::run::RunSettings::default();
+        Self {
+            sphere_center_d: r.sphere.center_d,
+            sphere_radius_d: r.sphere.radius_d,
+            sample_every_strain: r.sample_every_strain,
+            min_strain: r.min_strain,
+            batches: r.batches,
+            tol_shear_rate_rel: r.tol_shear_rate_rel,
+            tol_void_ratio_rel: r.tol_void_ratio_rel,
+            max_strain: r.max_strain,
+        }
+    }
+}
+
+/// What is written besides the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSpec {
+    pub timeseries: bool,
+    pub progress: bool,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            timeseries: true,
+            progress: true,
+        }
+    }
+}

@@ -1,0 +1,285 @@
+use super::checks::show;
+use super::keys::{section_keys, SCALARS, SECTIONS};
+use super::*;
+use toml::Table;
+
+const MINIMAL: &str = "[particles]\nd_m = 0.04\n\
+                       [drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 4.0\n";
+
+/// Every key at a value other than its default.
+const FULL: &str = r#"
+name = "table2-a"
+description = "4 cm beads at 950 Pa"
+material = { young_pa = 3e9, poisson = 0.3, density_kg_m3 = 1000.0, friction = 0.5, restitution = 0.8, damping = "seed-formula-secant" }
+particles = { d_m = 0.04, dmin_ratio = 0.8, dmax_ratio = 1.2, distribution = "mass", seed = 7 }
+cell = { lx_d = 8.0, ly_d = 8.0, height_d = 9.0, particles = 641, platform_layer = "random", initial_solid_fraction = 0.25 }
+drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ratio = 0.2 }
+time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max_overlap_ratio = 0.05 }
+measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.5, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
+output = { timeseries = false, progress = false }
+"#;
+
+fn with(overrides: &[&str]) -> Result<Profile, ProfileError> {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    parse(MINIMAL, &o)
+}
+
+fn message(r: Result<Profile, ProfileError>) -> String {
+    r.expect_err("an error").to_string()
+}
+
+#[test]
+fn defaults_are_the_paper_values() {
+    let p = with(&[]).expect("minimal profile parses");
+    assert_eq!(p, Profile::seed(0.04, 950.0, 4.0));
+    let m = &p.material;
+    assert_eq!(
+        (m.young_pa, m.poisson, m.density_kg_m3),
+        (3.25e9, 0.34, 1095.0)
+    );
+    assert_eq!((m.friction, m.restitution), (0.6, 0.75));
+    assert_eq!(
+        (p.particles.dmin_ratio, p.particles.dmax_ratio),
+        (0.81, 1.13)
+    );
+    assert_eq!(
+        (p.cell.lx_d, p.cell.height_d, p.cell.particles),
+        (9.0, 10.0, 912)
+    );
+    assert_eq!(
+        (p.drive.servo_max_speed_ratio, p.measure.batches),
+        (0.2, 10)
+    );
+    assert_eq!(p.measure.sphere_center_d, None);
+    assert_eq!(p.time.explicit_impact_speed_m_per_s(), None);
+}
+
+#[test]
+fn full_profile_round_trips_through_toml_and_json() {
+    let p = parse(FULL, &[]).expect("full profile parses");
+    assert_ne!(p.material, MaterialSpec::default());
+    assert_eq!(p.material.damping, DampingMode::SeedFormulaSecant);
+    assert_eq!(p.particles.distribution, SizeDistribution::Mass);
+    assert_eq!(p.cell.platform_layer, PlatformLayer::Random);
+    assert_eq!(p.time.explicit_impact_speed_m_per_s(), Some(2.0));
+    assert_eq!(parse(&p.to_toml_string(), &[]).as_ref(), Ok(&p));
+    let minimal = Profile::seed(0.04, 950.0, 4.0);
+    assert_eq!(parse(&minimal.to_toml_string(), &[]), Ok(minimal));
+    let json = serde_json::to_string(&p).expect("profile serialises to JSON");
+    assert_eq!(serde_json::from_str::<Profile>(&json).ok(), Some(p));
+}
+
+#[test]
+fn schema_matches_the_structs() {
+    let p = parse(FULL, &[]).expect("full profile parses");
+    let table = Table::try_from(&p).expect("profile serialises");
+    for (name, value) in &table {
+        match value.as_table() {
+            Some(t) => assert_eq!(t.keys().collect::<Vec<_>>(), {
+                let mut keys = section_keys(name).expect(name).to_vec();
+                keys.sort_unstable();
+                keys
+            }),
+            None => assert!(SCALARS.contains(&name.as_str()), "{name}"),
+        }
+    }
+    assert_eq!(table.len(), SCALARS.len() + SECTIONS.len());
+}
+
+#[test]
+fn unknown_keys_are_named_with_the_allowed_ones() {
+    let msg = message(parse(&format!("{MINIMAL}sigma = 1\n"), &[]));
+    assert!(msg.contains("`drive.sigma`"), "{msg}");
+    assert!(
+        msg.contains("drive.sigma_n_pa, drive.shear_velocity_m_per_s"),
+        "{msg}"
+    );
+    let msg = message(with(&["drive.sigmaa=3"]));
+    assert!(
+        msg.contains("`drive.sigmaa` in override `drive.sigmaa=3`"),
+        "{msg}"
+    );
+    assert!(msg.contains("drive.servo_max_speed_ratio"), "{msg}");
+    let msg = message(parse(&format!("{MINIMAL}[drivee]\nx = 1\n"), &[]));
+    assert!(
+        msg.contains("`drivee`") && msg.contains("[measure]"),
+        "{msg}"
+    );
+    for bad in ["drivee.x=1", "drive.sigma_n_pa.x=1", "nam=x", "drive=1"] {
+        let key = bad.split('=').next().unwrap_or_default();
+        assert!(message(with(&[bad])).contains(&format!("`{key}`")), "{bad}");
+    }
+    assert!(message(with(&["sigma_n_pa"])).contains("key.path=value"));
+    let msg = message(parse(&format!("material = 3\n{MINIMAL}"), &[]));
+    assert!(msg.contains("`material` must be a table"), "{msg}");
+}
+
+#[test]
+fn missing_required_keys_are_named() {
+    let only_drive = "[drive]\nsigma_n_pa = 1.0\nshear_velocity_m_per_s = 1.0";
+    assert!(message(parse(only_drive, &[])).contains("`particles.d_m`"));
+    let no_drive = "[particles]\nd_m = 0.04";
+    assert!(message(parse(no_drive, &[])).contains("`drive.sigma_n_pa`"));
+    let msg = message(parse(&format!("{no_drive}\n[drive]\nsigma_n_pa = 1"), &[]));
+    assert!(msg.contains("`drive.shear_velocity_m_per_s`"), "{msg}");
+    let set = [
+        "drive.sigma_n_pa=950".into(),
+        "drive.shear_velocity_m_per_s=4".into(),
+    ];
+    assert_eq!(parse(no_drive, &set), Ok(Profile::seed(0.04, 950.0, 4.0)));
+}
+
+#[test]
+fn overrides_take_toml_values_and_bare_strings() {
+    let p = with(&[
+        "drive.sigma_n_pa=25000",
+        "particles.d_m=0.01",
+        "measure.sphere_center_d=[4.5,4.5,5]",
+        "measure.sphere_radius_d = 3",
+        "name=\"x\"",
+        "description=plain words",
+        "material.damping=seed-formula-tangent",
+        "cell.particles=641",
+        "output.progress=false",
+        "time.skin_d=2e-1",
+    ])
+    .expect("overrides apply");
+    assert_eq!((p.drive.sigma_n_pa, p.particles.d_m), (25000.0, 0.01));
+    assert_eq!(p.measure.sphere_center_d, Some([4.5, 4.5, 5.0]));
+    assert_eq!(p.measure.sphere_radius_d, Some(3.0));
+    assert_eq!(p.name.as_deref(), Some("x"));
+    assert_eq!(p.description.as_deref(), Some("plain words"));
+    assert_eq!(p.material.damping, DampingMode::SeedFormulaTangent);
+    assert_eq!(
+        (p.cell.particles, p.output.progress, p.time.skin_d),
+        (641, false, 0.2)
+    );
+    // Integer literals for floats in the file too; a later override wins.
+    let ints = "[particles]\nd_m = 1\n[drive]\nsigma_n_pa = 950\nshear_velocity_m_per_s = 4";
+    let p = parse(
+        ints,
+        &["drive.sigma_n_pa=1".into(), "drive.sigma_n_pa=2".into()],
+    );
+    let p = p.expect("integer floats parse");
+    assert_eq!((p.particles.d_m, p.drive.sigma_n_pa), (1.0, 2.0));
+}
+
+#[test]
+fn wrong_types_name_the_key() {
+    for bad in [
+        "drive.sigma_n_pa=abc",
+        "cell.particles=912.5",
+        "material.damping=viscous",
+        "measure.sphere_center_d=[1, 2]",
+        "particles.seed=-1",
+    ] {
+        let key = bad.split('=').next().unwrap_or_default();
+        let msg = message(with(&[bad]));
+        assert!(
+            msg.starts_with(&format!("profile error: {key}: ")),
+            "{bad}: {msg}"
+        );
+    }
+    assert!(message(parse("[drive\nsigma_n_pa = 1", &[])).contains("line 1"));
+}
+
+#[test]
+fn each_range_check_names_key_and_value() {
+    // (override, key reported, value shown); cross-field checks report the partner key.
+    #[rustfmt::skip]
+    let cases = [
+        ("material.young_pa=0", "material.young_pa", "0"),
+        ("material.young_pa=inf", "material.young_pa", "inf"),
+        ("material.poisson=0.5", "material.poisson", "0.5"),
+        ("material.poisson=-1", "material.poisson", "-1"),
+        ("material.density_kg_m3=-3", "material.density_kg_m3", "-3"),
+        ("material.friction=-0.1", "material.friction", "-0.1"),
+        ("material.restitution=0", "material.restitution", "0"),
+        ("material.restitution=1.01", "material.restitution", "1.01"),
+        ("particles.d_m=nan", "particles.d_m", "NaN"),
+        ("particles.d_m=-1e-12", "particles.d_m", "-1e-12"),
+        ("particles.dmin_ratio=0", "particles.dmin_ratio", "0"),
+        ("particles.dmin_ratio=1.2", "particles.dmin_ratio", "1.2"),
+        ("particles.dmax_ratio=-1", "particles.dmax_ratio", "-1"),
+        ("particles.dmax_ratio=0.5", "particles.dmin_ratio", "0.81"),
+        ("cell.lx_d=0", "cell.lx_d", "0"),
+        ("cell.ly_d=-9", "cell.ly_d", "-9"),
+        ("cell.height_d=0", "cell.height_d", "0"),
+        ("cell.particles=49", "cell.particles", "49"),
+        ("cell.initial_solid_fraction=0.39", "cell.initial_solid_fraction", "0.39"),
+        ("cell.initial_solid_fraction=0", "cell.initial_solid_fraction", "0"),
+        ("drive.sigma_n_pa=-5", "drive.sigma_n_pa", "-5"),
+        ("drive.shear_velocity_m_per_s=0", "drive.shear_velocity_m_per_s", "0"),
+        ("drive.servo_max_speed_ratio=1.5", "drive.servo_max_speed_ratio", "1.5"),
+        ("drive.servo_max_speed_ratio=0", "drive.servo_max_speed_ratio", "0"),
+        ("time.steps_per_contact=4.9", "time.steps_per_contact", "4.9"),
+        ("time.impact_speed_m_per_s=-1", "time.impact_speed_m_per_s", "-1"),
+        ("time.skin_d=0", "time.skin_d", "0"),
+        ("time.max_overlap_ratio=0.6", "time.max_overlap_ratio", "0.6"),
+        ("measure.sphere_center_d=[4.5, 4.5, 11]", "measure.sphere_center_d", "[4.5, 4.5, 11]"),
+        ("measure.sphere_center_d=[-1, 4.5, 5]", "measure.sphere_center_d", "[-1, 4.5, 5]"),
+        ("measure.sphere_radius_d=0", "measure.sphere_radius_d", "0"),
+        ("measure.sphere_radius_d=4.6", "measure.sphere_radius_d", "4.6"),
+        ("measure.sample_every_strain=0", "measure.sample_every_strain", "0"),
+        ("measure.sample_every_strain=4", "measure.sample_every_strain", "4"),
+        ("measure.min_strain=-1", "measure.min_strain", "-1"),
+        ("measure.min_strain=40", "measure.max_strain", "40"),
+        ("measure.batches=3", "measure.batches", "3"),
+        ("measure.tol_shear_rate_rel=0", "measure.tol_shear_rate_rel", "0"),
+        ("measure.tol_void_ratio_rel=-0.1", "measure.tol_void_ratio_rel", "-0.1"),
+        ("measure.max_strain=2", "measure.max_strain", "2"),
+    ];
+    for (set, key, value) in cases {
+        let err = with(&[set]).expect_err(set);
+        assert!(
+            matches!(&err, ProfileError::Invalid { key: k, .. } if k == key),
+            "{set}: {err}"
+        );
+        let msg = err.to_string();
+        assert!(
+            msg.starts_with(&format!("invalid {key} = {value}: allowed ")),
+            "{set}: {msg}"
+        );
+    }
+    let msg = message(with(&["drive.sigma_n_pa=-5"]));
+    assert_eq!(
+        msg,
+        "invalid drive.sigma_n_pa = -5: allowed a finite stress > 0 Pa"
+    );
+    // Off-centre, the sphere must still clear the bottom platform.
+    let msg = message(with(&[
+        "measure.sphere_center_d=[4.5,4.5,2]",
+        "measure.sphere_radius_d=3",
+    ]));
+    assert!(
+        msg.starts_with("invalid measure.sphere_radius_d = 3: allowed"),
+        "{msg}"
+    );
+    assert!(with(&["measure.sphere_radius_d=4.5"]).is_ok());
+    // Only a seed TOML cannot hold is refused; parse can never produce one.
+    let mut p = Profile::seed(0.04, 950.0, 4.0);
+    p.particles.seed = u64::MAX;
+    let msg = p.validate().expect_err("seed beyond i64").to_string();
+    assert!(
+        msg.starts_with("invalid particles.seed = 18446744073709551615"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn load_reads_files_and_names_missing_ones() {
+    let dir = std::env::temp_dir().join(format!("bagnold-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("run.toml");
+    std::fs::write(&path, FULL).expect("write profile");
+    let p = load(&path, &["drive.sigma_n_pa=950".into()]).expect("profile loads");
+    assert_eq!(p.drive.sigma_n_pa, 950.0);
+    let err = load(&dir.join("absent.toml"), &[]).expect_err("no such file");
+    assert!(matches!(err, ProfileError::Io { .. }));
+    assert!(err.to_string().contains("absent.toml"), "{err}");
+    std::fs::remove_dir_all(&dir).expect("clean temp dir");
+    assert_eq!(
+        (show(3.25e9), show(1e-12), show(0.04)),
+        ("3250000000".into(), "1e-12".into(), "0.04".into())
+    );
+}
