@@ -1,45 +1,111 @@
-//! Why a profile could not be turned into a run.
+//! Why a profile could not be turned into a run: every variant names the dotted key, the
+//! value where there is one, and what is allowed.
 
-use std::fmt;
 use std::path::PathBuf;
 
 /// Why a profile could not be turned into a run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ProfileError {
-    /// TOML syntax, an unknown or missing key, a malformed override, or a value of the
-    /// wrong type; the message names the key where one is known.
-    Parse { message: String },
+    /// The profile is not TOML; `message` is toml's, with the line and a caret.
+    #[error("profile error: {message}")]
+    Syntax { message: String },
+
+    /// A `--set` override that cannot be applied as written.
+    #[error("profile error: override `{spec}` {problem}; write key.path=value, e.g. drive.sigma_n_pa=25000")]
+    BadOverride { spec: String, problem: String },
+
+    /// An override that would set a key inside a value that is not a table.
+    #[error("profile error: cannot set `{key}` in override `{spec}`: `{parent}` holds {found}, not a table")]
+    CannotSet {
+        key: String,
+        parent: String,
+        found: String,
+        spec: String,
+    },
+
+    /// A key the profile does not have; `allowed` are the keys where it was written.
+    #[error("profile error: unknown key `{key}`{}; allowed: {}", in_override(.set_by), .allowed.join(", "))]
+    UnknownKey {
+        key: String,
+        allowed: Vec<String>,
+        /// The override that wrote the key, if one did.
+        set_by: Option<String>,
+    },
+
+    /// A key with no default that neither the profile nor an override sets.
+    #[error("profile error: missing required key `{key}`: {}", how_to_set(.key))]
+    MissingKey { key: String },
+
+    /// A section (or other table) written as a plain value; `allowed` are its keys.
+    #[error("profile error: `{key}` must be a table ([{key}]), found {found}{}; its keys: {}",
+        in_override(.set_by), .allowed.join(", "))]
+    NotATable {
+        key: String,
+        found: String,
+        allowed: Vec<String>,
+        set_by: Option<String>,
+    },
+
+    /// A name that is not one of the choices the key allows.
+    #[error("profile error: {key}: unknown value `{value}`{}; allowed: {}", in_override(.set_by),
+        .allowed.join(", "))]
+    UnknownValue {
+        key: String,
+        value: String,
+        allowed: Vec<String>,
+        set_by: Option<String>,
+    },
+
+    /// A value of the wrong type, or one its type cannot hold: `found` says what was there
+    /// ("invalid type: string \"abc\""), `expected` what the key takes ("f64").
+    #[error("profile error: {key}: {found}, expected {expected}{}", after(.set_by))]
+    WrongValue {
+        key: String,
+        found: String,
+        expected: String,
+        set_by: Option<String>,
+    },
+
+    /// Anything else the reader refused at `key`.
+    #[error("profile error: {key}: {message}{}", after(.set_by))]
+    Unreadable {
+        key: String,
+        message: String,
+        set_by: Option<String>,
+    },
+
     /// A value outside its allowed range.
+    #[error("invalid {key} = {value}: allowed {allowed}")]
     Invalid {
         key: String,
         value: String,
         allowed: String,
     },
+
     /// The profile file could not be read.
+    #[error("cannot read profile {}: {message}", .path.display())]
     Io { path: PathBuf, message: String },
 }
 
-impl fmt::Display for ProfileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ProfileError::Parse { message } => write!(f, "profile error: {message}"),
-            ProfileError::Invalid {
-                key,
-                value,
-                allowed,
-            } => write!(f, "invalid {key} = {value}: allowed {allowed}"),
-            ProfileError::Io { path, message } => {
-                write!(f, "cannot read profile {}: {message}", path.display())
-            }
-        }
-    }
+fn in_override(set_by: &Option<String>) -> String {
+    set_by
+        .as_ref()
+        .map_or(String::new(), |spec| format!(" in override `{spec}`"))
 }
 
-impl std::error::Error for ProfileError {}
+/// The override at the end of a message that ends in its own words.
+fn after(set_by: &Option<String>) -> String {
+    set_by
+        .as_ref()
+        .map_or(String::new(), |spec| format!(" (in override `{spec}`)"))
+}
 
-pub(super) fn parse_error(message: impl Into<String>) -> ProfileError {
-    ProfileError::Parse {
-        message: message.into(),
+fn how_to_set(key: &str) -> String {
+    match key.rsplit_once('.') {
+        Some((section, _)) => {
+            format!("set it under [{section}] or override it with {key}=<value>")
+        }
+        None => format!("set it in the profile or override it with {key}=<value>"),
     }
 }
 

@@ -2,24 +2,24 @@
 //! resolved into a [`Profile`] and validated.
 //!
 //! Every mistake is reported by its dotted key (`drive.sigma_n_pa`): unknown keys with the
-//! keys allowed there, wrong types with the key toml was reading, out-of-range values with
-//! the value and the allowed range. Defaults are the seed paper's: Table 1 for the
-//! material, the 9d × 9d × 10d, 912-particle cell of its §2, and the 0.81–1.13 size range
-//! of the polystyrene beads (its Figure 2).
-
-use error::parse_error;
-use keys::{check_known_keys, deserialize_error, REQUIRED};
-use overrides::apply_override;
-use schema::{default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio};
-use serde::{Deserialize, Serialize};
-use std::path::Path;
-use toml::{Table, Value};
+//! keys allowed there, missing required keys, wrong types with what the key takes, and
+//! out-of-range values with the value and the allowed range (see [`ProfileError`]). The
+//! serde structs are the only schema: the table is read through `serde_path_to_error`,
+//! which supplies the dotted path, and serde's own errors supply the allowed keys.
+//! Defaults are the seed paper's: Table 1 for the material, the 9d × 9d × 10d,
+//! 912-particle cell of its §2, and the 0.81–1.13 size range of the polystyrene beads
+//! (its Figure 2).
+//!
+//! One job per file: `schema` the sections and their defaults, `overrides` the `--set`
+//! overrides, `reader` and `decode` the reading of the table with errors by key, `checks`
+//! the ranges, `convert` the shear-cell spec and run settings, `error` [`ProfileError`].
 
 mod checks;
 mod convert;
+mod decode;
 mod error;
-mod keys;
 mod overrides;
+mod reader;
 mod schema;
 #[cfg(test)]
 mod tests;
@@ -29,6 +29,12 @@ pub use schema::{
     CellSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, OutputSpec, ParticleSpec,
     PlatformLayer, SizeDistribution, TimeSpec,
 };
+
+use overrides::apply_override;
+use schema::{default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use toml::Table;
 
 /// One plane-shear run, fully resolved.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -93,24 +99,18 @@ impl Profile {
 ///
 /// An override's value is read as a TOML value (`25000`, `2.5e4`, `[4.5, 4.5, 5]`, `"x"`,
 /// `true`); anything else is taken as a bare string, so `material.damping=seed-formula-secant`
-/// works unquoted. Integers are accepted for float keys.
+/// works unquoted. Integers are accepted for float keys. An override sets one value: of a
+/// key the profile does not have, or of a whole section, it is refused like the file's own
+/// mistakes, and the error names it.
 pub fn parse(text: &str, overrides: &[String]) -> Result<Profile, ProfileError> {
-    let mut table: Table =
-        toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end()))?;
-    check_known_keys(&table)?;
-    for spec in overrides {
-        apply_override(&mut table, spec)?;
-    }
-    for (section, key, what) in REQUIRED {
-        let present = table.get(section).and_then(Value::as_table);
-        if !present.is_some_and(|t| t.contains_key(key)) {
-            return Err(parse_error(format!(
-                "missing required key `{section}.{key}` ({what}): set it under [{section}] \
-                 or override it with {section}.{key}=<value>"
-            )));
-        }
-    }
-    let profile = Profile::deserialize(table).map_err(deserialize_error)?;
+    let mut table: Table = toml::from_str(text).map_err(|e| ProfileError::Syntax {
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    let applied = overrides
+        .iter()
+        .map(|spec| apply_override(&mut table, spec))
+        .collect::<Result<Vec<_>, _>>()?;
+    let profile = decode::profile(table, &applied)?;
     profile.validate()?;
     Ok(profile)
 }

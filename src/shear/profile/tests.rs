@@ -1,5 +1,4 @@
 use super::checks::show;
-use super::keys::{section_keys, SCALARS, SECTIONS};
 use super::*;
 use toml::Table;
 
@@ -69,21 +68,33 @@ fn full_profile_round_trips_through_toml_and_json() {
     assert_eq!(serde_json::from_str::<Profile>(&json).ok(), Some(p));
 }
 
+/// The keys an error lists as allowed are serde's, hence exactly the structs' fields: every
+/// key of a profile with all of them set, section by section and at the top level.
 #[test]
-fn schema_matches_the_structs() {
+fn allowed_keys_are_the_structs_fields() {
     let p = parse(FULL, &[]).expect("full profile parses");
     let table = Table::try_from(&p).expect("profile serialises");
+    let sorted = |mut keys: Vec<String>| {
+        keys.sort_unstable();
+        keys
+    };
+    let allowed = |set: &str| match with(&[set]) {
+        Err(ProfileError::UnknownKey { allowed, .. } | ProfileError::NotATable { allowed, .. }) => {
+            sorted(allowed)
+        }
+        other => panic!("{set}: {other:?}"),
+    };
+    assert_eq!(allowed("nosuch=1"), sorted(table.keys().cloned().collect()));
+    let mut sections = 0;
     for (name, value) in &table {
-        match value.as_table() {
-            Some(t) => assert_eq!(t.keys().collect::<Vec<_>>(), {
-                let mut keys = section_keys(name).expect(name).to_vec();
-                keys.sort_unstable();
-                keys
-            }),
-            None => assert!(SCALARS.contains(&name.as_str()), "{name}"),
+        if let Some(t) = value.as_table() {
+            let keys = sorted(t.keys().map(|k| format!("{name}.{k}")).collect());
+            assert_eq!(allowed(&format!("{name}.nosuch=1")), keys, "{name}");
+            assert_eq!(allowed(&format!("{name}=1")), keys, "{name}");
+            sections += 1;
         }
     }
-    assert_eq!(table.len(), SCALARS.len() + SECTIONS.len());
+    assert_eq!((sections, table.len()), (7, 9));
 }
 
 #[test]
@@ -102,7 +113,10 @@ fn unknown_keys_are_named_with_the_allowed_ones() {
     assert!(msg.contains("drive.servo_max_speed_ratio"), "{msg}");
     let msg = message(parse(&format!("{MINIMAL}[drivee]\nx = 1\n"), &[]));
     assert!(
-        msg.contains("`drivee`") && msg.contains("[measure]"),
+        msg.contains("`drivee`")
+            && msg.contains(
+                "allowed: name, description, material, particles, cell, drive, time, measure, output"
+            ),
         "{msg}"
     );
     for bad in ["drivee.x=1", "drive.sigma_n_pa.x=1", "nam=x", "drive=1"] {
@@ -162,6 +176,90 @@ fn overrides_take_toml_values_and_bare_strings() {
     );
     let p = p.expect("integer floats parse");
     assert_eq!((p.particles.d_m, p.drive.sigma_n_pa), (1.0, 2.0));
+}
+
+#[test]
+fn errors_carry_key_value_and_allowed_as_fields() {
+    let strings = |names: &[&str]| names.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        with(&["drive.nosuch=1"]),
+        Err(ProfileError::UnknownKey {
+            key: "drive.nosuch".into(),
+            allowed: strings(&[
+                "drive.sigma_n_pa",
+                "drive.shear_velocity_m_per_s",
+                "drive.servo_max_speed_ratio"
+            ]),
+            set_by: Some("drive.nosuch=1".into()),
+        })
+    );
+    assert_eq!(
+        parse("[particles]\nd_m = 0.04", &[]),
+        Err(ProfileError::MissingKey {
+            key: "drive.sigma_n_pa".into()
+        })
+    );
+    let high = MINIMAL.replace("950.0", "\"high\"");
+    let err = parse(&high, &[]).expect_err("a string for a float");
+    assert_eq!(
+        err,
+        ProfileError::WrongValue {
+            key: "drive.sigma_n_pa".into(),
+            found: "invalid type: string \"high\"".into(),
+            expected: "f64".into(),
+            set_by: None,
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "profile error: drive.sigma_n_pa: invalid type: string \"high\", expected f64"
+    );
+    // An override replaces the file's value, wrong or not.
+    let fixed = parse(&high, &["drive.sigma_n_pa=950".into()]);
+    assert_eq!(fixed, Ok(Profile::seed(0.04, 950.0, 4.0)));
+    assert_eq!(
+        message(with(&["measure.sphere_center_d=[1, \"a\", 3]"])),
+        "profile error: measure.sphere_center_d[1]: invalid type: string \"a\", expected f64 \
+         (in override `measure.sphere_center_d=[1, \"a\", 3]`)"
+    );
+    assert_eq!(
+        with(&["material.damping=viscous"]),
+        Err(ProfileError::UnknownValue {
+            key: "material.damping".into(),
+            value: "viscous".into(),
+            allowed: strings(&["restitution", "seed-formula-tangent", "seed-formula-secant"]),
+            set_by: Some("material.damping=viscous".into()),
+        })
+    );
+}
+
+#[test]
+fn overrides_that_cannot_be_applied_are_refused() {
+    for (set, problem) in [
+        ("sigma_n_pa", "has no `=`"),
+        ("drive..sigma_n_pa=1", "has an empty key"),
+        ("=1", "has an empty key"),
+        (
+            "drive={ sigma_n_pa = 1 }",
+            "sets a whole table, not one value",
+        ),
+    ] {
+        let err = with(&[set]).expect_err(set);
+        assert_eq!(
+            err,
+            ProfileError::BadOverride {
+                spec: set.into(),
+                problem: problem.into()
+            }
+        );
+    }
+    let three = format!("material = 3\n{MINIMAL}");
+    let err = parse(&three, &["material.friction=0.5".into()]).expect_err("not a table");
+    assert_eq!(
+        err.to_string(),
+        "profile error: cannot set `material.friction` in override `material.friction=0.5`: \
+         `material` holds integer `3`, not a table"
+    );
 }
 
 #[test]
@@ -268,16 +366,14 @@ fn each_range_check_names_key_and_value() {
 
 #[test]
 fn load_reads_files_and_names_missing_ones() {
-    let dir = std::env::temp_dir().join(format!("bagnold-profile-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join("run.toml");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("run.toml");
     std::fs::write(&path, FULL).expect("write profile");
     let p = load(&path, &["drive.sigma_n_pa=950".into()]).expect("profile loads");
     assert_eq!(p.drive.sigma_n_pa, 950.0);
-    let err = load(&dir.join("absent.toml"), &[]).expect_err("no such file");
+    let err = load(&dir.path().join("absent.toml"), &[]).expect_err("no such file");
     assert!(matches!(err, ProfileError::Io { .. }));
     assert!(err.to_string().contains("absent.toml"), "{err}");
-    std::fs::remove_dir_all(&dir).expect("clean temp dir");
     assert_eq!(
         (show(3.25e9), show(1e-12), show(0.04)),
         ("3250000000".into(), "1e-12".into(), "0.04".into())
