@@ -1,20 +1,37 @@
-//! Error type: every message names what was wrong and what is allowed.
+//! The crate's error type: every message names what was wrong and what is allowed.
+//!
+//! The layers below keep their own structured errors (`ProfileError`, `GeometryError`,
+//! `VelocityGradientError`); they reach this type whole, as the [`Error::Caused`]
+//! variant's source (a caller can `downcast_ref` it), so this module depends on none of
+//! them.
 
 use std::fmt;
 
-#[derive(Debug)]
+/// A bagnold error.
+#[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A value outside its allowed range.
+    #[error("invalid {field} = {value}: allowed {allowed}")]
     Invalid {
         field: String,
         value: String,
         allowed: String,
     },
     /// An inconsistent configuration.
+    #[error("configuration error: {0}")]
     Config(String),
     /// The integration went unstable.
+    #[error("simulation unstable: {0}")]
     Unstable(String),
+    /// Reading or writing a file, or encoding a result, failed.
+    #[error("i/o error: {0}")]
     Io(String),
+    /// A structured error of another part of the crate, with what was being done.
+    #[error("{context}: {source}")]
+    Caused {
+        context: &'static str,
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
 }
 
 impl Error {
@@ -25,24 +42,18 @@ impl Error {
             allowed: allowed.into(),
         }
     }
-}
 
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::Invalid {
-                field,
-                value,
-                allowed,
-            } => write!(f, "invalid {field} = {value}: allowed {allowed}"),
-            Error::Config(m) => write!(f, "configuration error: {m}"),
-            Error::Unstable(m) => write!(f, "simulation unstable: {m}"),
-            Error::Io(m) => write!(f, "i/o error: {m}"),
+    /// `source`, kept whole, with what was being done when it happened.
+    pub fn caused(
+        context: &'static str,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        Error::Caused {
+            context,
+            source: Box::new(source),
         }
     }
 }
-
-impl std::error::Error for Error {}
 
 impl From<std::io::Error> for Error {
     fn from(e: std::io::Error) -> Self {
@@ -51,3 +62,20 @@ impl From<std::io::Error> for Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("inner problem")]
+    struct Inner;
+
+    #[test]
+    fn a_caused_error_keeps_its_source() {
+        let e = Error::caused("measurement sphere", Inner);
+        assert_eq!(e.to_string(), "measurement sphere: inner problem");
+        let src = std::error::Error::source(&e).expect("source");
+        assert!(src.downcast_ref::<Inner>().is_some());
+    }
+}

@@ -86,7 +86,7 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
             p[2] - sphere.center[2],
         ])
     };
-    let geo_err = |e: geometry::GeometryError| Error::Config(format!("measurement sphere: {e}"));
+    let geo_err = |e| Error::caused("measurement sphere", e);
     let frac = geometry::region_fraction(
         sphere.center,
         sphere.radius,
@@ -136,9 +136,7 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
             w.push((inside / geometry::sphere_volume_m3(ri)).min(1.0));
         }
     }
-    let vg_err = |e: velocity_gradient::VelocityGradientError| {
-        Error::Config(format!("measurement sphere velocity fit: {e}"))
-    };
+    let vg_err = |e| Error::caused("measurement sphere velocity fit", e);
     let fit = velocity_gradient::fit_velocity_gradient(&pos, &vel, Some(&w), sphere.center)
         .map_err(vg_err)?;
     let sk =

@@ -111,7 +111,7 @@ pub struct Point {
 pub struct PointResult {
     pub id: String,
     pub group: Group,
-    /// "fresh packing (profile)" or "from <parent>": how the point started.
+    /// `"fresh packing (profile)"` or `"from <parent>"`: how the point started.
     pub origin: String,
     pub d_m: f64,
     pub particles: usize,

@@ -1,6 +1,6 @@
 //! Runs of the plane-shear cell: run profiles ([`profile`]), the run to a steady state
 //! ([`run`]), the search for a target void ratio ([`target`]) and the benchmark scenes
-//! ([`bench`]).
+//! ([`mod@bench`]).
 
 pub mod bench;
 pub mod profile;

@@ -1,13 +1,13 @@
 //! The pair loop, in three passes, so that threads and SIMD lanes never change the
 //! result:
-//! 1. [`filter`] — a distance test over all neighbour pairs writes the compact list of
+//! 1. [`mod@filter`] — a distance test over all neighbour pairs writes the compact list of
 //!    touching pairs (most candidate pairs do not touch: ≈ 6 % in the collisional seed
 //!    cell);
-//! 2. [`force`] — the contact law (paper Eq. 1–3) for each touching pair, written to its
+//! 2. [`mod@force`] — the contact law (paper Eq. 1–3) for each touching pair, written to its
 //!    own lane of a block of [`PairForces`]: independent per pair, so it runs in parallel
 //!    chunks, a block of lanes at a time (gathered once, the law evaluated on lanes, each
 //!    result field stored with one vector store);
-//! 3. [`scatter`] — forces and torques added to the particles with every particle's sum
+//! 3. [`mod@scatter`] — forces and torques added to the particles with every particle's sum
 //!    in pair order, so every floating-point sum has one order whatever the thread count.
 //!
 //! Every pass is generic over its lane type `L: Real`: `f64` is the scalar reference,

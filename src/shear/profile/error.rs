@@ -111,6 +111,6 @@ fn how_to_set(key: &str) -> String {
 
 impl From<ProfileError> for crate::error::Error {
     fn from(e: ProfileError) -> Self {
-        crate::error::Error::Config(e.to_string())
+        crate::error::Error::caused("profile", e)
     }
 }
