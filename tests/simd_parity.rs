@@ -176,7 +176,7 @@ fn force_pass_matches_scalar_bitwise() {
                 mass: &p.cold.mass,
                 material: &material,
                 table: &table,
-                domain: &dom,
+                domain: dom,
                 dt: 5e-6,
                 rotation,
                 parallel_min,

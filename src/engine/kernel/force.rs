@@ -184,32 +184,29 @@ fn store<R: Real>(o: &mut PairResult<SimdReal>, l: usize, r: &PairResult<R>, w: 
     r.stiffness_energy.store_into(&mut o.stiffness_energy, l);
 }
 
-/// The law for touching pairs `c0..c0 + R::WIDTH` of one run (`ends` and `src` aligned
-/// with it), into `out` (the run's blocks).
+/// The law for the `R::WIDTH` touching pairs of particles `ends` (their old histories
+/// at `src`, empty without friction), into block `o` from lane `l` on.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
-    (hist, src): (&HistoryCols, &[u32]),
+    hist: &HistoryCols,
     ends: &[[u32; 2]],
-    c0: usize,
+    src: &[u32],
     uniform: Option<&LawCoeffs<R>>,
-    out: &mut [PairResult<SimdReal>],
+    o: &mut PairResult<SimdReal>,
+    l: usize,
     w: Writes,
 ) {
     let mut gi = [0u32; LANES];
     let mut gj = [0u32; LANES];
-    for l in 0..R::WIDTH {
-        [gi[l], gj[l]] = ends[c0 + l];
+    for (k, e) in ends.iter().enumerate().take(R::WIDTH) {
+        [gi[k], gj[k]] = *e;
     }
     let g = (&gi[..R::WIDTH], &gj[..R::WIDTH]);
-    let s = if FRICTION {
-        &src[c0..c0 + R::WIDTH]
-    } else {
-        &[]
-    };
-    let p = gather_pairs::<R, FRICTION>(v, hist, s, g, uniform);
+    let p = gather_pairs::<R, FRICTION>(v, hist, src, g, uniform);
     let r = pair_law::<R, FRICTION, DAMPING>(&p, v);
-    store(&mut out[c0 / LANES], c0 % LANES, &r, w);
+    store(o, l, &r, w);
 }
 
 /// Pass 2 over one run of touching pairs (`touching.len() <= out.len() * LANES`): blocks
@@ -230,14 +227,21 @@ fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     }
     // One material pair (the usual case): the coefficients are the same in every lane.
     let one_material = (v.table.len() == 1).then(|| *v.table.get(0, 0));
+    let (hist, src) = hist;
     let full = touching.len() / L::WIDTH * L::WIDTH;
     let lanes = one_material.map(|c| LawCoeffs::<L>::splat(&c));
-    for c0 in (0..full).step_by(L::WIDTH) {
-        law_block::<L, FRICTION, DAMPING>(v, hist, ends, c0, lanes.as_ref(), out, w);
+    let src_of = |c0: usize, n: usize| if FRICTION { &src[c0..c0 + n] } else { &[] };
+    for (b, e) in ends[..full].chunks_exact(L::WIDTH).enumerate() {
+        let c0 = b * L::WIDTH;
+        let (o, l) = (&mut out[c0 / LANES], c0 % LANES);
+        let s = src_of(c0, L::WIDTH);
+        law_block::<L, FRICTION, DAMPING>(v, hist, e, s, lanes.as_ref(), o, l, w);
     }
     let one = one_material.map(|c| LawCoeffs::<f64>::splat(&c));
     for c0 in full..touching.len() {
-        law_block::<f64, FRICTION, DAMPING>(v, hist, ends, c0, one.as_ref(), out, w);
+        let (o, l) = (&mut out[c0 / LANES], c0 % LANES);
+        let (e, s) = (&ends[c0..c0 + 1], src_of(c0, 1));
+        law_block::<f64, FRICTION, DAMPING>(v, hist, e, s, one.as_ref(), o, l, w);
     }
 }
 

@@ -28,7 +28,7 @@ use crate::engine::contact::hertz_mindlin::ShearState;
 use crate::engine::contact::material::PairTable;
 use crate::engine::domain::Domain;
 use crate::engine::history::HistoryCols;
-use crate::engine::real::{SimdReal, LANES, V3};
+use crate::engine::real::{Real, SimdReal, LANES, V3};
 use crate::engine::store::Vec3Cols;
 
 /// Work items per parallel task (a multiple of [`LANES`]).
@@ -43,7 +43,9 @@ pub struct PairView<'a> {
     pub mass: &'a [f64],
     pub material: &'a [u16],
     pub table: &'a PairTable,
-    pub domain: &'a Domain,
+    /// The box, held by value: the force pass reads its lengths for every block, and a
+    /// copy in the view lets them stay in registers across the blocks' stores.
+    pub domain: Domain,
     pub dt: f64,
     pub rotation: bool,
     /// Below this many items a pass runs serially (rayon's fork–join costs microseconds).
@@ -67,8 +69,6 @@ pub struct PairResult<R: Real> {
     pub slip_energy: R,
     pub stiffness_energy: R,
 }
-
-use crate::engine::real::Real;
 
 /// The force pass's output: touching pair `c` is lane `c % LANES` of `blocks[c / LANES]`
 /// and its particles are `ends[c]` (so the scatter need not look them up in the list
@@ -113,8 +113,15 @@ impl PairForces {
     }
 }
 
-/// Lane `l` of each component of `x`.
+/// Lane `l` of `x`, read in place (one load; a copy of the whole vector first costs a
+/// spill per read in the scatter's loops).
+#[inline(always)]
+pub fn lane(x: &SimdReal, l: usize) -> f64 {
+    x.as_array()[l]
+}
+
+/// Lane `l` of each component of `x`, read in place.
 #[inline(always)]
 pub fn lane3(x: &V3<SimdReal>, l: usize) -> [f64; 3] {
-    [x[0].lane(l), x[1].lane(l), x[2].lane(l)]
+    [lane(&x[0], l), lane(&x[1], l), lane(&x[2], l)]
 }

@@ -1,8 +1,7 @@
 //! What a simulation books as it runs: the energy ledger, the per-step sums of the force
 //! pass, the stage timers, and the contact records the measurement reads.
 
-use crate::engine::kernel::{lane3, PairForces};
-use crate::engine::real::Real;
+use crate::engine::kernel::{lane, lane3, PairForces};
 
 /// Energy bookkeeping since the start of the run (J).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -87,12 +86,12 @@ impl StepStats {
         for (c, &[i, j]) in out.ends.iter().enumerate() {
             let (o, l) = out.at(c);
             self.add(
-                o.overlap_ratio.lane(l),
-                o.elastic_energy.lane(l),
-                o.damping_power_n.lane(l),
-                o.damping_power_t.lane(l),
-                o.slip_energy.lane(l),
-                o.stiffness_energy.lane(l),
+                lane(&o.overlap_ratio, l),
+                lane(&o.elastic_energy, l),
+                lane(&o.damping_power_n, l),
+                lane(&o.damping_power_t, l),
+                lane(&o.slip_energy, l),
+                lane(&o.stiffness_energy, l),
             );
             if let Some(records) = records.as_deref_mut() {
                 records.push(ContactRecord {

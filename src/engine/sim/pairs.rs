@@ -43,7 +43,7 @@ impl Simulation {
             mass: &c.mass,
             material: &c.material,
             table,
-            domain,
+            domain: *domain,
             dt: config.dt,
             rotation: config.rotation,
             parallel_min: config.parallel_min,
