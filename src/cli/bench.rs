@@ -22,13 +22,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
-    if a.threads == 0 {
-        return Err(bagnold::Error::invalid("--threads", 0, ">= 1"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads)
-        .build()
-        .map_err(|e| bagnold::Error::Config(format!("thread pool: {e}")))?;
+    let pool = bagnold::shear::threads::pool(a.threads, "--threads")?;
     let scenes: Vec<String> = match a.scene {
         Some(s) => vec![s],
         None => SCENES.iter().map(|s| s.to_string()).collect(),

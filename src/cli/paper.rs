@@ -88,10 +88,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         if a.quick { " --quick" } else { "" },
         out.display()
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| bagnold::Error::Config(format!("thread pool: {e}")))?;
+    let pool = bagnold::shear::threads::pool(threads, "--threads")?;
     let wall = Instant::now();
     let done = Mutex::new(0usize);
     let outcome = pool.install(|| {

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use bagnold::io::write_atomic;
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::run::{run_to_steady, timeseries_csv};
+use bagnold::shear::threads::run_in;
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(clap::Args, Debug)]
@@ -17,6 +18,10 @@ pub struct Args {
     /// Override a profile value, e.g. --set drive.sigma_n_pa=25000 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Worker threads (default: 1 below 25 000 particles, else every core). The whole
+    /// run executes in a pool of this size.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -41,17 +46,20 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             .progress_chars("=> "),
     );
     bar.set_prefix(name.clone());
-    let (summary, samples) = run_to_steady(&mut cell, &settings, |s, p| {
-        bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
-        bar.set_message(format!(
-            "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
-            s.strain,
-            if p.steady { "steady" } else { "transient" },
-            p.void_ratio,
-            p.shear_rate_per_s,
-            p.rel_err_shear_rate,
-            p.rel_err_void_ratio
-        ));
+    let particles = cell.sim.particles.len();
+    let (summary, samples) = run_in(a.threads, particles, || {
+        run_to_steady(&mut cell, &settings, |s, p| {
+            bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
+            bar.set_message(format!(
+                "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
+                s.strain,
+                if p.steady { "steady" } else { "transient" },
+                p.void_ratio,
+                p.shear_rate_per_s,
+                p.rel_err_shear_rate,
+                p.rel_err_void_ratio
+            ));
+        })
     })?;
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&summary)

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use bagnold::io::write_atomic;
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::target::{target_void_ratio, TargetSettings};
+use bagnold::shear::threads::run_in;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -25,6 +26,10 @@ pub struct Args {
     /// Override a profile value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Worker threads (default: 1 below 25 000 particles, else every core). The whole
+    /// run executes in a pool of this size.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -43,15 +48,18 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         max_trials: a.max_trials,
         retrial: None,
     };
-    let r = target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
-        println!(
-            "trial V = {:.4} m/s: e = {:.4} ± {:.4}, γ̇d = {:.4} m/s{}",
-            tr.shear_velocity_m_per_s,
-            tr.void_ratio,
-            tr.void_ratio_stderr,
-            tr.gamma_dot_d_m_per_s,
-            if tr.steady { "" } else { " (not steady)" }
-        );
+    let particles = cell.sim.particles.len();
+    let r = run_in(a.threads, particles, || {
+        target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
+            println!(
+                "trial V = {:.4} m/s: e = {:.4} ± {:.4}, γ̇d = {:.4} m/s{}",
+                tr.shear_velocity_m_per_s,
+                tr.void_ratio,
+                tr.void_ratio_stderr,
+                tr.gamma_dot_d_m_per_s,
+                if tr.steady { "" } else { " (not steady)" }
+            );
+        })
     })?;
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
     write_atomic(&out.join("target.json"), json.as_bytes())?;

@@ -1,8 +1,9 @@
 //! Runs of the plane-shear cell: run profiles ([`profile`]), the run to a steady state
 //! ([`run`]), the search for a target void ratio ([`target`]) and the benchmark scenes
-//! ([`mod@bench`]).
+//! ([`mod@bench`]), and the thread pool a run executes in ([`threads`]).
 
 pub mod bench;
 pub mod profile;
 pub mod run;
 pub mod target;
+pub mod threads;
