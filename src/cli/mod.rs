@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod collide;
+mod export;
 mod paper;
 mod run;
 mod target;
@@ -31,6 +32,8 @@ enum Command {
     Target(target::Args),
     /// Reproduce the seed paper: Tables 2-3, Figures 3-5 and the cell-size check.
     Paper(paper::Args),
+    /// Write a prepared state as a LAMMPS data file (the same particles for both engines).
+    Export(export::Args),
 }
 
 pub fn run() -> bagnold::Result<()> {
@@ -41,5 +44,6 @@ pub fn run() -> bagnold::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Target(a) => target::run(a),
         Command::Paper(a) => paper::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
