@@ -12,7 +12,8 @@ trap 'rm -rf "$tmp"' EXIT
 strip() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); [d.pop(k,None) for k in ["wall_s","particle_steps_per_s"]+sys.argv[2:]]; print(json.dumps(d,sort_keys=True))' "$@"; }
 for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
-    --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null
+    --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null 2>&1 \
+    || [ $? = 4 ]  # stopped at max_strain: not converged, results written
   echo "$p summary    $(strip "$tmp/$p/summary.json" | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
 done

@@ -26,6 +26,10 @@ pub enum Error {
     /// Reading or writing a file, or encoding a result, failed.
     #[error("i/o error: {0}")]
     Io(String),
+    /// The results were written, but the stopping rule was not met (a run not steady at
+    /// its largest strain, a target search out of trials).
+    #[error("not converged: {0}")]
+    NotConverged(String),
     /// A structured error of another part of the crate, with what was being done.
     #[error("{context}: {source}")]
     Caused {
@@ -51,6 +55,30 @@ impl Error {
         Error::Caused {
             context,
             source: Box::new(source),
+        }
+    }
+}
+
+/// The command line's exit codes, one per class of failure.
+pub mod exit {
+    /// Bad input: a value out of range, an inconsistent or unreadable profile.
+    pub const BAD_INPUT: i32 = 2;
+    /// The simulation went unstable (non-finite state, overlap or energy growth).
+    pub const UNSTABLE: i32 = 3;
+    /// Results written, stopping rule not met.
+    pub const NOT_CONVERGED: i32 = 4;
+    /// A file could not be read or written.
+    pub const IO: i32 = 5;
+}
+
+impl Error {
+    /// The exit code of this error's class (see [`exit`]).
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Invalid { .. } | Error::Config(_) | Error::Caused { .. } => exit::BAD_INPUT,
+            Error::Unstable(_) => exit::UNSTABLE,
+            Error::NotConverged(_) => exit::NOT_CONVERGED,
+            Error::Io(_) => exit::IO,
         }
     }
 }

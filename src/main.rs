@@ -5,6 +5,6 @@ mod cli;
 fn main() {
     if let Err(e) = cli::run() {
         eprintln!("bagnold: {e}");
-        std::process::exit(2);
+        std::process::exit(e.exit_code());
     }
 }

@@ -30,7 +30,14 @@ fn short_run_writes_summary_and_timeseries() {
         "--set",
         "output.progress=false",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // A run stopped at measure.max_strain before its rule is met: results written, exit 4.
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not converged"));
     let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     for key in [

@@ -22,6 +22,10 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
+    if a.steps == Some(0) {
+        return Err(bagnold::Error::invalid("--steps", 0, ">= 1 timed step"));
+    }
+    super::warn_threads(Some(a.threads));
     let pool = bagnold::shear::threads::pool(a.threads, "--threads")?;
     let scenes: Vec<String> = match a.scene {
         Some(s) => vec![s],

@@ -36,6 +36,15 @@ enum Command {
     Export(export::Args),
 }
 
+/// Say so when more threads are asked for than the machine has cores: they only share
+/// the cores, and the run is slower than on as many threads as cores.
+pub fn warn_threads(threads: Option<usize>) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(n) = threads.filter(|&n| n > cores) {
+        eprintln!("bagnold: warning: --threads {n} on {cores} cores; more threads than cores only share them");
+    }
+}
+
 pub fn run() -> bagnold::Result<()> {
     let cli = Cli::parse();
     match cli.command {

@@ -88,6 +88,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         if a.quick { " --quick" } else { "" },
         out.display()
     );
+    super::warn_threads(a.threads);
     let pool = bagnold::shear::threads::pool(threads, "--threads")?;
     let wall = Instant::now();
     let done = Mutex::new(0usize);
@@ -131,7 +132,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         out.join("report.md").display()
     );
     if !outcome.failures.is_empty() {
-        return Err(bagnold::Error::Config(format!(
+        return Err(bagnold::Error::Unstable(format!(
             "{} of {total} points failed (listed in the report): {}",
             outcome.failures.len(),
             outcome

@@ -8,6 +8,10 @@ use bagnold::shear::run::{run_to_steady, timeseries_csv};
 use bagnold::shear::threads::run_in;
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// An energy closure beyond this (relative to the work in) is reported: the production
+/// profiles close to a few 1e-3 (docs/validation.md).
+const CLOSURE_WARN: f64 = 0.05;
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The run profile (TOML), e.g. profiles/table2-a.toml.
@@ -46,6 +50,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             .progress_chars("=> "),
     );
     bar.set_prefix(name.clone());
+    super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     let (summary, samples) = run_in(a.threads, particles, || {
         run_to_steady(&mut cell, &settings, |s, p| {
@@ -96,5 +101,26 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         summary.particle_steps_per_s,
         out.display()
     );
+    if summary.energy_closure_rel.abs() > CLOSURE_WARN {
+        eprintln!(
+            "bagnold: warning: the energy ledger closes only to {:.2e} of the work in over the \
+             steady window (more than {CLOSURE_WARN:e}): the time step is too coarse for these \
+             contacts; raise time.steps_per_contact",
+            summary.energy_closure_rel
+        );
+    }
+    if summary.stop_reason != "converged" {
+        return Err(bagnold::Error::NotConverged(format!(
+            "{name}: the stopping rule (steady, errors of γ̇ and e under tolerance) was not met \
+             by measure.max_strain = {:.1}{}; results written to {}",
+            summary.strain,
+            if summary.steady {
+                ""
+            } else {
+                ", and the window is not steady"
+            },
+            out.display()
+        )));
+    }
     Ok(())
 }

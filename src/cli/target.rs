@@ -48,6 +48,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         max_trials: a.max_trials,
         retrial: None,
     };
+    super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     let r = run_in(a.threads, particles, || {
         target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
@@ -77,5 +78,14 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         r.trials.len(),
         out.display()
     );
+    if !r.converged {
+        return Err(bagnold::Error::NotConverged(format!(
+            "no trial within ±{} of e = {} in {} trials; the closest is in {}",
+            r.tolerance,
+            r.target_void_ratio,
+            r.trials.len(),
+            out.join("target.json").display()
+        )));
+    }
     Ok(())
 }
