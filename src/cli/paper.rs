@@ -45,13 +45,28 @@ fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
 
 pub fn run(a: Args) -> bagnold::Result<()> {
     if let Some(dir) = &a.replot {
-        let saved = paper::load_results(&dir.join("results.json"))?;
+        let input = dir.join("results.json");
+        let saved = paper::load_results(&input)?;
         let out = a.out.clone().unwrap_or_else(|| dir.clone());
         let outcome = paper::Outcome {
             results: saved.points,
             failures: saved.failures,
         };
-        paper::write_outputs(&out, &outcome, saved.quick, saved.wall_s, saved.threads)?;
+        // The input is only read: into another folder it is copied byte for byte.
+        let same = std::fs::canonicalize(dir).ok() == std::fs::canonicalize(&out).ok();
+        paper::write_outputs(
+            &out,
+            &outcome,
+            saved.quick,
+            saved.wall_s,
+            saved.threads,
+            false,
+        )?;
+        if !same {
+            let bytes = std::fs::read(&input)
+                .map_err(|e| bagnold::Error::Io(format!("cannot read {}: {e}", input.display())))?;
+            bagnold::io::write_atomic(&out.join("results.json"), &bytes)?;
+        }
         println!(
             "redrawn from {} -> {}",
             dir.join("results.json").display(),
@@ -115,7 +130,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         eprintln!("point {} failed: {}", f.id, f.message);
     }
     let wall_s = wall.elapsed().as_secs_f64();
-    let analysis = paper::write_outputs(&out, &outcome, a.quick, wall_s, threads)?;
+    let analysis = paper::write_outputs(&out, &outcome, a.quick, wall_s, threads, true)?;
     if let Some(f) = analysis.figure4_fit {
         println!(
             "Figure 4 slope (σn against γ̇, log-log): {:.3} ± {:.3} (95 %, {} points); paper: 2",

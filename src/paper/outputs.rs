@@ -15,26 +15,91 @@ pub struct Saved {
     pub failures: Vec<Failure>,
 }
 
-/// Read a `results.json` written by [`write_outputs`].
+impl Saved {
+    /// Refuse what no run writes: nothing in it, a repeated id, or a measured value that
+    /// is not a finite number in its range (the report would show `NaN m`).
+    fn validate(&self, path: &std::path::Path) -> Result<()> {
+        let bad = |field: String, value: f64, allowed: &str| {
+            Err(Error::invalid(
+                format!("{} {field}", path.display()),
+                value,
+                allowed,
+            ))
+        };
+        if self.points.is_empty() && self.failures.is_empty() {
+            return Err(Error::invalid(
+                format!("{} points", path.display()),
+                "[]",
+                "at least one point or failure (a run writes one per state point)",
+            ));
+        }
+        let mut ids = std::collections::BTreeSet::new();
+        for (k, p) in self.points.iter().enumerate() {
+            if !ids.insert(p.id.as_str()) {
+                return Err(Error::invalid(
+                    format!("{} points[{k}].id", path.display()),
+                    &p.id,
+                    "an id no other point has",
+                ));
+            }
+            let s = &p.summary;
+            let positive = [
+                ("d_m", p.d_m),
+                ("summary.void_ratio", s.void_ratio),
+                ("summary.sigma_n_pa", s.sigma_n_pa),
+                ("summary.sigma_n_target_pa", s.sigma_n_target_pa),
+                ("summary.shear_velocity_m_per_s", s.shear_velocity_m_per_s),
+                ("summary.gamma_dot_d_m_per_s", s.gamma_dot_d_m_per_s),
+                ("summary.shear_rate_per_s", s.shear_rate_per_s),
+            ];
+            for (name, v) in positive {
+                if !(v.is_finite() && v > 0.0) {
+                    return bad(format!("points[{k}].{name}"), v, "a finite value > 0");
+                }
+            }
+            let errors = [
+                ("summary.void_ratio_stderr", s.void_ratio_stderr),
+                ("summary.shear_rate_per_s_stderr", s.shear_rate_per_s_stderr),
+                ("summary.sigma_n_pa_stderr", s.sigma_n_pa_stderr),
+                ("summary.tau_pa_stderr", s.tau_pa_stderr),
+            ];
+            for (name, v) in errors {
+                if !(v.is_finite() && v >= 0.0) {
+                    return bad(format!("points[{k}].{name}"), v, "a finite error >= 0");
+                }
+            }
+            if !s.tau_pa.is_finite() {
+                return bad(format!("points[{k}].summary.tau_pa"), s.tau_pa, "finite");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Read and check a `results.json` written by [`write_outputs`].
 pub fn load_results(path: &std::path::Path) -> Result<Saved> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| {
+    let saved: Saved = serde_json::from_str(&text).map_err(|e| {
         Error::Config(format!(
             "{} is not a bagnold paper results.json: {e}",
             path.display()
         ))
-    })
+    })?;
+    saved.validate(path)?;
+    Ok(saved)
 }
 
 /// Write `report.md`, the CSVs, `results.json` and the charts into `dir` (each file
-/// atomically); returns the analysis behind them.
+/// atomically); returns the analysis behind them. `results_json: false` leaves
+/// `results.json` alone (a replot reads it and must not rewrite it).
 pub fn write_outputs(
     dir: &std::path::Path,
     outcome: &Outcome,
     quick: bool,
     wall_s: f64,
     threads: usize,
+    results_json: bool,
 ) -> Result<analysis::Analysis> {
     use crate::io::write_atomic;
     std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
@@ -52,7 +117,9 @@ pub fn write_outputs(
         "failures": &outcome.failures,
     }))
     .map_err(|e| Error::Io(e.to_string()))?;
-    write_atomic(&dir.join("results.json"), json.as_bytes())?;
+    if results_json {
+        write_atomic(&dir.join("results.json"), json.as_bytes())?;
+    }
     charts::draw_all(dir, results, &a)?;
     let md = markdown::markdown(outcome, &a, quick, wall_s, threads)?;
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
