@@ -31,6 +31,7 @@
 //! - [`figures`]: the fits and the Eq. 4–5 transform; [`charts`]: the PNG and SVG charts.
 
 pub mod analysis;
+#[cfg(feature = "charts")]
 pub mod charts;
 pub mod csv;
 pub mod execute;

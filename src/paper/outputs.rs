@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{analysis, charts, csv, markdown, Failure, Outcome, PointResult};
+#[cfg(feature = "charts")]
+use super::charts;
+use super::{analysis, csv, markdown, Failure, Outcome, PointResult};
 use crate::error::{Error, Result};
 
 /// What `results.json` holds: the run's settings and its outcome.
@@ -90,8 +92,8 @@ pub fn load_results(path: &std::path::Path) -> Result<Saved> {
     Ok(saved)
 }
 
-/// Write `report.md`, the CSVs, `results.json` and the charts into `dir` (each file
-/// atomically); returns the analysis behind them. `results_json: false` leaves
+/// Write `report.md`, the CSVs, `results.json` and (with the `charts` feature) the charts
+/// into `dir` (each file atomically); returns the analysis behind them. `results_json: false` leaves
 /// `results.json` alone (a replot reads it and must not rewrite it).
 pub fn write_outputs(
     dir: &std::path::Path,
@@ -120,6 +122,7 @@ pub fn write_outputs(
     if results_json {
         write_atomic(&dir.join("results.json"), json.as_bytes())?;
     }
+    #[cfg(feature = "charts")]
     charts::draw_all(dir, results, &a)?;
     let md = markdown::markdown(outcome, &a, quick, wall_s, threads)?;
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
