@@ -9,7 +9,7 @@
 use serde::Serialize;
 
 use crate::engine::contact::material::{Material, PairCoeffs};
-use crate::engine::contact::{hertz_contact_time, LawParts};
+use crate::engine::contact::{hertz_contact_time, hertz_max_overlap, LawParts};
 use crate::engine::domain::Domain;
 use crate::engine::real::{dot, norm, sub};
 use crate::engine::sim::{SimConfig, Simulation, Wall};
@@ -48,7 +48,7 @@ impl Impact {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::invalid(name, v, "a finite value > 0"))
+                Err(Error::invalid(name, shown(v), "a finite value > 0"))
             }
         };
         pos("--diameter", self.diameter_m)?;
@@ -60,42 +60,171 @@ impl Impact {
         pos("--density", self.material.density_kg_m3)?;
         let m = &self.material;
         if !(m.poisson > -1.0 && m.poisson < 0.5) {
-            return Err(Error::invalid("--poisson", m.poisson, "(-1, 0.5)"));
+            return Err(Error::invalid("--poisson", shown(m.poisson), "(-1, 0.5)"));
         }
         if !(m.restitution > 0.0 && m.restitution <= 1.0) {
-            return Err(Error::invalid("--restitution", m.restitution, "(0, 1]"));
+            return Err(Error::invalid(
+                "--restitution",
+                shown(m.restitution),
+                "(0, 1]",
+            ));
         }
         if !(m.friction.is_finite() && m.friction >= 0.0) {
             return Err(Error::invalid(
                 "--friction",
-                m.friction,
+                shown(m.friction),
                 "a finite value >= 0",
             ));
         }
         if !(self.angle_deg >= 0.0 && self.angle_deg < 90.0) {
             return Err(Error::invalid(
                 "--angle-deg",
-                self.angle_deg,
+                shown(self.angle_deg),
                 "[0, 90) degrees from the contact normal",
             ));
         }
         if !self.spin_rad_per_s.is_finite() {
             return Err(Error::invalid(
                 "--spin",
-                self.spin_rad_per_s,
+                shown(self.spin_rad_per_s),
                 "a finite value",
             ));
         }
-        if !(self.steps_per_contact.is_finite() && self.steps_per_contact >= 5.0) {
+        if !(self.steps_per_contact >= 5.0 && self.steps_per_contact <= MAX_STEPS_PER_CONTACT) {
             return Err(Error::invalid(
                 "--steps-per-contact",
-                self.steps_per_contact,
-                "a number >= 5",
+                shown(self.steps_per_contact),
+                "a number >= 5 and <= 1e6 (the run stops after 200 contact durations, \
+                 at most 2e8 steps)",
             ));
         }
         Ok(())
     }
+
+    /// The numeric flags with their values and seed defaults, for naming the flag that
+    /// made a derived quantity unrepresentable.
+    fn flags(&self) -> Vec<(&'static str, f64, f64)> {
+        let d = Self::seed_default();
+        let mut f = vec![("--diameter", self.diameter_m, d.diameter_m)];
+        if let Some(d2) = self.diameter2_m {
+            f.push(("--diameter2", d2, d.diameter_m));
+        }
+        f.extend([
+            ("--speed", self.speed_m_per_s, d.speed_m_per_s),
+            ("--young", self.material.young_pa, d.material.young_pa),
+            (
+                "--density",
+                self.material.density_kg_m3,
+                d.material.density_kg_m3,
+            ),
+            (
+                "--steps-per-contact",
+                self.steps_per_contact,
+                d.steps_per_contact,
+            ),
+        ]);
+        f
+    }
+
+    /// Of the positive flags, the one farthest (by ratio) from its seed default: the one
+    /// to name when a quantity they all feed overflows or underflows.
+    fn farthest_flag(&self) -> (&'static str, f64) {
+        let mut best = ("--speed", self.speed_m_per_s, -1.0);
+        for (name, v, d) in self.flags() {
+            let dist = (v / d).ln().abs();
+            if dist > best.2 {
+                best = (name, v, dist);
+            }
+        }
+        (best.0, best.1)
+    }
+
+    /// Refuse, naming the farthest flag, a derived quantity that is not finite and > 0.
+    fn representable(&self, what: &str, x: f64) -> Result<()> {
+        if x.is_finite() && x > 0.0 {
+            return Ok(());
+        }
+        let (name, v) = self.farthest_flag();
+        let here = if x.is_nan() {
+            "not a number".to_string()
+        } else {
+            format!("{x:e}")
+        };
+        Err(Error::invalid(
+            name,
+            shown(v),
+            &format!(
+                "values for which {what} is finite and > 0 (here {here}): this value, with \
+                 the other flags as given, overflows or underflows it"
+            ),
+        ))
+    }
+
+    /// The impact is not resolved: the centres passed each other within a step or the
+    /// overlap went past the smaller radius. Names the flag that drives the elastic Hertz
+    /// overlap `delta_max` (relative to `r_min`) farthest up from its seed default, with
+    /// the value at which that overlap would be 0.1 of `r_min` (the step's check).
+    fn unresolved(&self, delta_max: f64, r_min: f64, what: &str) -> Error {
+        let d = Self::seed_default();
+        // δmax/R ∝ v^0.8 ρ^0.4 E^-0.4 (diameters cancel but for their ratio).
+        let lr = |v: f64, d: f64| (v / d).ln();
+        let m = &self.material;
+        let candidates = [
+            (
+                "--speed",
+                self.speed_m_per_s,
+                0.8 * lr(self.speed_m_per_s, d.speed_m_per_s),
+            ),
+            (
+                "--density",
+                m.density_kg_m3,
+                0.4 * lr(m.density_kg_m3, d.material.density_kg_m3),
+            ),
+            (
+                "--young",
+                m.young_pa,
+                -0.4 * lr(m.young_pa, d.material.young_pa),
+            ),
+        ];
+        let mut best = candidates[0];
+        for c in candidates {
+            if c.2 > best.2 {
+                best = c;
+            }
+        }
+        let q = 0.1 * r_min / delta_max;
+        let (limit, unit, dir) = match best.0 {
+            "--speed" => (self.speed_m_per_s * q.powf(1.25), "m/s", "up to"),
+            "--density" => (m.density_kg_m3 * q.powf(2.5), "kg/m³", "up to"),
+            _ => (m.young_pa / q.powf(2.5), "Pa", "from"),
+        };
+        let ratio = delta_max / r_min;
+        Error::invalid(
+            best.0,
+            shown(best.1),
+            &format!(
+                "values for which the impact stays resolved, {dir} about {limit:.3e} {unit} \
+                 with the other flags as given: here {what} (the elastic Hertz overlap would \
+                 reach {ratio:.3e} of the smaller radius; the step's check allows 0.1)"
+            ),
+        )
+    }
 }
+
+/// A flag's value as the user would type it: short decimals as they are, others in
+/// exponent form (`1e300`, not three hundred digits).
+fn shown(v: f64) -> String {
+    let plain = format!("{v}");
+    if plain.len() <= 12 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Largest `--steps-per-contact`: with the step cap of 200 contact durations, no run
+/// takes more than 2e8 steps.
+pub const MAX_STEPS_PER_CONTACT: f64 = 1e6;
 
 /// What the impact produced. Keys are the `--json` output.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -132,10 +261,14 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
             (
                 r1 * r2 / (r1 + r2),
                 m1 * m2 / (m1 + m2),
-                PairCoeffs::mix(&mat, &mat)?,
+                PairCoeffs::mix(&mat, &mat).map_err(|e| named_mix_error(imp, e))?,
             )
         }
-        None => (r1, m1, PairCoeffs::mix(&mat, &wall_mat)?),
+        None => (
+            r1,
+            m1,
+            PairCoeffs::mix(&mat, &wall_mat).map_err(|e| named_mix_error(imp, e))?,
+        ),
     };
     let theta = imp.angle_deg.to_radians();
     let vn0 = imp.speed_m_per_s * theta.cos();
@@ -145,6 +278,54 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
     // Start a few steps before touching, so the first contact step is a small overlap.
     let gap = 2.0 * vn0 * dt;
     let vrel = [vt0, 0.0, -vn0];
+    let r_min = imp.diameter2_m.map_or(r1, |d2| r1.min(0.5 * d2));
+    imp.representable("the radius", r_min)?;
+    imp.representable("the effective radius R*", r_eff)?;
+    imp.representable("the sphere's mass", m1)?;
+    imp.representable("the effective mass m*", m_eff)?;
+    imp.representable("the Hertz contact duration", tc)?;
+    imp.representable("the time step (contact duration / --steps-per-contact)", dt)?;
+    imp.representable("the starting gap (two steps of travel)", gap)?;
+    imp.representable("the initial kinetic energy", 0.5 * m_eff * vn0 * vn0)?;
+    // The bodies must close the gap: a step's travel that rounds away leaves them apart.
+    let z0 = r1 + imp.diameter2_m.map_or(0.0, |d2| 0.5 * d2) + gap;
+    if !(z0.is_finite() && z0 - vn0 * dt < z0) {
+        let (name, v) = imp.farthest_flag();
+        return Err(Error::invalid(
+            name,
+            shown(v),
+            &format!(
+                "values for which a step's travel ({:.3e} m) is resolved at the bodies' \
+                 positions (~{z0:.3e} m) with the other flags as given",
+                vn0 * dt
+            ),
+        ));
+    }
+    let inertia = 0.4 * m1 * r1 * r1;
+    let spin_energy = 0.5 * inertia * imp.spin_rad_per_s * imp.spin_rad_per_s;
+    if !spin_energy.is_finite() {
+        return Err(Error::invalid(
+            "--spin",
+            shown(imp.spin_rad_per_s),
+            &format!(
+                "values for which the rotational energy of sphere 1 is finite (here \
+                 {spin_energy:e} J)"
+            ),
+        ));
+    }
+    let delta_max = hertz_max_overlap(m_eff, r_eff, coeffs.e_star, vn0);
+    // A step's travel past the smaller radius: the third step's overlap would be about
+    // that travel (the step's check refuses 0.1 of the radius), or the centres cross.
+    if !(vn0 * dt <= r_min) {
+        return Err(imp.unresolved(
+            delta_max,
+            r_min,
+            &format!(
+                "a step's travel ({:.3e} m) exceeds the smaller radius ({r_min:.3e} m)",
+                vn0 * dt
+            ),
+        ));
+    }
 
     let mut particles = Particles::new();
     let mut init = ParticleInit {
@@ -198,7 +379,9 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
     let mut sim = Simulation::new(particles, Domain::open(), materials, walls, cfg)?;
     sim.record_contacts = true;
 
-    let relative = |s: &Simulation| -> ([f64; 3], f64) {
+    // Relative velocity, overlap, and the normal relative position (centre 1 above body 2
+    // along +z: positive until the centres pass each other).
+    let relative = |s: &Simulation| -> ([f64; 3], f64, f64) {
         let h = &s.particles.hot;
         let i1 = s.index_of(0).expect("sphere 1");
         let v1 = h.vel.get(i1);
@@ -208,9 +391,13 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
                 let i2 = 1 - i1;
                 let v2 = h.vel.get(i2);
                 let dist = norm(sub(h.pos.get(i1), h.pos.get(i2)));
-                (sub(v1, v2), r1 + s.particles.cold.radius[i2] - dist)
+                (
+                    sub(v1, v2),
+                    r1 + s.particles.cold.radius[i2] - dist,
+                    z1 - h.pos.z[i2],
+                )
             }
-            _ => (v1, r1 - z1),
+            _ => (v1, r1 - z1, z1),
         }
     };
 
@@ -235,11 +422,39 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
     let max_steps = (200.0 * imp.steps_per_contact) as u64 + 100;
     let (mut max_overlap, mut max_force) = (0.0f64, 0.0f64);
     let (mut t_start, mut t_end) = (None, None);
-    let (v0, overlap0) = relative(&sim);
+    let (v0, overlap0, _) = relative(&sim);
     let (mut prev_overlap, mut prev_chi) = (overlap0, chi(overlap0, v0[2]));
     while sim.steps < max_steps {
-        sim.step()?;
-        let (v, overlap) = relative(&sim);
+        // The step's own checks (overlap past 0.1 of the smaller radius, non-finite
+        // state) find an unresolved impact: name the flag.
+        sim.step().map_err(|e| match e {
+            Error::Unstable(msg) => imp.unresolved(delta_max, r_min, &msg),
+            e => e,
+        })?;
+        let (v, overlap, normal_sep) = relative(&sim);
+        if !(normal_sep > 0.0) {
+            return Err(imp.unresolved(
+                delta_max,
+                r_min,
+                &format!(
+                    "the centres passed each other at step {} (a step's travel is {:.3e} m, \
+                     the smaller radius {r_min:.3e} m)",
+                    sim.steps,
+                    vn0 * dt
+                ),
+            ));
+        }
+        if !(overlap <= r_min) {
+            return Err(imp.unresolved(
+                delta_max,
+                r_min,
+                &format!(
+                    "the overlap reached {:.3e} of the smaller radius at step {}",
+                    overlap / r_min,
+                    sim.steps
+                ),
+            ));
+        }
         let fn_total = sim
             .contacts
             .first()
@@ -263,17 +478,41 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
     }
     let (t_start, t_end) = match (t_start, t_end) {
         (Some(a), Some(b)) => (a, b),
+        _ if t_start.is_some() && mat.restitution < 1.0 => {
+            return Err(Error::invalid(
+                "--restitution",
+                shown(mat.restitution),
+                &format!(
+                    "values for which the bodies separate within 200 Hertz contact durations \
+                     ({max_steps} steps of dt = {dt:.3e} s): the dashpot of this restitution \
+                     holds them together longer (raise --restitution)"
+                ),
+            ))
+        }
+        (None, _) if imp.angle_deg > 0.0 => {
+            return Err(Error::invalid(
+                "--angle-deg",
+                shown(imp.angle_deg),
+                &format!(
+                    "[0, 90) degrees at which the bodies touch: at this angle they never did \
+                     within {max_steps} steps (the tangential travel carries the centres past \
+                     each other before the normal approach closes the gap)"
+                ),
+            ))
+        }
         _ => {
             return Err(Error::Unstable(format!(
-                "the bodies did not separate within {max_steps} steps (dt = {dt:.3e} s)"
+                "the bodies did not separate within {max_steps} steps (dt = {dt:.3e} s; \
+                 --speed = {}, --steps-per-contact = {})",
+                imp.speed_m_per_s, imp.steps_per_contact
             )))
         }
     };
-    let (v, _) = relative(&sim);
+    let (v, _, _) = relative(&sim);
     let i1 = sim.index_of(0).expect("sphere 1");
     let vn1 = v[2];
     let vt1 = v[0];
-    Ok(Rebound {
+    let rebound = Rebound {
         normal_restitution: vn1 / vn0,
         tangential_restitution: if vt0 != 0.0 { vt1 / vt0 } else { 0.0 },
         rebound_spin_rad_per_s: sim.particles.hot.omega.y[i1],
@@ -284,5 +523,58 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
         dt_s: dt,
         steps: sim.steps,
         energy_closure_rel: sim.energy_residual() / sim.ledger.initial_energy,
-    })
+    };
+    for (what, x) in [
+        ("the normal restitution", rebound.normal_restitution),
+        ("the tangential restitution", rebound.tangential_restitution),
+        ("the rebound spin", rebound.rebound_spin_rad_per_s),
+        ("the contact duration", rebound.contact_duration_s),
+        ("the maximum overlap", rebound.max_overlap_m),
+        ("the maximum normal force", rebound.max_normal_force_n),
+        ("the rebound angle", rebound.rebound_angle_deg),
+        ("the energy closure", rebound.energy_closure_rel),
+    ] {
+        if !x.is_finite() {
+            let (name, v) = imp.farthest_flag();
+            return Err(Error::invalid(
+                name,
+                shown(v),
+                &format!(
+                    "values for which every reported quantity is finite (here {what} is not) \
+                     with the other flags as given"
+                ),
+            ));
+        }
+    }
+    // A rebound faster than the approach, or still approaching, is no resolved impact
+    // (the integrator's own error at 5 steps per contact is ~1e-4 in ε).
+    let e = rebound.normal_restitution;
+    if !((0.0..=1.0 + 1e-3).contains(&e)) {
+        let (name, v) = if imp.spin_rad_per_s.abs() * r1 > imp.speed_m_per_s {
+            ("--spin", imp.spin_rad_per_s)
+        } else {
+            imp.farthest_flag()
+        };
+        return Err(Error::invalid(
+            name,
+            shown(v),
+            &format!(
+                "values for which the impact stays resolved, with a normal restitution in \
+                 [0, 1]: here {e:.6e}, with the other flags as given"
+            ),
+        ));
+    }
+    Ok(rebound)
+}
+
+/// A pair-coefficient error of the material, with the CLI flag and the user's value.
+fn named_mix_error(imp: &Impact, e: Error) -> Error {
+    match e {
+        Error::Invalid { field, allowed, .. } if field == "restitution" => Error::invalid(
+            "--restitution",
+            shown(imp.material.restitution),
+            &format!("{allowed} (its square, the mixed restitution of the pair, must be > 0)"),
+        ),
+        e => e,
+    }
 }
