@@ -316,7 +316,7 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
     let delta_max = hertz_max_overlap(m_eff, r_eff, coeffs.e_star, vn0);
     // A step's travel past the smaller radius: the third step's overlap would be about
     // that travel (the step's check refuses 0.1 of the radius), or the centres cross.
-    if !(vn0 * dt <= r_min) {
+    if vn0 * dt > r_min || (vn0 * dt).is_nan() {
         return Err(imp.unresolved(
             delta_max,
             r_min,
@@ -432,7 +432,7 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
             e => e,
         })?;
         let (v, overlap, normal_sep) = relative(&sim);
-        if !(normal_sep > 0.0) {
+        if normal_sep <= 0.0 || normal_sep.is_nan() {
             return Err(imp.unresolved(
                 delta_max,
                 r_min,
@@ -444,7 +444,7 @@ pub fn simulate(imp: &Impact) -> Result<Rebound> {
                 ),
             ));
         }
-        if !(overlap <= r_min) {
+        if overlap > r_min || overlap.is_nan() {
             return Err(imp.unresolved(
                 delta_max,
                 r_min,
