@@ -32,7 +32,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "run".into())
     });
-    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let folder = bagnold::shear::profile::folder_name(&name);
+    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(folder));
     let settings = profile.run_settings();
     let mut cell = ShearCell::new(&profile.cell_spec())?;
     let bar = if profile.output.progress {

@@ -33,14 +33,15 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let profile = bagnold::shear::profile::load(&a.profile, &a.set)?;
+    use bagnold::shear::profile::{folder_name, load};
+    let profile = load(&a.profile, &a.set)?;
     if a.max_trials == 0 {
         return Err(bagnold::Error::invalid("--max-trials", 0, ">= 1"));
     }
     let name = profile.name.clone().unwrap_or_else(|| "run".into());
     let out = a
         .out
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("{name}-target")));
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-target", folder_name(&name))));
     let mut cell = ShearCell::new(&profile.cell_spec())?;
     let t = TargetSettings {
         void_ratio: a.void_ratio,

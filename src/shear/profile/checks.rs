@@ -91,7 +91,11 @@ impl Profile {
         }
         // Batch means need a sample in every batch of the measuring window.
         let window = (s.max_strain - s.min_strain) / s.batches as f64;
-        let r_max = (c.lx_d.min(c.ly_d) / 2.0).min(c.height_d / 2.0);
+        // The largest measurement sphere: with the largest particle it must fit in half a
+        // periodic length (the minimum image of `measure::geometry`), and it must fit
+        // between the platforms.
+        let half_l = c.lx_d.min(c.ly_d) / 2.0;
+        let r_max = (half_l - p.dmax_ratio / 2.0).min(c.height_d / 2.0);
         let r = s.sphere_radius_d;
         let o = s.sphere_center_d;
         let inside = |o: [f64; 3]| {
@@ -108,16 +112,46 @@ impl Profile {
             format!("[{}, {}, {}]", show(o[0]), show(o[1]), show(o[2]))
         });
         let r_shown = r.map_or(String::new(), show);
+        let (lo_n, hi_n) = (min_particles(c.lx_d, c.ly_d), max_particles());
         #[rustfmt::skip]
         let rules = [
             // TOML integers are signed, so a larger seed could not be written back out.
             (i64::try_from(p.seed).is_ok(), "particles.seed", p.seed.to_string(),
                 format!("an integer in 0..={}", i64::MAX)),
-            (c.particles >= 50, "cell.particles", c.particles.to_string(),
-                "a count >= 50, platforms included".to_string()),
             (s.batches >= 4, "measure.batches", s.batches.to_string(), "a count >= 4".to_string()),
             (p.dmin_ratio < p.dmax_ratio, "particles.dmin_ratio", show(p.dmin_ratio),
                 format!("a ratio below particles.dmax_ratio ({})", show(p.dmax_ratio))),
+        ];
+        for (ok, key, value, allowed) in rules {
+            check(ok, key, value, &allowed)?;
+        }
+        periodic_lengths(self)?;
+        if lo_n > hi_n.count {
+            // The platforms alone would not fit: the cell is too large, whatever the count.
+            let key = if c.lx_d >= c.ly_d {
+                "cell.lx_d"
+            } else {
+                "cell.ly_d"
+            };
+            let v = c.lx_d.max(c.ly_d);
+            check(
+                false,
+                key,
+                show(v),
+                &format!(
+                "a length whose platforms fit in memory: 2 × round(cell.lx_d) × round(cell.ly_d) \
+                 + 1 <= {} particles ({}, {}, about {BYTES_PER_PARTICLE} B a particle)",
+                hi_n.count, gib(hi_n.memory_bytes as f64), hi_n.source),
+            )?;
+        }
+        #[rustfmt::skip]
+        let rules = [
+            (c.particles >= lo_n && c.particles <= hi_n.count, "cell.particles",
+                c.particles.to_string(), particles_allowed(c, lo_n, &hi_n)),
+            (c.height_d > 2.0 * p.dmax_ratio, "cell.height_d", show(c.height_d),
+                format!("a height > 2 × particles.dmax_ratio = {} (in d), the platforms' \
+                    clearance: the lid starts at the larger of cell.height_d and the packing's \
+                    height, which is never below it", show(2.0 * p.dmax_ratio))),
             (s.sample_every_strain <= window, "measure.sample_every_strain",
                 show(s.sample_every_strain),
                 format!("a strain <= (max_strain - min_strain) / batches = {}", show(window))),
@@ -126,8 +160,9 @@ impl Profile {
                     show(c.lx_d), show(c.ly_d), show(c.height_d))),
             (r.is_none_or(|r| r.is_finite() && r > 0.0 && r <= r_max), "measure.sphere_radius_d",
                 r_shown.clone(),
-                format!("a radius > 0 and <= min(cell.lx_d, cell.ly_d, cell.height_d)/2 = {}",
-                    show(r_max))),
+                format!("a radius > 0 and <= min(min(cell.lx_d, cell.ly_d)/2 - \
+                    particles.dmax_ratio/2, cell.height_d/2) = {} (sphere and largest particle \
+                    within half a periodic length)", show(r_max))),
             (clear, "measure.sphere_radius_d", r_shown,
                 format!("a radius keeping the sphere centred at z = {} clear of both platforms \
                     (z = 0 and z = cell.height_d)", o.map_or(String::new(), |o| show(o[2])))),
@@ -137,4 +172,129 @@ impl Profile {
         }
         Ok(())
     }
+}
+
+/// The platform lattice of a cell side, as `scene::shear_cell::build` lays it:
+/// round(length in d) sites, at least one.
+fn lattice_sites(l_d: f64) -> f64 {
+    l_d.round().max(1.0)
+}
+
+/// The fewest particles a cell of `lx_d` × `ly_d` takes: more than its two platforms of
+/// round(lx_d) · round(ly_d) particles each (the builder's rule), and at least 50.
+fn min_particles(lx_d: f64, ly_d: f64) -> usize {
+    let platforms = 2.0 * lattice_sites(lx_d) * lattice_sites(ly_d);
+    // Saturates for lattices no machine could hold; `max_particles` refuses those.
+    (platforms as usize).saturating_add(1).max(50)
+}
+
+/// Estimated bytes a particle takes in a run: the store's columns (21 f64 hot, 5 f64 cold,
+/// kind u8, material and group u16, id u32: `engine::store`), about 8 neighbour pairs of
+/// the Verlet list (i, j u32) with their shear histories (4 f64), about 4 recorded contacts
+/// (`ContactRecord`: 2 u32, 9 f64) and the builder's and the reorder's scratch (radii,
+/// positions, Morton keys, a permuted column: 7 × 8 B).
+pub(super) const BYTES_PER_PARTICLE: u64 = (21 + 5) * 8 + 1 + 2 + 2 + 4 // store
+    + 8 * (2 * 4 + 4 * 8) // neighbour pairs and histories
+    + 4 * (2 * 4 + 9 * 8) // contact records
+    + 7 * 8; // scratch
+
+/// Memory assumed where /proc/meminfo cannot be read: 64 GiB.
+pub(super) const FALLBACK_MEMORY_BYTES: u64 = 64 << 30;
+
+/// The most particles that fit in memory, with the memory and where it was read.
+pub(super) struct ParticleCap {
+    pub count: usize,
+    pub memory_bytes: u64,
+    pub source: &'static str,
+}
+
+/// The machine's memory (MemTotal of /proc/meminfo, else [`FALLBACK_MEMORY_BYTES`]) over
+/// [`BYTES_PER_PARTICLE`].
+pub(super) fn max_particles() -> ParticleCap {
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        let line = t.lines().find(|l| l.starts_with("MemTotal:"))?;
+        let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb.saturating_mul(1024))
+    });
+    let (memory_bytes, source) = match total {
+        Some(b) if b > 0 => (b, "MemTotal in /proc/meminfo"),
+        _ => (
+            FALLBACK_MEMORY_BYTES,
+            "the fixed cap where /proc/meminfo is unreadable",
+        ),
+    };
+    let count = usize::try_from(memory_bytes / BYTES_PER_PARTICLE).unwrap_or(usize::MAX);
+    ParticleCap {
+        count,
+        memory_bytes,
+        source,
+    }
+}
+
+fn gib(bytes: f64) -> String {
+    format!("{:.1} GiB", bytes / f64::from(1u32 << 30))
+}
+
+/// The allowed range of `cell.particles`, with the memory the count would take when that
+/// is what it breaks.
+fn particles_allowed(c: &super::CellSpec, lo: usize, hi: &ParticleCap) -> String {
+    let (nx, ny) = (lattice_sites(c.lx_d), lattice_sites(c.ly_d));
+    let mut s = format!(
+        "a count in [{lo}, {}], platforms included: at least 50 and more than the 2 × {} × {} \
+         platform particles (round(cell.lx_d) × round(cell.ly_d) each side), and at most what \
+         fits in {} ({}) at about {BYTES_PER_PARTICLE} B a particle",
+        hi.count,
+        show(nx),
+        show(ny),
+        gib(hi.memory_bytes as f64),
+        hi.source,
+    );
+    if c.particles > hi.count {
+        let need = c.particles as f64 * BYTES_PER_PARTICLE as f64;
+        s.push_str(&format!(
+            "; {} particles would take {}",
+            c.particles,
+            gib(need)
+        ));
+    }
+    s
+}
+
+/// The neighbour grid's rule (`engine::neighbor::grid`): each periodic length at least
+/// twice the interaction range, the largest diameter plus the skin, so every pair has one
+/// image in range. A cell too small for even the smallest particles is the cell's fault;
+/// otherwise `particles.dmax_ratio` is too large for it.
+fn periodic_lengths(pr: &Profile) -> Result<(), ProfileError> {
+    let (p, c, t) = (&pr.particles, &pr.cell, &pr.time);
+    let need = |ratio: f64| 2.0 * (ratio + t.skin_d);
+    for (key, l) in [("cell.lx_d", c.lx_d), ("cell.ly_d", c.ly_d)] {
+        if l < need(p.dmin_ratio) {
+            return Err(ProfileError::Invalid {
+                key: key.to_string(),
+                value: show(l),
+                allowed: format!(
+                    "a length >= 2 × (particles.dmax_ratio + time.skin_d) = {} (in d), twice \
+                     the neighbour search's range (largest diameter + skin)",
+                    show(need(p.dmax_ratio))
+                ),
+            });
+        }
+    }
+    let dmax_hi = c.lx_d.min(c.ly_d) / 2.0 - t.skin_d;
+    if p.dmax_ratio > dmax_hi {
+        return Err(ProfileError::Invalid {
+            key: "particles.dmax_ratio".to_string(),
+            value: show(p.dmax_ratio),
+            allowed: format!(
+                "a ratio in (particles.dmin_ratio, min(cell.lx_d, cell.ly_d)/2 - time.skin_d] = \
+                 ({}, {}], or a cell with min(cell.lx_d, cell.ly_d) >= 2 × \
+                 (particles.dmax_ratio + time.skin_d) = {}: the neighbour search needs each \
+                 periodic length >= 2 × (largest diameter + skin)",
+                show(p.dmin_ratio),
+                show(dmax_hi),
+                show(need(p.dmax_ratio))
+            ),
+        });
+    }
+    Ok(())
 }

@@ -95,6 +95,26 @@ impl Profile {
     }
 }
 
+/// A profile's `name` as a folder name: the default output folder is `out/<this>`, so a
+/// name is only a label and can never leave `out/`. Every character outside
+/// `[A-Za-z0-9._-]` becomes `_`, leading dots are dropped (no `..`, no hidden folder), and
+/// what is left empty becomes `run`.
+pub fn folder_name(name: &str) -> String {
+    let safe: String = name
+        .chars()
+        .map(|ch| match ch {
+            'A'..='Z' | 'a'..='z' | '0'..='9' | '.' | '_' | '-' => ch,
+            _ => '_',
+        })
+        .collect();
+    let safe = safe.trim_start_matches('.');
+    if safe.is_empty() {
+        "run".to_string()
+    } else {
+        safe.to_string()
+    }
+}
+
 /// Parse a profile, apply `key.path=value` overrides in order, and validate the result.
 ///
 /// An override's value is read as a TOML value (`25000`, `2.5e4`, `[4.5, 4.5, 5]`, `"x"`,

@@ -88,11 +88,17 @@ pub(super) fn default_seed() -> u64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CellSpec {
+    /// Periodic lengths; each at least 2 × (dmax_ratio + skin_d), the neighbour search's
+    /// rule. A side carries round(length) platform particles on each platform.
     pub lx_d: f64,
     pub ly_d: f64,
-    /// Initial platform-to-platform height; the servo sets it during the run.
+    /// Lower bound of the initial platform-to-platform height: the lid starts at the larger
+    /// of this and the height the flow's packing needs (at the default 0.35 solid fraction
+    /// usually the packing's), and the servo sets the height during the run. It must exceed
+    /// 2 × dmax_ratio, the platforms' clearance, below which no cell could ever use it.
     pub height_d: f64,
-    /// Total particle count, platforms included.
+    /// Total particle count, platforms included: more than the 2 · round(lx_d) · round(ly_d)
+    /// platform particles, and no more than the machine's memory holds (see `checks`).
     pub particles: usize,
     pub platform_layer: PlatformLayer,
     /// Solid fraction of the random sequential packing the flow starts from.

@@ -14,7 +14,7 @@ particles = { d_m = 0.04, dmin_ratio = 0.8, dmax_ratio = 1.2, distribution = "ma
 cell = { lx_d = 8.0, ly_d = 8.0, height_d = 9.0, particles = 641, platform_layer = "random", initial_solid_fraction = 0.25 }
 drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ratio = 0.2 }
 time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max_overlap_ratio = 0.05 }
-measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.5, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
+measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
 output = { timeseries = false, progress = false }
 "#;
 
@@ -304,6 +304,12 @@ fn each_range_check_names_key_and_value() {
         ("cell.ly_d=-9", "cell.ly_d", "-9"),
         ("cell.height_d=0", "cell.height_d", "0"),
         ("cell.particles=49", "cell.particles", "49"),
+        ("cell.particles=162", "cell.particles", "162"),
+        ("cell.lx_d=1.5", "cell.lx_d", "1.5"),
+        ("cell.lx_d=2.5", "particles.dmax_ratio", "1.13"),
+        ("cell.ly_d=0.5", "cell.ly_d", "0.5"),
+        ("particles.dmax_ratio=4.5", "particles.dmax_ratio", "4.5"),
+        ("cell.height_d=2.26", "cell.height_d", "2.26"),
         ("cell.initial_solid_fraction=0.39", "cell.initial_solid_fraction", "0.39"),
         ("cell.initial_solid_fraction=0", "cell.initial_solid_fraction", "0"),
         ("drive.sigma_n_pa=-5", "drive.sigma_n_pa", "-5"),
@@ -318,6 +324,7 @@ fn each_range_check_names_key_and_value() {
         ("measure.sphere_center_d=[-1, 4.5, 5]", "measure.sphere_center_d", "[-1, 4.5, 5]"),
         ("measure.sphere_radius_d=0", "measure.sphere_radius_d", "0"),
         ("measure.sphere_radius_d=4.6", "measure.sphere_radius_d", "4.6"),
+        ("measure.sphere_radius_d=3.94", "measure.sphere_radius_d", "3.94"),
         ("measure.sample_every_strain=0", "measure.sample_every_strain", "0"),
         ("measure.sample_every_strain=4", "measure.sample_every_strain", "4"),
         ("measure.min_strain=-1", "measure.min_strain", "-1"),
@@ -353,7 +360,8 @@ fn each_range_check_names_key_and_value() {
         msg.starts_with("invalid measure.sphere_radius_d = 3: allowed"),
         "{msg}"
     );
-    assert!(with(&["measure.sphere_radius_d=4.5"]).is_ok());
+    // With the largest particle (dmax_ratio / 2) it must fit in half the 9 d period.
+    assert!(with(&["measure.sphere_radius_d=3.935"]).is_ok());
     // Only a seed TOML cannot hold is refused; parse can never produce one.
     let mut p = Profile::seed(0.04, 950.0, 4.0);
     p.particles.seed = u64::MAX;
