@@ -204,7 +204,13 @@ fn a_name_never_leaves_out() {
             .current_dir(&cwd)
             .output()
             .expect("run bagnold");
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // Stopped at max_strain before its rule is met: results written, exit 4.
+        assert_eq!(
+            o.status.code(),
+            Some(4),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let summary = cwd.join("out").join(folder_name(name)).join("summary.json");
         assert!(summary.is_file(), "{name}: no {}", summary.display());
     }

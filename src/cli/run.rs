@@ -102,7 +102,9 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         summary.particle_steps_per_s,
         out.display()
     );
-    if summary.energy_closure_rel.abs() > CLOSURE_WARN {
+    // Over a steady window only: a window of a few samples has next to no work in, and
+    // its closure relative to that work says nothing.
+    if summary.steady && summary.energy_closure_rel.abs() > CLOSURE_WARN {
         eprintln!(
             "bagnold: warning: the energy ledger closes only to {:.2e} of the work in over the \
              steady window (more than {CLOSURE_WARN:e}): the time step is too coarse for these \
