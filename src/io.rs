@@ -2,6 +2,12 @@
 //! renamed over the target (`tempfile`), so a crash or a full disk never leaves a
 //! half-written result, and a failed write leaves no temporary file behind (it is
 //! removed when dropped).
+//!
+//! A run's files form a set ([`ResultSet`]): its folder is checked before the run starts,
+//! and `manifest.json`, written last, lists the files of one complete run. A folder
+//! without it holds no complete result (a run was killed while writing, or is writing);
+//! a file a previous run listed and this one does not write (a time series switched off)
+//! is removed, so old and new results never stand side by side.
 
 use std::io::Write;
 use std::path::Path;
@@ -21,7 +27,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .map_err(|e| Error::Io(format!("cannot create {}: {e}", dir.display())))?;
     let io = |e: std::io::Error| Error::Io(format!("cannot write {}: {e}", path.display()));
     let mut builder = tempfile::Builder::new();
-    builder.prefix(".bagnold-").suffix(".tmp");
+    builder.prefix(TMP_PREFIX).suffix(".tmp");
     // A result file is as readable as any other (tempfile's default is owner-only).
     #[cfg(unix)]
     {
@@ -33,6 +39,123 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
+}
+
+/// The manifest a complete result set ends with.
+pub const MANIFEST: &str = "manifest.json";
+
+/// Temporary files of [`write_atomic`] start with this; leftovers of a killed writer are
+/// removed when a result set next opens the folder.
+const TMP_PREFIX: &str = ".bagnold-";
+
+/// One run's result files in one folder (see the module doc).
+#[derive(Debug)]
+pub struct ResultSet {
+    dir: std::path::PathBuf,
+    /// Files the folder's previous manifest listed.
+    previous: Vec<String>,
+    /// (name, bytes) written by this set.
+    written: Vec<(String, u64)>,
+    started: bool,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Manifest {
+    files: Vec<ManifestEntry>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct ManifestEntry {
+    name: String,
+    bytes: u64,
+}
+
+impl ResultSet {
+    /// Open `dir` for a run's results before the run: create it and prove it writable
+    /// (so a bad `--out` fails at once, not after the simulation). Nothing in it changes
+    /// until the first [`Self::write`].
+    pub fn open(dir: &Path) -> Result<Self> {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::Io(format!(
+                "cannot create the output folder {}: {e}",
+                dir.display()
+            ))
+        })?;
+        tempfile::Builder::new()
+            .prefix(TMP_PREFIX)
+            .tempfile_in(dir)
+            .map_err(|e| {
+                Error::Io(format!(
+                    "cannot write in the output folder {}: {e}",
+                    dir.display()
+                ))
+            })?;
+        let previous = std::fs::read_to_string(dir.join(MANIFEST))
+            .ok()
+            .and_then(|t| serde_json::from_str::<Manifest>(&t).ok())
+            .map(|m| m.files.into_iter().map(|f| f.name).collect())
+            .unwrap_or_default();
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            previous,
+            written: Vec::new(),
+            started: false,
+        })
+    }
+
+    /// Write one result file (atomically). The first write withdraws the folder's old
+    /// manifest and clears a killed writer's temporary files.
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        if !self.started {
+            let gone = |r: std::io::Result<()>| match r {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+                _ => Ok(()),
+            };
+            let io = |e: std::io::Error| Error::Io(format!("{}: {e}", self.dir.display()));
+            gone(std::fs::remove_file(self.dir.join(MANIFEST))).map_err(io)?;
+            for entry in std::fs::read_dir(&self.dir).map_err(io)? {
+                let path = entry.map_err(io)?.path();
+                let leftover = path
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with(TMP_PREFIX) && n.ends_with(".tmp"));
+                if leftover && path.is_file() {
+                    gone(std::fs::remove_file(&path)).map_err(io)?;
+                }
+            }
+            self.started = true;
+        }
+        write_atomic(&self.dir.join(name), bytes)?;
+        self.written.push((name.to_string(), bytes.len() as u64));
+        Ok(())
+    }
+
+    /// Complete the set: remove the files the previous run listed and this one did not
+    /// write, then write the manifest.
+    pub fn finish(mut self) -> Result<()> {
+        for old in &self.previous {
+            let stale = !self.written.iter().any(|(n, _)| n == old);
+            // Only plain names a manifest of ours lists: never a path out of the folder.
+            let plain = Path::new(old)
+                .file_name()
+                .is_some_and(|f| f == old.as_str());
+            if stale && plain {
+                let p = self.dir.join(old);
+                if p.is_file() {
+                    std::fs::remove_file(&p)
+                        .map_err(|e| Error::Io(format!("cannot remove {}: {e}", p.display())))?;
+                }
+            }
+        }
+        let m = Manifest {
+            files: std::mem::take(&mut self.written)
+                .into_iter()
+                .map(|(name, bytes)| ManifestEntry { name, bytes })
+                .collect(),
+        };
+        let json = serde_json::to_string_pretty(&m).map_err(|e| Error::Io(e.to_string()))?;
+        write_atomic(&self.dir.join(MANIFEST), json.as_bytes())
+    }
 }
 
 #[cfg(test)]
@@ -60,5 +183,48 @@ mod tests {
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         assert_eq!(left, vec!["a.txt".to_string()], "{left:?}");
+    }
+
+    #[test]
+    fn a_result_set_replaces_the_previous_one_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let mut first = ResultSet::open(d).unwrap();
+        first.write("summary.json", b"{}").unwrap();
+        first.write("timeseries.csv", b"t\n").unwrap();
+        first.finish().unwrap();
+        assert!(d.join(MANIFEST).is_file());
+        // A killed writer's leftover, and a user's own file that no manifest lists.
+        std::fs::write(d.join(".bagnold-abc.tmp"), b"x").unwrap();
+        std::fs::write(d.join("notes.txt"), b"mine").unwrap();
+        let mut second = ResultSet::open(d).unwrap();
+        // Open changes nothing yet.
+        assert!(d.join(MANIFEST).is_file() && d.join(".bagnold-abc.tmp").is_file());
+        second.write("summary.json", b"{\"new\": 1}").unwrap();
+        // Mid-run: no manifest, so no reader takes the folder for a complete result.
+        assert!(!d.join(MANIFEST).exists());
+        assert!(!d.join(".bagnold-abc.tmp").exists());
+        second.finish().unwrap();
+        assert!(
+            !d.join("timeseries.csv").exists(),
+            "the stale time series stays"
+        );
+        assert!(
+            d.join("notes.txt").is_file(),
+            "a file no manifest listed is kept"
+        );
+        let m: Manifest =
+            serde_json::from_str(&std::fs::read_to_string(d.join(MANIFEST)).unwrap()).unwrap();
+        let names: Vec<_> = m.files.iter().map(|f| (f.name.as_str(), f.bytes)).collect();
+        assert_eq!(names, vec![("summary.json", 10)]);
+    }
+
+    #[test]
+    fn an_output_folder_that_cannot_be_written_fails_at_open() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("a-file");
+        std::fs::write(&file, b"x").unwrap();
+        let err = ResultSet::open(&file.join("out")).unwrap_err();
+        assert!(err.to_string().contains("output folder"), "{err}");
     }
 }

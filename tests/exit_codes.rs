@@ -3,7 +3,8 @@
 //! Contract, one case each, run as a user would: bad input exits 2 naming the option;
 //! an unstable simulation exits 3 with the reason; a run stopped at its largest strain
 //! before its rule is met, and a target search out of trials, exit 4 after writing their
-//! results; an output path that cannot be written exits 5.
+//! results; an output path that cannot be written exits 5 (for `run`, before it
+//! simulates).
 
 use std::process::{Command, Output};
 
@@ -66,4 +67,10 @@ fn each_class_of_failure_has_its_code() {
     args.push(&inside);
     let o = bagnold(&args);
     assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    // A run checks its output folder before it simulates: it fails at once.
+    let t0 = std::time::Instant::now();
+    let o = bagnold(&["run", "profiles/table2-a.toml", "--out", &inside]);
+    assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    assert!(stderr(&o).contains("output folder"), "{}", stderr(&o));
+    assert!(t0.elapsed().as_secs_f64() < 5.0, "it simulated first");
 }

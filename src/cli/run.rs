@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use bagnold::io::write_atomic;
+use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::run::{run_to_steady, timeseries_csv};
 use bagnold::shear::threads::run_in;
@@ -39,6 +39,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let folder = bagnold::shear::profile::folder_name(&name);
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(folder));
     let settings = profile.run_settings();
+    let mut results = ResultSet::open(&out)?;
     let mut cell = ShearCell::new(&profile.cell_spec())?;
     let bar = if profile.output.progress {
         ProgressBar::new(1000)
@@ -70,17 +71,12 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
-    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    results.write("summary.json", json.as_bytes())?;
     if profile.output.timeseries {
-        write_atomic(
-            &out.join("timeseries.csv"),
-            timeseries_csv(&samples).as_bytes(),
-        )?;
+        results.write("timeseries.csv", timeseries_csv(&samples).as_bytes())?;
     }
-    write_atomic(
-        &out.join("profile.toml"),
-        profile.to_toml_string().as_bytes(),
-    )?;
+    results.write("profile.toml", profile.to_toml_string().as_bytes())?;
+    results.finish()?;
     println!(
         "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
          (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use bagnold::io::write_atomic;
+use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::target::{target_void_ratio, TargetSettings};
 use bagnold::shear::threads::run_in;
@@ -42,6 +42,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-target", folder_name(&name))));
+    let mut results = ResultSet::open(&out)?;
     let mut cell = ShearCell::new(&profile.cell_spec())?;
     let t = TargetSettings {
         void_ratio: a.void_ratio,
@@ -64,7 +65,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         })
     })?;
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
-    write_atomic(&out.join("target.json"), json.as_bytes())?;
+    results.write("target.json", json.as_bytes())?;
+    results.finish()?;
     println!(
         "{}: V = {:.4} m/s gives e = {:.4} (target {} ± {}) after {} trials -> {}",
         if r.converged {
