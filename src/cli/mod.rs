@@ -45,7 +45,35 @@ pub fn warn_threads(threads: Option<usize>) {
     }
 }
 
+/// Where the command is, for the message on SIGINT or SIGTERM.
+static WHERE: std::sync::Mutex<String> = std::sync::Mutex::new(String::new());
+
+/// Record where the command is (a run's strain, a trial), for an interruption to report.
+pub fn at(place: String) {
+    *WHERE.lock().unwrap_or_else(|e| e.into_inner()) = place;
+}
+
+/// On SIGINT or SIGTERM: say where the command stopped, and exit 130. Result files are
+/// written atomically and a run's set is complete only with its manifest.json, so nothing
+/// half-written is left to be mistaken for a result.
+fn on_interrupt() {
+    let place = WHERE.lock().map(|w| w.clone()).unwrap_or_default();
+    eprintln!(
+        "bagnold: interrupted{}; the results of the interrupted run were not written (a \
+         result folder is complete only with its manifest.json)",
+        if place.is_empty() {
+            String::new()
+        } else {
+            format!(" at {place}")
+        }
+    );
+    std::process::exit(130);
+}
+
 pub fn run() -> bagnold::Result<()> {
+    // Without a handler the signal's default ends the process as well; the handler only
+    // adds the message.
+    let _ = ctrlc::set_handler(on_interrupt);
     let cli = Cli::parse();
     match cli.command {
         Command::Collide(a) => collide::run(a),

@@ -54,8 +54,18 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     bar.set_prefix(name.clone());
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
+    super::at(format!(
+        "{name}: strain 0 of at most {:.1}",
+        settings.max_strain
+    ));
     let (summary, samples) = run_in(a.threads, particles, || {
         run_to_steady(&mut cell, &settings, |s, p| {
+            super::at(format!(
+                "{name}: strain {:.2} of at most {:.1} ({})",
+                s.strain,
+                p.max_strain,
+                if p.steady { "steady" } else { "transient" }
+            ));
             bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
             bar.set_message(format!(
                 "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",

@@ -54,6 +54,10 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let particles = cell.sim.particles.len();
     let r = run_in(a.threads, particles, || {
         target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
+            super::at(format!(
+                "{name}: after the trial at V = {:.4} m/s (e = {:.4})",
+                tr.shear_velocity_m_per_s, tr.void_ratio
+            ));
             println!(
                 "trial V = {:.4} m/s: e = {:.4} ± {:.4}, γ̇d = {:.4} m/s{}",
                 tr.shear_velocity_m_per_s,
