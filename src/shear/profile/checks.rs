@@ -115,9 +115,6 @@ impl Profile {
         let (lo_n, hi_n) = (min_particles(c.lx_d, c.ly_d), max_particles());
         #[rustfmt::skip]
         let rules = [
-            // TOML integers are signed, so a larger seed could not be written back out.
-            (i64::try_from(p.seed).is_ok(), "particles.seed", p.seed.to_string(),
-                format!("an integer in 0..={}", i64::MAX)),
             (s.batches >= 4, "measure.batches", s.batches.to_string(), "a count >= 4".to_string()),
             (p.dmin_ratio < p.dmax_ratio, "particles.dmin_ratio", show(p.dmin_ratio),
                 format!("a ratio below particles.dmax_ratio ({})", show(p.dmax_ratio))),

@@ -5,6 +5,7 @@
 use super::error::ProfileError;
 use super::overrides::Override;
 use super::reader::{Problem, Reader};
+use super::suggest;
 use super::Profile;
 use serde_path_to_error::Segment;
 use std::fmt::Write;
@@ -81,15 +82,19 @@ pub(super) fn profile(table: Table, overrides: &[Override]) -> Result<Profile, P
                 key: dotted(&first_missing(root, at)),
             }
         }
-        Problem::UnknownField { allowed, .. } => ProfileError::UnknownKey {
-            // An override below an unknown key is reported by the key it was given.
-            key: match culprit {
-                Some(o) if o.key.len() > at.len() => o.key.join("."),
-                _ => key,
-            },
-            allowed: names(allowed, &dotted(&at[..at.len().saturating_sub(1)])),
-            set_by,
-        },
+        Problem::UnknownField { field, allowed } => {
+            let parent = dotted(&at[..at.len().saturating_sub(1)]);
+            ProfileError::UnknownKey {
+                // An override below an unknown key is reported by the key it was given.
+                key: match culprit {
+                    Some(o) if o.key.len() > at.len() => o.key.join("."),
+                    _ => key,
+                },
+                suggestion: suggest::nearest(&field, allowed).map(|name| within(&parent, name)),
+                allowed: names(allowed, &parent),
+                set_by,
+            }
+        }
         Problem::NotATable { found, fields } => ProfileError::NotATable {
             allowed: names(fields, &key),
             key,

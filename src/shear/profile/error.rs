@@ -6,9 +6,13 @@ use std::path::PathBuf;
 /// Why a profile could not be turned into a run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ProfileError {
-    /// The profile is not TOML; `message` is toml's, with the line and a caret.
-    #[error("profile error: {message}")]
-    Syntax { message: String },
+    /// The profile is not TOML; `message` is toml's, with the line, the column and a caret;
+    /// `path` is the file's when the profile was [`load`](super::load)ed.
+    #[error("profile error: {}{message}", in_file(.path))]
+    Syntax {
+        path: Option<PathBuf>,
+        message: String,
+    },
 
     /// A `--set` override that cannot be applied as written.
     #[error("profile error: override `{spec}` {problem}; write key.path=value, e.g. drive.sigma_n_pa=25000")]
@@ -23,11 +27,15 @@ pub enum ProfileError {
         spec: String,
     },
 
-    /// A key the profile does not have; `allowed` are the keys where it was written.
-    #[error("profile error: unknown key `{key}`{}; allowed: {}", in_override(.set_by), .allowed.join(", "))]
+    /// A key the profile does not have; `allowed` are the keys where it was written, and
+    /// `suggestion` the one of them nearest the misspelt name (key or section), if any is
+    /// near.
+    #[error("profile error: unknown key `{key}`{}{}; allowed: {}", in_override(.set_by),
+        did_you_mean(.suggestion), .allowed.join(", "))]
     UnknownKey {
         key: String,
         allowed: Vec<String>,
+        suggestion: Option<String>,
         /// The override that wrote the key, if one did.
         set_by: Option<String>,
     },
@@ -85,6 +93,18 @@ pub enum ProfileError {
     /// The profile file could not be read.
     #[error("cannot read profile {}: {message}", .path.display())]
     Io { path: PathBuf, message: String },
+}
+
+fn in_file(path: &Option<PathBuf>) -> String {
+    path.as_ref().map_or(String::new(), |p| {
+        format!("{} is not valid TOML: ", p.display())
+    })
+}
+
+fn did_you_mean(suggestion: &Option<String>) -> String {
+    suggestion
+        .as_ref()
+        .map_or(String::new(), |name| format!(" (did you mean `{name}`?)"))
 }
 
 fn in_override(set_by: &Option<String>) -> String {

@@ -2,17 +2,21 @@
 //! resolved into a [`Profile`] and validated.
 //!
 //! Every mistake is reported by its dotted key (`drive.sigma_n_pa`): unknown keys with the
-//! keys allowed there, missing required keys, wrong types with what the key takes, and
-//! out-of-range values with the value and the allowed range (see [`ProfileError`]). The
-//! serde structs are the only schema: the table is read through `serde_path_to_error`,
+//! keys allowed there and the nearest of them if it is close ("did you mean"), missing
+//! required keys, wrong types with what the key takes, and out-of-range values with the
+//! value and the allowed range (see [`ProfileError`]); a TOML syntax error names the file.
+//! The serde structs are the only schema: the table is read through `serde_path_to_error`,
 //! which supplies the dotted path, and serde's own errors supply the allowed keys.
 //! Defaults are the seed paper's: Table 1 for the material, the 9d × 9d × 10d,
 //! 912-particle cell of its §2, and the 0.81–1.13 size range of the polystyrene beads
 //! (its Figure 2).
 //!
+//! Overrides apply in order and a later one of the same key wins (see [`parse`]).
+//!
 //! One job per file: `schema` the sections and their defaults, `overrides` the `--set`
-//! overrides, `reader` and `decode` the reading of the table with errors by key, `checks`
-//! the ranges, `convert` the shear-cell spec and run settings, `error` [`ProfileError`].
+//! overrides, `reader` and `decode` the reading of the table with errors by key, `suggest`
+//! the nearest allowed name to a misspelt one, `checks` the ranges, `convert` the
+//! shear-cell spec and run settings, `error` [`ProfileError`].
 
 mod checks;
 mod convert;
@@ -21,6 +25,7 @@ mod error;
 mod overrides;
 mod reader;
 mod schema;
+mod suggest;
 #[cfg(test)]
 mod tests;
 
@@ -85,13 +90,11 @@ impl Profile {
         }
     }
 
-    /// The profile as TOML, to store beside the results; [`parse`] reads it back equal.
-    ///
-    /// # Panics
-    /// If `particles.seed` exceeds `i64::MAX`, which TOML cannot hold; [`Profile::validate`]
-    /// rejects such a seed, so profiles from [`parse`] and [`load`] never panic here.
+    /// The profile as TOML, to store beside the results; [`parse`] reads it back equal. A
+    /// seed beyond `i64::MAX`, which a TOML integer cannot hold, is written as a string of
+    /// digits, which [`parse`] reads.
     pub fn to_toml_string(&self) -> String {
-        toml::to_string(self).expect("a validated profile is representable in TOML")
+        toml::to_string(self).expect("every profile is representable in TOML")
     }
 }
 
@@ -122,8 +125,14 @@ pub fn folder_name(name: &str) -> String {
 /// works unquoted. Integers are accepted for float keys. An override sets one value: of a
 /// key the profile does not have, or of a whole section, it is refused like the file's own
 /// mistakes, and the error names it.
+///
+/// Overrides apply in order, each over the file and over those before it, so of two that
+/// set the same key the later wins: `--set drive.sigma_n_pa=1 --set drive.sigma_n_pa=2`
+/// runs at 2 Pa. This is the rule, not an accident (a wrapper's `--set` defaults can be
+/// overridden by the caller's), and an error at a key set twice names the later override.
 pub fn parse(text: &str, overrides: &[String]) -> Result<Profile, ProfileError> {
     let mut table: Table = toml::from_str(text).map_err(|e| ProfileError::Syntax {
+        path: None,
         message: e.to_string().trim_end().to_string(),
     })?;
     let applied = overrides
@@ -135,11 +144,20 @@ pub fn parse(text: &str, overrides: &[String]) -> Result<Profile, ProfileError> 
     Ok(profile)
 }
 
-/// [`parse`] the file at `path`.
+/// [`parse`] the file at `path`; a TOML syntax error names the file.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Profile, ProfileError> {
     let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    parse(&text, overrides)
+    parse(&text, overrides).map_err(|e| match e {
+        ProfileError::Syntax {
+            path: None,
+            message,
+        } => ProfileError::Syntax {
+            path: Some(path.to_path_buf()),
+            message,
+        },
+        other => other,
+    })
 }

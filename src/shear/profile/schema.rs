@@ -70,8 +70,66 @@ pub struct ParticleSpec {
     pub dmax_ratio: f64,
     #[serde(default)]
     pub distribution: SizeDistribution,
-    #[serde(default = "default_seed")]
+    /// Any u64. TOML integers stop at i64::MAX, so a larger seed is written as a string of
+    /// digits (`seed = "18446744073709551615"`), and written out that way; see [`seed`].
+    #[serde(
+        default = "default_seed",
+        deserialize_with = "seed::read",
+        serialize_with = "seed::write"
+    )]
     pub seed: u64,
+}
+
+/// `particles.seed` across TOML's signed integers: an integer up to i64::MAX as itself, any
+/// u64 as a string of decimal digits.
+pub(super) mod seed {
+    use serde::de::{self, Unexpected, Visitor};
+    use serde::{Deserializer, Serializer};
+    use std::fmt;
+
+    struct Seed;
+
+    impl Visitor<'_> for Seed {
+        type Value = u64;
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            write!(
+                f,
+                "an integer seed in 0..={max}; beyond {top}, TOML's largest integer, write it \
+                 as a string of digits: seed = \"{max}\" or --set particles.seed={max}",
+                max = u64::MAX,
+                top = i64::MAX
+            )
+        }
+
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(Unexpected::Signed(v), &self))
+        }
+
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
+            let digits = !v.is_empty() && v.bytes().all(|b| b.is_ascii_digit());
+            digits
+                .then(|| v.parse().ok())
+                .flatten()
+                .ok_or_else(|| E::invalid_value(Unexpected::Str(v), &self))
+        }
+    }
+
+    pub(in super::super) fn read<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        d.deserialize_any(Seed)
+    }
+
+    /// An integer where TOML can hold it, so every seed it can reads back as before.
+    pub(in super::super) fn write<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        match i64::try_from(*seed) {
+            Ok(small) => s.serialize_i64(small),
+            Err(_) => s.serialize_str(&seed.to_string()),
+        }
+    }
 }
 
 pub(super) fn default_dmin_ratio() -> f64 {

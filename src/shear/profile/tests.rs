@@ -1,4 +1,5 @@
 use super::checks::show;
+use super::suggest;
 use super::*;
 use toml::Table;
 
@@ -168,7 +169,8 @@ fn overrides_take_toml_values_and_bare_strings() {
         (p.cell.particles, p.output.progress, p.time.skin_d),
         (641, false, 0.2)
     );
-    // Integer literals for floats in the file too; a later override wins.
+    // Integer literals for floats in the file too; a later override wins (the documented
+    // rule of `parse`, tested in `a_later_override_of_the_same_key_wins`).
     let ints = "[particles]\nd_m = 1\n[drive]\nsigma_n_pa = 950\nshear_velocity_m_per_s = 4";
     let p = parse(
         ints,
@@ -190,6 +192,7 @@ fn errors_carry_key_value_and_allowed_as_fields() {
                 "drive.shear_velocity_m_per_s",
                 "drive.servo_max_speed_ratio"
             ]),
+            suggestion: None,
             set_by: Some("drive.nosuch=1".into()),
         })
     );
@@ -362,14 +365,10 @@ fn each_range_check_names_key_and_value() {
     );
     // With the largest particle (dmax_ratio / 2) it must fit in half the 9 d period.
     assert!(with(&["measure.sphere_radius_d=3.935"]).is_ok());
-    // Only a seed TOML cannot hold is refused; parse can never produce one.
+    // Every u64 seed is valid; one beyond i64 is written out as a string of digits.
     let mut p = Profile::seed(0.04, 950.0, 4.0);
     p.particles.seed = u64::MAX;
-    let msg = p.validate().expect_err("seed beyond i64").to_string();
-    assert!(
-        msg.starts_with("invalid particles.seed = 18446744073709551615"),
-        "{msg}"
-    );
+    assert_eq!(p.validate(), Ok(()));
 }
 
 #[test]
@@ -386,4 +385,138 @@ fn load_reads_files_and_names_missing_ones() {
         (show(3.25e9), show(1e-12), show(0.04)),
         ("3250000000".into(), "1e-12".into(), "0.04".into())
     );
+}
+
+#[test]
+fn syntax_errors_name_the_file_and_keep_line_and_column() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("broken.toml");
+    std::fs::write(&path, "[particles]\nd_m = 0.04\n[drive\nsigma_n_pa = 1\n").expect("write");
+    let err = load(&path, &[]).expect_err("not TOML");
+    assert!(
+        matches!(&err, ProfileError::Syntax { path: Some(p), .. } if *p == path),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    let head = format!("profile error: {} is not valid TOML: ", path.display());
+    assert!(msg.starts_with(&head), "{msg}");
+    assert!(msg.contains("line 3, column 7"), "{msg}");
+    // From text there is no file to name.
+    let msg = message(parse("[drive\n", &[]));
+    assert!(
+        msg.starts_with("profile error: TOML parse error at line 1"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn misspelt_keys_and_sections_suggest_the_nearest() {
+    let suggested = |r: Result<Profile, ProfileError>| match r {
+        Err(ProfileError::UnknownKey { suggestion, .. }) => suggestion,
+        other => panic!("{other:?}"),
+    };
+    // A key in the file, by override, a swap of two letters, a section, a top-level key.
+    let file = parse(&MINIMAL.replace("sigma_n_pa", "sigma_n_ap"), &[]);
+    assert_eq!(suggested(file), Some("drive.sigma_n_pa".into()));
+    for (set, near) in [
+        ("drive.sigma_npa=1", "drive.sigma_n_pa"),
+        ("material.frcition=0.5", "material.friction"),
+        ("cell.partciles=641", "cell.particles"),
+        ("measure.max_strian=9", "measure.max_strain"),
+        ("drivee.sigma_n_pa=1", "drive"),
+        ("particle.seed=3", "particles"),
+        ("nam=x", "name"),
+    ] {
+        assert_eq!(suggested(with(&[set])), Some(near.into()), "{set}");
+    }
+    // Nothing near: no guess.
+    for set in ["drive.nosuch=1", "x=1", "drive.sigma=1", "outptu_dir.x=1"] {
+        assert_eq!(suggested(with(&[set])), None, "{set}");
+    }
+    let msg = message(with(&["drive.sigma_npa=1"]));
+    assert_eq!(
+        msg,
+        "profile error: unknown key `drive.sigma_npa` in override `drive.sigma_npa=1` \
+         (did you mean `drive.sigma_n_pa`?); allowed: drive.sigma_n_pa, \
+         drive.shear_velocity_m_per_s, drive.servo_max_speed_ratio"
+    );
+    let msg = message(parse(
+        &format!("{MINIMAL}[outptu]\ntimeseries = false\n"),
+        &[],
+    ));
+    assert!(
+        msg.starts_with(
+            "profile error: unknown key `outptu` (did you mean `output`?); allowed: name,"
+        ),
+        "{msg}"
+    );
+    assert_eq!(suggest::distance("sigma_n_pa", "sigma_n_ap"), 1);
+    assert_eq!(suggest::distance("", "abc"), 3);
+    assert_eq!(suggest::distance("kitten", "sitting"), 3);
+}
+
+#[test]
+fn a_later_override_of_the_same_key_wins() {
+    let p = with(&["drive.sigma_n_pa=1", "drive.sigma_n_pa=2"]).expect("both apply");
+    assert_eq!(p.drive.sigma_n_pa, 2.0);
+    // A bad value overridden later is never read; an error names the override that stands.
+    assert!(with(&["drive.sigma_n_pa=abc", "drive.sigma_n_pa=3"]).is_ok());
+    let msg = message(with(&["drive.sigma_n_pa=3", "drive.sigma_n_pa=abc"]));
+    assert!(
+        msg.ends_with("(in override `drive.sigma_n_pa=abc`)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn seeds_beyond_i64_are_written_as_digit_strings() {
+    let top = u64::MAX.to_string();
+    // By override: too large for a TOML integer, so read as a bare string of digits.
+    let p = with(&[&format!("particles.seed={top}")]).expect("u64::MAX by override");
+    assert_eq!(p.particles.seed, u64::MAX);
+    let p = with(&[&format!("particles.seed=\"{top}\"")]).expect("quoted");
+    assert_eq!(p.particles.seed, u64::MAX);
+    // In the file, and back out through TOML and JSON.
+    let text = MINIMAL.replace("d_m = 0.04", &format!("d_m = 0.04\nseed = \"{top}\""));
+    let p = parse(&text, &[]).expect("u64::MAX in the file");
+    assert_eq!(p.particles.seed, u64::MAX);
+    assert!(p.to_toml_string().contains(&format!("seed = \"{top}\"")));
+    assert_eq!(parse(&p.to_toml_string(), &[]).as_ref(), Ok(&p));
+    let json = serde_json::to_string(&p).expect("profile serialises to JSON");
+    assert_eq!(serde_json::from_str::<Profile>(&json).ok(), Some(p));
+    // Integers read and write as before, the default included; digits as a string work too.
+    assert_eq!(with(&[]).map(|p| p.particles.seed), Ok(1));
+    assert_eq!(with(&["particles.seed=7"]).map(|p| p.particles.seed), Ok(7));
+    assert_eq!(
+        with(&["particles.seed=\"7\""]).map(|p| p.particles.seed),
+        Ok(7)
+    );
+    let p = with(&[&format!("particles.seed={}", i64::MAX)]).expect("i64::MAX");
+    assert!(p
+        .to_toml_string()
+        .contains(&format!("seed = {}\n", i64::MAX)));
+    assert!(Profile::seed(0.04, 950.0, 4.0)
+        .to_toml_string()
+        .contains("seed = 1\n"));
+    // Anything else names the key and says how to write a large seed.
+    for bad in [
+        "-1",
+        "1.5",
+        "\"12a\"",
+        "\"\"",
+        "\"+5\"",
+        "18446744073709551616",
+    ] {
+        let err = with(&[&format!("particles.seed={bad}")]).expect_err(bad);
+        let msg = err.to_string();
+        assert!(
+            msg.starts_with("profile error: particles.seed: "),
+            "{bad}: {msg}"
+        );
+        assert!(
+            msg.contains(&format!("expected an integer seed in 0..={top}"))
+                && msg.contains(&format!("as a string of digits: seed = \"{top}\"")),
+            "{bad}: {msg}"
+        );
+    }
 }
