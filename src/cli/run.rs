@@ -19,7 +19,8 @@ pub struct Args {
     /// Output folder (default: out/<profile name>).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Override a profile value, e.g. --set drive.sigma_n_pa=25000 (repeatable).
+    /// Override a profile value, e.g. --set drive.sigma_n_pa=25000 (repeatable; a later
+    /// --set of the same key wins).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Worker threads (default: 1 below 25 000 particles, else every core). The whole
