@@ -71,7 +71,8 @@ pub struct ParticleSpec {
     #[serde(default)]
     pub distribution: SizeDistribution,
     /// Any u64. TOML integers stop at i64::MAX, so a larger seed is written as a string of
-    /// digits (`seed = "18446744073709551615"`), and written out that way; see [`seed`].
+    /// digits (`seed = "18446744073709551615"`), and written out that way (the `seed`
+    /// serde module below).
     #[serde(
         default = "default_seed",
         deserialize_with = "seed::read",
