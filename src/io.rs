@@ -106,27 +106,51 @@ impl ResultSet {
     /// Write one result file (atomically). The first write withdraws the folder's old
     /// manifest and clears a killed writer's temporary files.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
-        if !self.started {
-            let gone = |r: std::io::Result<()>| match r {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
-                _ => Ok(()),
-            };
-            let io = |e: std::io::Error| Error::Io(format!("{}: {e}", self.dir.display()));
-            gone(std::fs::remove_file(self.dir.join(MANIFEST))).map_err(io)?;
-            for entry in std::fs::read_dir(&self.dir).map_err(io)? {
-                let path = entry.map_err(io)?.path();
-                let leftover = path
-                    .file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with(TMP_PREFIX) && n.ends_with(".tmp"));
-                if leftover && path.is_file() {
-                    gone(std::fs::remove_file(&path)).map_err(io)?;
-                }
-            }
-            self.started = true;
-        }
+        self.start()?;
         write_atomic(&self.dir.join(name), bytes)?;
         self.written.push((name.to_string(), bytes.len() as u64));
+        Ok(())
+    }
+
+    /// The folder the set writes into.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Count a file another writer put into the folder (atomically) as part of the set:
+    /// `write` withdraws the old manifest first, so call it before the file is written.
+    pub fn record(&mut self, name: &str) -> Result<()> {
+        let p = self.dir.join(name);
+        let bytes = std::fs::metadata(&p)
+            .map_err(|e| Error::Io(format!("{}: {e}", p.display())))?
+            .len();
+        self.written.push((name.to_string(), bytes));
+        Ok(())
+    }
+
+    /// Withdraw the old manifest and clear a killed writer's temporaries now (the first
+    /// [`Self::write`] does it too), before files are written by other means.
+    pub fn start(&mut self) -> Result<()> {
+        if self.started {
+            return Ok(());
+        }
+        let gone = |r: std::io::Result<()>| match r {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+            _ => Ok(()),
+        };
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", self.dir.display()));
+        gone(std::fs::remove_file(self.dir.join(MANIFEST))).map_err(io)?;
+        for entry in std::fs::read_dir(&self.dir).map_err(io)? {
+            let path = entry.map_err(io)?.path();
+            let leftover = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(TMP_PREFIX) && n.contains(".tmp"));
+            if leftover && path.is_file() {
+                gone(std::fs::remove_file(&path)).map_err(io)?;
+            }
+        }
+        self.started = true;
         Ok(())
     }
 

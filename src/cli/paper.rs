@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
 
+use bagnold::io::ResultSet;
 use bagnold::paper::{self, Group};
 
 #[derive(clap::Args, Debug)]
@@ -54,19 +55,20 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         };
         // The input is only read: into another folder it is copied byte for byte.
         let same = std::fs::canonicalize(dir).ok() == std::fs::canonicalize(&out).ok();
+        if !same {
+            let bytes = std::fs::read(&input)
+                .map_err(|e| bagnold::Error::Io(format!("cannot read {}: {e}", input.display())))?;
+            bagnold::io::write_atomic(&out.join("results.json"), &bytes)?;
+        }
+        let set = ResultSet::open(&out)?;
         paper::write_outputs(
-            &out,
+            set,
             &outcome,
             saved.quick,
             saved.wall_s,
             saved.threads,
             false,
         )?;
-        if !same {
-            let bytes = std::fs::read(&input)
-                .map_err(|e| bagnold::Error::Io(format!("cannot read {}: {e}", input.display())))?;
-            bagnold::io::write_atomic(&out.join("results.json"), &bytes)?;
-        }
         println!(
             "redrawn from {} -> {}",
             dir.join("results.json").display(),
@@ -91,6 +93,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             "out/paper"
         })
     });
+    // Checked before the plan runs: a bad --out fails now, not after it.
+    let results = ResultSet::open(&out)?;
     let mut plan = paper::plan(a.quick);
     if !keep.is_empty() {
         plan = paper::prune(plan, &|p| {
@@ -130,7 +134,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         eprintln!("point {} failed: {}", f.id, f.message);
     }
     let wall_s = wall.elapsed().as_secs_f64();
-    let analysis = paper::write_outputs(&out, &outcome, a.quick, wall_s, threads, true)?;
+    let analysis = paper::write_outputs(results, &outcome, a.quick, wall_s, threads, true)?;
     if let Some(f) = analysis.figure4_fit {
         println!(
             "Figure 4 slope (σn against γ̇, log-log): {:.3} ± {:.3} (95 %, {} points); paper: 2",

@@ -2,8 +2,6 @@
 //! generic over the backend, so the PNG and the SVG show the same thing. Text is set in
 //! DejaVu Sans, compiled in (`font/`, Bitstream Vera licence), so no system font is needed.
 
-use std::path::Path;
-
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -11,7 +9,7 @@ use super::analysis::{figure3_points, figure3_series, Analysis};
 use super::published::{E_LOOSE, G, REFERENCE_U, RHO_P, WORKED};
 use super::PointResult;
 use crate::error::{Error, Result};
-use crate::io::write_atomic;
+use crate::io::ResultSet;
 
 const FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
 const SIZE: (u32, u32) = (900, 640);
@@ -288,28 +286,33 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Figure) -> Drawn<
     }
 }
 
-/// Write `<name>.png` and `<name>.svg` into `dir`, each atomically.
-fn both(dir: &Path, name: &str, f: &Figure) -> Result<()> {
-    let tmp = dir.join(format!(".{name}.tmp.png"));
+/// Write `<name>.png` and `<name>.svg` into the set's folder, each atomically.
+fn both(set: &mut ResultSet, name: &str, f: &Figure) -> Result<()> {
+    set.start()?;
+    let dir = set.dir().to_path_buf();
+    // A temporary name the next result set clears if the drawing is killed.
+    // (The encoder takes the format from the extension, so it ends in .png.)
+    let tmp = dir.join(format!(".bagnold-{name}.tmp.png"));
     {
         let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
         draw(&root, f).map_err(chart_err)?;
     }
     std::fs::rename(&tmp, dir.join(format!("{name}.png")))
         .map_err(|e| Error::Io(format!("{}: {e}", dir.join(name).display())))?;
+    set.record(&format!("{name}.png"))?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         draw(&root, f).map_err(chart_err)?;
     }
-    write_atomic(&dir.join(format!("{name}.svg")), svg.as_bytes())
+    set.write(&format!("{name}.svg"), svg.as_bytes())
 }
 
-/// Draw Figures 3, 4 and 5 into `dir`.
-pub fn draw_all(dir: &Path, results: &[PointResult], a: &Analysis) -> Result<()> {
+/// Draw Figures 3, 4 and 5 into the result set.
+pub fn draw_all(set: &mut ResultSet, results: &[PointResult], a: &Analysis) -> Result<()> {
     register_font()?;
-    both(dir, "figure4", &Figure::Four(a))?;
-    both(dir, "figure5", &Figure::Five(a))?;
-    both(dir, "figure3", &Figure::Three(results))?;
+    both(set, "figure4", &Figure::Four(a))?;
+    both(set, "figure5", &Figure::Five(a))?;
+    both(set, "figure3", &Figure::Three(results))?;
     Ok(())
 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::charts;
 use super::{analysis, csv, markdown, Failure, Outcome, PointResult};
 use crate::error::{Error, Result};
+use crate::io::ResultSet;
 
 /// What `results.json` holds: the run's settings and its outcome.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -93,22 +94,22 @@ pub fn load_results(path: &std::path::Path) -> Result<Saved> {
 }
 
 /// Write `report.md`, the CSVs, `results.json` and (with the `charts` feature) the charts
-/// into `dir` (each file atomically); returns the analysis behind them. `results_json: false` leaves
-/// `results.json` alone (a replot reads it and must not rewrite it).
+/// as one result set (each file atomically, `manifest.json` last); returns the analysis
+/// behind them. `results_json: false` leaves `results.json` alone and lists it as it is (a
+/// replot reads it and must not rewrite it).
 pub fn write_outputs(
-    dir: &std::path::Path,
+    set: ResultSet,
     outcome: &Outcome,
     quick: bool,
     wall_s: f64,
     threads: usize,
     results_json: bool,
 ) -> Result<analysis::Analysis> {
-    use crate::io::write_atomic;
-    std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
+    let mut set = set;
     let results = &outcome.results;
     let a = analysis::analyse(results);
     for (name, text) in csv::csv_files(results, &a) {
-        write_atomic(&dir.join(name), text.as_bytes())?;
+        set.write(&name, text.as_bytes())?;
     }
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "quick": quick,
@@ -120,11 +121,14 @@ pub fn write_outputs(
     }))
     .map_err(|e| Error::Io(e.to_string()))?;
     if results_json {
-        write_atomic(&dir.join("results.json"), json.as_bytes())?;
+        set.write("results.json", json.as_bytes())?;
+    } else {
+        set.record("results.json")?;
     }
     #[cfg(feature = "charts")]
-    charts::draw_all(dir, results, &a)?;
+    charts::draw_all(&mut set, results, &a)?;
     let md = markdown::markdown(outcome, &a, quick, wall_s, threads)?;
-    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    set.write("report.md", md.as_bytes())?;
+    set.finish()?;
     Ok(a)
 }
