@@ -257,3 +257,37 @@ fn shipped_profiles_and_the_paper_cells_still_validate() {
         bagnold::shear::profile::load(&e, &sets).unwrap_or_else(|err| panic!("{sets:?}: {err}"));
     }
 }
+
+/// Inputs the property test (`tests/malformed_inputs.rs`) found the builder panicking,
+/// aborting or stepping to NaN on are refused by the validator under their keys; the
+/// bounds themselves still build.
+#[test]
+fn heights_packings_and_speeds_the_builder_cannot_use_are_refused() {
+    refused("cell.height_d=1e20", "cell.height_d", "1e20", "(0, 10000]");
+    refused(
+        "cell.height_d=1e9",
+        "cell.height_d",
+        "1000000000",
+        "(0, 10000]",
+    );
+    refused(
+        "cell.initial_solid_fraction=1e-12",
+        "cell.initial_solid_fraction",
+        "1e-12",
+        "[0.01, 0.38]",
+    );
+    refused(
+        "drive.shear_velocity_m_per_s=5e-324",
+        "drive.shear_velocity_m_per_s",
+        "5e-324",
+        ">= 1e-6",
+    );
+    refused(
+        "time.impact_speed_m_per_s=1e-300",
+        "time.impact_speed_m_per_s",
+        "1e-300",
+        ">= 1e-6",
+    );
+    let (_, cell) = builds(&["drive.shear_velocity_m_per_s=1e-6".to_string()]);
+    assert!(cell.sim.config.dt.is_finite() && cell.sim.config.dt > 0.0);
+}

@@ -24,6 +24,14 @@ fn check(ok: bool, key: &str, value: impl fmt::Display, allowed: &str) -> Result
     }
 }
 
+/// The tallest cell a profile may ask for (in d).
+const MAX_HEIGHT_D: f64 = 1e4;
+/// The loosest initial packing.
+const MIN_SOLID_FRACTION: f64 = 0.01;
+/// The slowest shear or impact speed that sets the time step (m/s): tc at 1e-6 m/s is 16
+/// times that at 1 m/s; far below, the step is no longer a time step.
+const MIN_SPEED: f64 = 1e-6;
+
 /// The range a float key allows; NaN fails every one.
 #[derive(Clone, Copy)]
 enum Bound {
@@ -33,6 +41,8 @@ enum Bound {
     OpenClosed(f64, f64),
     /// (lo, hi)
     Open(f64, f64),
+    /// [lo, hi]
+    Closed(f64, f64),
 }
 
 /// Check `v` against `bound`; `noun` and `unit` (may be empty) word the allowed range.
@@ -43,6 +53,7 @@ fn range(key: &str, v: f64, bound: Bound, noun: &str, unit: &str) -> Result<(), 
         Bound::AtLeast(lo) => (v.is_finite() && v >= lo, format!("a finite {noun} >= {}", show(lo))),
         Bound::OpenClosed(lo, hi) => (v > lo && v <= hi, format!("a {noun} in ({}, {}]", show(lo), show(hi))),
         Bound::Open(lo, hi) => (v > lo && v < hi, format!("a {noun} in ({}, {})", show(lo), show(hi))),
+        Bound::Closed(lo, hi) => (v >= lo && v <= hi, format!("a {noun} in [{}, {}]", show(lo), show(hi))),
     };
     let allowed = if unit.is_empty() { allowed } else { format!("{allowed} {unit}") };
     check(ok, key, show(v), &allowed)
@@ -66,11 +77,18 @@ impl Profile {
             ("particles.dmax_ratio", p.dmax_ratio, Above(0.0), "ratio", ""),
             ("cell.lx_d", c.lx_d, Above(0.0), "length", "(in d)"),
             ("cell.ly_d", c.ly_d, Above(0.0), "length", "(in d)"),
-            ("cell.height_d", c.height_d, Above(0.0), "height", "(in d)"),
-            ("cell.initial_solid_fraction", c.initial_solid_fraction, OpenClosed(0.0, 0.38),
+            // The packing's and the neighbour search's grids are sized by the height: a
+            // cell of 1e7 d took 35 s to build, 1e9 d aborted on a 1 TB allocation
+            // (tests/malformed_inputs.rs). 1e4 d is far beyond any plane-shear cell.
+            ("cell.height_d", c.height_d, OpenClosed(0.0, MAX_HEIGHT_D), "height", "(in d)"),
+            // The start's height grows as 1/φ0 (φ0 = 1e-12 aborted on a 4 PB allocation);
+            // at 0.01 the flow already starts 35 times taller than at the default 0.35.
+            ("cell.initial_solid_fraction", c.initial_solid_fraction, Closed(MIN_SOLID_FRACTION, 0.38),
                 "solid fraction", "(random sequential packing)"),
             ("drive.sigma_n_pa", d.sigma_n_pa, Above(0.0), "stress", "Pa"),
-            ("drive.shear_velocity_m_per_s", d.shear_velocity_m_per_s, Above(0.0), "speed", "m/s"),
+            // The time step follows the Hertz contact time at V, tc ∝ V^(-1/5): at
+            // V = 5e-324 m/s it was 2e59 s and the first steps made NaN.
+            ("drive.shear_velocity_m_per_s", d.shear_velocity_m_per_s, AtLeast(MIN_SPEED), "speed", "m/s"),
             ("drive.servo_max_speed_ratio", d.servo_max_speed_ratio, OpenClosed(0.0, 1.0),
                 "fraction", "of the shear velocity"),
             ("time.steps_per_contact", t.steps_per_contact, AtLeast(5.0), "step count", ""),
@@ -89,6 +107,17 @@ impl Profile {
         for (key, v, bound, noun, unit) in rows {
             range(key, v, bound, noun, unit)?;
         }
+        // An explicit impact speed sets the time step as V does (0 means V).
+        let imp = t.impact_speed_m_per_s;
+        check(
+            imp == 0.0 || imp >= MIN_SPEED,
+            "time.impact_speed_m_per_s",
+            show(imp),
+            &format!(
+                "0 (the shear velocity) or a speed >= {} m/s",
+                show(MIN_SPEED)
+            ),
+        )?;
         // Batch means need a sample in every batch of the measuring window.
         let window = (s.max_strain - s.min_strain) / s.batches as f64;
         // The largest measurement sphere: with the largest particle it must fit in half a
