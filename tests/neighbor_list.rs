@@ -48,26 +48,60 @@ fn verlet_list_equals_brute_force() {
         (1, [true, true, true]),
         (2, [true, true, false]),
         (3, [false, false, false]),
+        (4, [false, true, true]),
     ] {
         for skin in [0.0, 0.006, 0.02] {
             let mut p = random_packing(1500, l, seed);
+            // A few kinematic particles: their pairs with each other are left out.
+            for i in (0..p.len()).step_by(7) {
+                p.cold.kind[i] = Kind::Kinematic;
+            }
             let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
+            let unsorted = p.clone();
             let order = morton_order(&p.hot.pos, &p.cold.radius, &dom, skin).unwrap();
             p.permute(&order);
-            let mut nl = NeighborList::new(skin);
-            nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-                .unwrap();
-            let got: BTreeSet<(u32, u32)> =
-                nl.i.iter()
-                    .zip(&nl.j)
-                    .map(|(&a, &b)| (a.min(b), a.max(b)))
+            // Row order (the lanes load runs of particles) and any other order (the
+            // general path): each list holds exactly the brute-force pairs.
+            for (what, p) in [("row order", &p), ("unsorted", &unsorted)] {
+                let lists = [
+                    build::<SimdReal>(p, &dom, skin, usize::MAX),
+                    build::<f64>(p, &dom, skin, usize::MAX),
+                    build::<SimdReal>(p, &dom, skin, 0),
+                ];
+                let nl = &lists[0];
+                for other in &lists[1..] {
+                    assert_eq!((&nl.i, &nl.j), (&other.i, &other.j), "{what}: paths differ");
+                }
+                let got: BTreeSet<(u32, u32)> =
+                    nl.i.iter()
+                        .zip(&nl.j)
+                        .map(|(&a, &b)| (a.min(b), a.max(b)))
+                        .collect();
+                assert_eq!(got.len(), nl.len(), "duplicate pairs");
+                let want: BTreeSet<(u32, u32)> = brute_force(p, &dom, skin)
+                    .into_iter()
+                    .filter(|&(a, b)| {
+                        p.cold.kind[a as usize] != Kind::Kinematic
+                            || p.cold.kind[b as usize] != Kind::Kinematic
+                    })
                     .collect();
-            assert_eq!(got.len(), nl.len(), "duplicate pairs");
-            let want = brute_force(&p, &dom, skin);
-            assert!(!want.is_empty());
-            assert_eq!(got, want, "periodic {periodic:?} skin {skin}");
+                assert!(!want.is_empty());
+                assert_eq!(got, want, "{what}: periodic {periodic:?} skin {skin}");
+            }
         }
     }
+}
+
+fn build<L: bagnold::engine::real::Real>(
+    p: &Particles,
+    dom: &Domain,
+    skin: f64,
+    parallel_min: usize,
+) -> NeighborList {
+    let mut nl = NeighborList::new(skin);
+    nl.build::<L>(&p.hot.pos, &p.cold.radius, &p.cold.kind, dom, parallel_min)
+        .unwrap();
+    nl
 }
 
 /// A periodic box only two cells wide, where forward and backward neighbour cells

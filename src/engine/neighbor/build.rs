@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::grid::{interaction_range, Grid, BUILD_CHUNK};
-use super::within::select_within;
+use super::within::{near, select_within};
 use super::NeighborList;
 use crate::engine::domain::Domain;
 use crate::engine::real::Real;
@@ -20,6 +20,8 @@ const FLUSH_AT: usize = 1024;
 struct Bins {
     start: Vec<usize>,
     members: Vec<usize>,
+    /// Per particle: its linear cell.
+    cell_of: Vec<usize>,
 }
 
 impl Bins {
@@ -45,11 +47,45 @@ impl Bins {
             members[fill[c]] = i;
             fill[c] += 1;
         }
-        Self { start, members }
+        Self {
+            start,
+            members,
+            cell_of: cells,
+        }
     }
 
     fn cell(&self, c: usize) -> &[usize] {
         &self.members[self.start[c]..self.start[c + 1]]
+    }
+}
+
+/// The kinematic particles as a bitset, so a block of consecutive particles reads its
+/// kinds as one word.
+struct KinematicBits(Vec<u64>);
+
+impl KinematicBits {
+    fn new(kind: &[Kind]) -> Self {
+        let mut w = vec![0u64; kind.len() / 64 + 2];
+        for (i, k) in kind.iter().enumerate() {
+            if *k == Kind::Kinematic {
+                w[i / 64] |= 1 << (i % 64);
+            }
+        }
+        Self(w)
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> bool {
+        self.0[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Bit `l` set where particle `at + l` is kinematic, for `l < 32`.
+    #[inline(always)]
+    fn block(&self, at: usize) -> u32 {
+        let (w, o) = (at / 64, at % 64);
+        let lo = self.0[w] >> o;
+        let hi = if o == 0 { 0 } else { self.0[w + 1] << (64 - o) };
+        (lo | hi) as u32
     }
 }
 
@@ -93,6 +129,136 @@ impl HalfStencil {
     }
 }
 
+/// The particle order the reorder leaves ([`super::morton_order`]): by row of cells
+/// (a row is the cells of one (y, z), rows in Morton order of (y, z)), then by x, then by
+/// index. Each cell's particles are then one index range, and so are the cells of a row
+/// between two x: the half stencil of a particle is at most ten runs of consecutive
+/// particles, which the lanes load directly.
+struct Rows {
+    /// Cells along x; periodic along x.
+    nx: usize,
+    periodic_x: bool,
+    /// Per linear cell (`x + nx * row`): its first particle, and one past its last.
+    first: Vec<u32>,
+    end: Vec<u32>,
+    /// Per particle: its cell's x and its row (`y + ny * z`).
+    at: Vec<(u32, u32)>,
+    /// Per row: the rows (y + 1, z), (y − 1, z + 1), (y, z + 1), (y + 1, z + 1), where they
+    /// exist (`u32::MAX` off an open edge).
+    forward: Vec<[u32; 4]>,
+}
+
+impl Rows {
+    /// `None` unless the particles are in row order.
+    fn new(grid: &Grid, bins: &Bins, domain: &Domain) -> Option<Self> {
+        let (nx, ny, nz) = (grid.n[0], grid.n[1], grid.n[2]);
+        let mut order: Vec<(u64, usize, usize)> = (0..nz)
+            .flat_map(|z| {
+                (0..ny).map(move |y| (super::morton::encode(y as u32, z as u32, 0), y, z))
+            })
+            .collect();
+        order.sort_unstable();
+        let ncell = grid.cells();
+        let mut first = vec![0u32; ncell];
+        let mut end = vec![0u32; ncell];
+        let mut next = 0u32;
+        for &(_, y, z) in &order {
+            for x in 0..nx {
+                let c = grid.linear([x, y, z]);
+                let m = bins.cell(c);
+                if m.iter().enumerate().any(|(k, &i)| i != next as usize + k) {
+                    return None;
+                }
+                first[c] = next;
+                next += m.len() as u32;
+                end[c] = next;
+            }
+        }
+        let at = bins
+            .cell_of
+            .iter()
+            .map(|&c| ((c % nx) as u32, (c / nx) as u32))
+            .collect();
+        let step = |v: usize, k: usize, d: i64| -> Option<usize> {
+            let (w, nk) = (v as i64 + d, grid.n[k] as i64);
+            if domain.periodic[k] {
+                Some(w.rem_euclid(nk) as usize)
+            } else {
+                (0..nk).contains(&w).then_some(w as usize)
+            }
+        };
+        let forward = (0..ny * nz)
+            .map(|row| {
+                let (y, z) = (row % ny, row / ny);
+                [(1, 0), (-1, 1), (0, 1), (1, 1)].map(|(dy, dz)| {
+                    match (step(y, 1, dy), step(z, 2, dz)) {
+                        (Some(yy), Some(zz)) => (yy + ny * zz) as u32,
+                        _ => u32::MAX,
+                    }
+                })
+            })
+            .collect();
+        Some(Self {
+            nx,
+            periodic_x: domain.periodic[0],
+            first,
+            end,
+            at,
+            forward,
+        })
+    }
+
+    /// The particles of cells `x0..=x1` of `row`.
+    #[inline(always)]
+    fn span(&self, row: usize, x0: usize, x1: usize) -> (usize, usize) {
+        let base = row * self.nx;
+        (self.first[base + x0] as usize, self.end[base + x1] as usize)
+    }
+
+    /// The runs of particle `i`'s half stencil into `out`, in a fixed order; returns how
+    /// many. The half stencil: the rest of its own cell and the cell at x + 1, then the
+    /// cells x − 1 ..= x + 1 of the rows (y + 1, z), (y − 1, z + 1), (y, z + 1),
+    /// (y + 1, z + 1): every pair once, as the 13 forward neighbours of a cell give it.
+    /// Across a periodic x edge a row's cells are two runs.
+    #[inline(always)]
+    fn runs(&self, i: usize, out: &mut [(usize, usize); 10]) -> usize {
+        let (x, row) = (self.at[i].0 as usize, self.at[i].1 as usize);
+        let nx = self.nx;
+        let mut n = 0;
+        let mut push = |r: (usize, usize)| {
+            out[n] = r;
+            n += usize::from(r.0 < r.1);
+        };
+        // Own row: after i in its cell, then the cell at x + 1.
+        if x + 1 < nx {
+            push((i + 1, self.span(row, x, x + 1).1));
+        } else {
+            push((i + 1, self.span(row, x, x).1));
+            if self.periodic_x {
+                push(self.span(row, 0, 0));
+            }
+        }
+        for &r in &self.forward[row] {
+            if r == u32::MAX {
+                continue;
+            }
+            let r = r as usize;
+            if !self.periodic_x {
+                push(self.span(r, x.saturating_sub(1), (x + 1).min(nx - 1)));
+            } else if x == 0 {
+                push(self.span(r, nx - 1, nx - 1));
+                push(self.span(r, 0, 1));
+            } else if x == nx - 1 {
+                push(self.span(r, nx - 2, nx - 1));
+                push(self.span(r, 0, 0));
+            } else {
+                push(self.span(r, x - 1, x + 1));
+            }
+        }
+        n
+    }
+}
+
 /// What every part of a build reads.
 struct Search<'a> {
     pos: &'a Vec3Cols,
@@ -102,6 +268,7 @@ struct Search<'a> {
     skin: f64,
     grid: Grid,
     bins: Bins,
+    kinematic: KinematicBits,
 }
 
 /// Candidate pairs in visiting order, tested in lanes when the buffer fills.
@@ -171,6 +338,89 @@ impl Search<'_> {
         self.flush::<L>(&mut buf, out_i, out_j);
     }
 
+    /// The pairs of particles `i0..i1` when the particles are in row order (see
+    /// [`Rows`]): each particle is tested against the runs of consecutive particles its
+    /// half stencil covers, a block of lanes at a time, loaded directly (no index buffer,
+    /// no gathers). Pairs come out by `i`, then run, then `j`.
+    fn particle_range<L: Real>(
+        &self,
+        rows: &Rows,
+        (i0, i1): (usize, usize),
+        out_i: &mut Vec<u32>,
+        out_j: &mut Vec<u32>,
+    ) {
+        let mut runs = [(0usize, 0usize); 10];
+        for i in i0..i1 {
+            let n = rows.runs(i, &mut runs);
+            for &run in &runs[..n] {
+                self.scan::<L>(i, run, out_i, out_j);
+            }
+        }
+    }
+
+    /// Append `(i, j)` for each `j` in `s..e`, ascending, within range of `i` (pairs of
+    /// two kinematic particles left out).
+    #[inline(always)]
+    fn scan<L: Real>(
+        &self,
+        i: usize,
+        (s, e): (usize, usize),
+        out_i: &mut Vec<u32>,
+        out_j: &mut Vec<u32>,
+    ) {
+        let p = self.pos;
+        let np = p.len();
+        let w = L::WIDTH;
+        let xi = [L::splat(p.x[i]), L::splat(p.y[i]), L::splat(p.z[i])];
+        let ri = L::splat(self.radius[i]);
+        let skip_kinematic = self.kinematic.get(i);
+        let mut b = s;
+        while b < e {
+            let n = e - b;
+            let mut mask = if b + w <= np {
+                let xj = [L::load(&p.x, b), L::load(&p.y, b), L::load(&p.z, b)];
+                let m = L::bitmask(near(
+                    self.domain,
+                    self.skin,
+                    xi,
+                    ri,
+                    xj,
+                    L::load(self.radius, b),
+                ));
+                if n < w {
+                    m & ((1u32 << n) - 1)
+                } else {
+                    m
+                }
+            } else {
+                // The last particles of the store, fewer than a block: one at a time.
+                let xi = [p.x[i], p.y[i], p.z[i]];
+                (0..n.min(w)).fold(0u32, |m, l| {
+                    let j = b + l;
+                    let xj = [p.x[j], p.y[j], p.z[j]];
+                    let hit = near(
+                        self.domain,
+                        self.skin,
+                        xi,
+                        self.radius[i],
+                        xj,
+                        self.radius[j],
+                    );
+                    m | (u32::from(hit) << l)
+                })
+            };
+            if skip_kinematic {
+                mask &= !self.kinematic.block(b);
+            }
+            while mask != 0 {
+                out_i.push(i as u32);
+                out_j.push((b + mask.trailing_zeros() as usize) as u32);
+                mask &= mask - 1;
+            }
+            b += w;
+        }
+    }
+
     /// Fewer than three cells along a periodic axis: neighbours coincide, so every
     /// particle visits the distinct cells of its full stencil and keeps j > i.
     fn full_stencil<L: Real>(&self, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>) {
@@ -219,6 +469,7 @@ impl NeighborList {
             skin: self.skin,
             grid,
             bins,
+            kinematic: KinematicBits::new(kind),
         };
         self.i.clear();
         self.j.clear();
@@ -226,17 +477,37 @@ impl NeighborList {
         if !half_ok {
             search.full_stencil::<L>(&mut self.i, &mut self.j);
         } else {
-            let stencil = HalfStencil::new(&search.grid, domain);
-            let ncell = search.grid.cells();
+            // Units of work: particles in row order, or cells otherwise (e.g. the first
+            // build, before any reorder, or with the reorder off).
+            let rows = Rows::new(&search.grid, &search.bins, domain);
+            let stencil = match rows {
+                Some(_) => None,
+                None => Some(HalfStencil::new(&search.grid, domain)),
+            };
+            let (units, per_task) = match rows {
+                Some(_) => (np, BUILD_CHUNK),
+                None => {
+                    let ncell = search.grid.cells();
+                    (ncell, (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1))
+                }
+            };
+            let range = |span, vi: &mut Vec<u32>, vj: &mut Vec<u32>| match &rows {
+                Some(rows) => search.particle_range::<L>(rows, span, vi, vj),
+                None => {
+                    let stencil = stencil.as_ref().expect("a stencil without rows");
+                    search.cell_range::<L>(stencil, span, vi, vj)
+                }
+            };
             if par {
-                // About BUILD_CHUNK particles' cells per task.
-                let per = (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1);
-                let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..ncell.div_ceil(per))
+                let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..units.div_ceil(per_task))
                     .into_par_iter()
                     .map(|t| {
                         let (mut vi, mut vj) = (Vec::new(), Vec::new());
-                        let cells = (t * per, ((t + 1) * per).min(ncell));
-                        search.cell_range::<L>(&stencil, cells, &mut vi, &mut vj);
+                        range(
+                            (t * per_task, ((t + 1) * per_task).min(units)),
+                            &mut vi,
+                            &mut vj,
+                        );
                         (vi, vj)
                     })
                     .collect();
@@ -248,7 +519,7 @@ impl NeighborList {
                     self.j.extend_from_slice(&vj);
                 }
             } else {
-                search.cell_range::<L>(&stencil, (0, ncell), &mut self.i, &mut self.j);
+                range((0, units), &mut self.i, &mut self.j);
             }
         }
         self.ref_pos = pos.clone();

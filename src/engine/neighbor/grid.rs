@@ -123,7 +123,11 @@ pub(super) fn interaction_range(radius: &[f64], skin: f64) -> f64 {
     2.0 * radius.iter().cloned().fold(0.0, f64::max) + skin
 }
 
-/// The permutation that sorts particles by the Morton code of their cell (ties by index).
+/// The permutation that sorts particles into row order: by row of cells (the cells of one
+/// (y, z)), rows in the Morton order of (y, z), then by the cell's x, then by index. Rows
+/// close in the Morton order are close in space, and the cells of a row are consecutive,
+/// so a particle's neighbour cells are a few runs of consecutive particles (the build
+/// loads them into lanes directly).
 pub fn morton_order(
     pos: &Vec3Cols,
     radius: &[f64],
@@ -134,10 +138,10 @@ pub fn morton_order(
     let grid = Grid::new(pos, domain, range)?;
     let key = |i: usize| {
         let c = grid.cell_of(pos.get(i), domain);
-        (morton::encode(c[0] as u32, c[1] as u32, c[2] as u32), i)
+        (morton::encode(c[1] as u32, c[2] as u32, 0), c[0], i)
     };
     // The keys are distinct (index tie-break), so any sort gives the one order.
-    let mut keys: Vec<(u64, usize)>;
+    let mut keys: Vec<(u64, usize, usize)>;
     if pos.len() >= BUILD_CHUNK * 4 {
         keys = (0..pos.len()).into_par_iter().map(key).collect();
         keys.par_sort_unstable();
@@ -145,5 +149,5 @@ pub fn morton_order(
         keys = (0..pos.len()).map(key).collect();
         keys.sort_unstable();
     }
-    Ok(keys.into_iter().map(|(_, i)| i).collect())
+    Ok(keys.into_iter().map(|(_, _, i)| i).collect())
 }

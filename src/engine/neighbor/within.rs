@@ -5,7 +5,7 @@
 //! answers bit for bit.
 
 use crate::engine::domain::Domain;
-use crate::engine::real::{dot, Real};
+use crate::engine::real::{dot, Real, V3};
 use crate::engine::store::Vec3Cols;
 
 /// Bit `l` set where pair `(gi[l], gj[l])` (one per lane of `R`) has its centres closer
@@ -19,10 +19,22 @@ pub fn within<R: Real>(
     gi: &[u32],
     gj: &[u32],
 ) -> u32 {
-    let d = |col: &[f64]| R::gather(col, gi) - R::gather(col, gj);
-    let d = domain.min_image([d(&pos.x), d(&pos.y), d(&pos.z)]);
-    let cut = R::gather(radius, gi) + R::gather(radius, gj) + R::splat(margin);
-    R::bitmask(dot(d, d).lt(cut * cut))
+    let at = |idx: &[u32]| {
+        let g = |col: &[f64]| R::gather(col, idx);
+        ([g(&pos.x), g(&pos.y), g(&pos.z)], g(radius))
+    };
+    let ((xi, ri), (xj, rj)) = (at(gi), at(gj));
+    R::bitmask(near(domain, margin, xi, ri, xj, rj))
+}
+
+/// The distance test on loaded lanes: `|min_image(xᵢ − xⱼ)|² < (rᵢ + rⱼ + margin)²`.
+/// Every caller evaluates this one expression, whether its lanes were gathered or loaded
+/// from consecutive particles, so the answers agree bit for bit.
+#[inline(always)]
+pub fn near<R: Real>(domain: &Domain, margin: f64, xi: V3<R>, ri: R, xj: V3<R>, rj: R) -> R::Mask {
+    let d = domain.min_image([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]);
+    let cut = ri + rj + R::splat(margin);
+    dot(d, d).lt(cut * cut)
 }
 
 /// Call `keep(q)`, in ascending order, for each pair `q` of `(gi[q], gj[q])` that passes
