@@ -60,22 +60,16 @@ impl Domain {
     }
 
     /// Minimum-image separation vector, of one pair or of a lane of pairs: the one
-    /// definition every kernel, the neighbour search and the measurements use. An open
-    /// axis is left as it is (the correction `len * round(d / len)` would be an exact
-    /// zero there, so skipping it gives the same bits for finite `d` and saves the
-    /// rounding, which on lanes is several instructions); the branch is the same for
-    /// every pair of a pass, so it predicts perfectly.
+    /// definition every kernel, the neighbour search and the measurements use. Branch
+    /// free: on an open axis len = inv_len = 0 and the correction vanishes.
     #[inline(always)]
     pub fn min_image<R: Real>(&self, d: V3<R>) -> V3<R> {
         let (l, inv) = (self.len, self.inv_len);
-        let axis = |k: usize| {
-            if self.periodic[k] {
-                d[k] - R::splat(l[k]) * (d[k] * R::splat(inv[k])).round()
-            } else {
-                d[k]
-            }
-        };
-        [axis(0), axis(1), axis(2)]
+        [
+            d[0] - R::splat(l[0]) * (d[0] * R::splat(inv[0])).round(),
+            d[1] - R::splat(l[1]) * (d[1] * R::splat(inv[1])).round(),
+            d[2] - R::splat(l[2]) * (d[2] * R::splat(inv[2])).round(),
+        ]
     }
 
     /// Map a coordinate into [lo, hi) along the periodic axes.
