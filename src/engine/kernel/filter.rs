@@ -11,7 +11,8 @@ use crate::engine::store::Vec3Cols;
 
 /// Indices (ascending) of the neighbour pairs whose spheres overlap now, tested in blocks
 /// of `L::WIDTH` lanes; in parallel chunks concatenated in order from `parallel_min`
-/// pairs. The list is the same on every path.
+/// pairs. Only the list's live pairs are tested ([`NeighborList::live`]: the others are
+/// provably apart). The list is the same on every path.
 pub fn filter<L: Real>(
     nl: &NeighborList,
     pos: &Vec3Cols,
@@ -26,7 +27,7 @@ pub fn filter<L: Real>(
             out.push((start + q) as u32)
         });
     };
-    let n = nl.len();
+    let n = nl.live();
     out.clear();
     if n < parallel_min {
         range(0, n, out);

@@ -522,6 +522,7 @@ impl NeighborList {
                 range((0, units), &mut self.i, &mut self.j);
             }
         }
+        self.sort_by_gap(pos, radius, domain);
         self.ref_pos = pos.clone();
         self.rmax = radius.iter().cloned().fold(0.0, f64::max);
         self.builds += 1;

@@ -19,7 +19,7 @@ mod rebuild;
 pub mod within;
 
 pub use grid::morton_order;
-pub use rebuild::HorizontalFlow;
+pub use rebuild::{HorizontalFlow, Motion};
 
 use crate::engine::store::Vec3Cols;
 
@@ -33,7 +33,16 @@ pub struct NeighborList {
     pub builds: u64,
     /// Largest radius at the last build.
     rmax: f64,
+    /// The pairs are sorted by their gap at the build (stable, in [`GAP_CLASSES`] classes
+    /// of `skin / GAP_CLASSES`): class `k` ends at `gap_end[k]`.
+    gap_end: Vec<u32>,
+    /// The leading pairs that may touch now (see [`NeighborList::limit_to`]); the rest
+    /// provably do not.
+    live: usize,
 }
+
+/// Classes of the gap at the build that the pairs are sorted into.
+pub const GAP_CLASSES: usize = 8;
 
 impl NeighborList {
     pub fn new(skin: f64) -> Self {
@@ -49,6 +58,72 @@ impl NeighborList {
 
     pub fn is_empty(&self) -> bool {
         self.i.is_empty()
+    }
+
+    /// The leading pairs that may touch now: all of them after a build, fewer once
+    /// [`Self::limit_to`] has been told how far the particles have moved.
+    pub fn live(&self) -> usize {
+        self.live.min(self.i.len())
+    }
+
+    /// Keep only the pairs that can touch when no listed pair's separation has changed
+    /// by more than `bound` since the build: a pair whose gap at the build was at least
+    /// `bound` is still apart. The pairs are sorted by that gap, so these are a prefix.
+    /// A margin of 1e-9 of the interaction range covers the rounding of the gaps.
+    pub fn limit_to(&mut self, bound: f64) {
+        let step = self.skin / GAP_CLASSES as f64;
+        let margin = 1e-9 * (2.0 * self.rmax + self.skin);
+        let k = ((bound + margin) / step).floor();
+        self.live =
+            if self.gap_end.len() == GAP_CLASSES && step > 0.0 && k < (GAP_CLASSES - 1) as f64 {
+                self.gap_end[k.max(0.0) as usize] as usize
+            } else {
+                self.i.len()
+            };
+    }
+
+    /// Sort the pairs (stably) by their gap |d| − rᵢ − rⱼ at the build, in classes of
+    /// `skin / GAP_CLASSES` (the last holds the rest, touching pairs are in the first).
+    fn sort_by_gap(
+        &mut self,
+        pos: &Vec3Cols,
+        radius: &[f64],
+        domain: &crate::engine::domain::Domain,
+    ) {
+        let step = self.skin / GAP_CLASSES as f64;
+        let class = |k: usize| -> usize {
+            let (i, j) = (self.i[k] as usize, self.j[k] as usize);
+            let (a, b) = (pos.get(i), pos.get(j));
+            let d = domain.min_image([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
+            let gap = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - (radius[i] + radius[j]);
+            if step > 0.0 && gap > 0.0 {
+                ((gap / step) as usize).min(GAP_CLASSES - 1)
+            } else {
+                0
+            }
+        };
+        let classes: Vec<u8> = (0..self.i.len()).map(|k| class(k) as u8).collect();
+        let mut end = [0u32; GAP_CLASSES];
+        for &c in &classes {
+            end[c as usize] += 1;
+        }
+        for c in 1..GAP_CLASSES {
+            end[c] += end[c - 1];
+        }
+        let mut fill: Vec<u32> = (0..GAP_CLASSES)
+            .map(|c| if c == 0 { 0 } else { end[c - 1] })
+            .collect();
+        let (mut si, mut sj) = (vec![0u32; self.i.len()], vec![0u32; self.j.len()]);
+        for (k, &c) in classes.iter().enumerate() {
+            let at = fill[c as usize] as usize;
+            si[at] = self.i[k];
+            sj[at] = self.j[k];
+            fill[c as usize] += 1;
+        }
+        self.i = si;
+        self.j = sj;
+        self.gap_end = end.to_vec();
+        self.live = self.i.len();
     }
 
     /// Follow a reorder of the particles (new index k holds old `order[k]`): pair indices

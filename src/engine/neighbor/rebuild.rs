@@ -35,6 +35,16 @@ fn excess2<R: Real>(p: V3<R>, r: V3<R>, flow: &HorizontalFlow, t: f64, domain: &
     d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 }
 
+/// How far the particles have moved since the last build, beyond the imposed flow:
+/// what decides a rebuild, and bounds how much any listed pair's separation has changed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// The largest excess displacement e_max of any particle.
+    pub excess: f64,
+    /// |g| t: the flow's shear over the time since the build.
+    pub shear: f64,
+}
+
 impl NeighborList {
     /// True when a pair outside the list may have come into contact since the last build
     /// (or the list was never built for these particles).
@@ -46,10 +56,6 @@ impl NeighborList {
     /// moved it by at most |g| t (2 r_max + 2 e_max) relative to its partner, and it is
     /// safe while 2 e_max + |g| t (2 r_max + 2 e_max) < skin. In a sheared cell most of a
     /// particle's motion is the imposed flow, so this rebuilds several times less often.
-    ///
-    /// Particles in blocks of `L::WIDTH` lanes; in parallel from `parallel_min`
-    /// particles. A maximum is exact in any order (the values are never −0), so every
-    /// path gives the same answer.
     pub fn needs_rebuild<L: Real>(
         &self,
         pos: &Vec3Cols,
@@ -58,8 +64,36 @@ impl NeighborList {
         elapsed: f64,
         parallel_min: usize,
     ) -> bool {
+        self.motion::<L>(pos, domain, flow, elapsed, parallel_min)
+            .is_none_or(|m| self.outgrown(m))
+    }
+
+    /// Whether `m` is more motion than the list covers (see [`Self::needs_rebuild`]).
+    pub fn outgrown(&self, m: Motion) -> bool {
+        2.0 * m.excess + m.shear * (2.0 * self.rmax + 2.0 * m.excess) >= self.skin
+    }
+
+    /// The most any listed pair's separation can have changed after motion `m`: the two
+    /// excess displacements, and the flow's shear across their heights at the build,
+    /// which differ by less than rᵢ + rⱼ + skin ≤ 2 r_max + skin.
+    pub fn pair_bound(&self, m: Motion) -> f64 {
+        2.0 * m.excess + m.shear * (2.0 * self.rmax + self.skin)
+    }
+
+    /// The particles' motion since the build (`None` if the list was never built for
+    /// these particles). Particles in blocks of `L::WIDTH` lanes; in parallel from
+    /// `parallel_min` particles. A maximum is exact in any order (the values are never
+    /// −0), so every path gives the same answer.
+    pub fn motion<L: Real>(
+        &self,
+        pos: &Vec3Cols,
+        domain: &Domain,
+        flow: Option<&HorizontalFlow>,
+        elapsed: f64,
+        parallel_min: usize,
+    ) -> Option<Motion> {
         if self.ref_pos.len() != pos.len() || self.builds == 0 {
-            return true;
+            return None;
         }
         let flow = flow.copied().unwrap_or(HorizontalFlow {
             u0: [0.0; 2],
@@ -92,9 +126,10 @@ impl NeighborList {
         } else {
             range_max(0, n)
         };
-        let emax = e2max.sqrt();
         let g = flow.gradient;
-        let gt = (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed;
-        2.0 * emax + gt * (2.0 * self.rmax + 2.0 * emax) >= self.skin
+        Some(Motion {
+            excess: e2max.sqrt(),
+            shear: (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed,
+        })
     }
 }

@@ -304,14 +304,23 @@ impl Simulation {
         // Positions are now at t + dt.
         self.time += dt;
         let t2 = Instant::now();
-        if self.nlist.needs_rebuild::<L>(
+        let motion = self.nlist.motion::<L>(
             &self.particles.hot.pos,
             &self.domain,
             self.reference_flow.as_ref(),
             self.time - self.built_at,
             self.config.parallel_min,
-        ) {
-            self.rebuild_with::<L>()?;
+        );
+        match motion {
+            Some(m) if !self.nlist.outgrown(m) => {
+                // Only the pairs this motion can have closed are tested for contact.
+                let bound = self.nlist.pair_bound(m);
+                self.nlist.limit_to(bound);
+            }
+            _ => {
+                self.rebuild_with::<L>()?;
+                self.nlist.limit_to(0.0);
+            }
         }
         let t3 = Instant::now();
         self.compute_forces::<L>();
