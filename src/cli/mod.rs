@@ -3,10 +3,12 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod collect;
 mod collide;
 mod export;
 mod paper;
 mod run;
+mod sweep;
 mod target;
 
 #[derive(Parser)]
@@ -34,6 +36,10 @@ enum Command {
     Paper(paper::Args),
     /// Write a prepared state as a LAMMPS data file (the same particles for both engines).
     Export(export::Args),
+    /// List, run one point of, or run all points of a profile's [sweep] (Slurm arrays, GNU parallel).
+    Sweep(sweep::Args),
+    /// Merge a sweep folder's finished points into sweep.csv and sweep.json.
+    Collect(collect::Args),
 }
 
 /// Say so when more threads are asked for than the machine has cores: they only share
@@ -82,5 +88,7 @@ pub fn run() -> bagnold::Result<()> {
         Command::Target(a) => target::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Export(a) => export::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Collect(a) => collect::run(a),
     }
 }
