@@ -1,0 +1,310 @@
+//! `bagnold sweep` and `bagnold collect` end to end on tiny sweeps (a 4d × 4d cell of 120
+//! particles run to strain 0.6: about 0.1–0.3 s a point).
+//!
+//! Contract:
+//! - `--list` numbers the points from 0 in the documented order (keys sorted, the last
+//!   varying fastest) and ends with their count; `--count` prints only the count;
+//! - `--point K` writes `DIR/point-K/` as a complete result set (manifest last) holding
+//!   `bagnold run`'s files and `point.json`, with the point's value in its `profile.toml`;
+//!   an out-of-range K, a bad swept value or another sweep's folder is refused with exit 2
+//!   before anything is written;
+//! - running all points skips the finished ones (their files untouched) and reruns one
+//!   whose manifest is missing (a killed run), bit for bit the same results;
+//! - `collect` writes one row per finished point whose numbers are the point's
+//!   `summary.json` values exactly, lists missing and failed points (a failed point's
+//!   error from its `error.json`), and exits 4 unless every point finished.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bagnold(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run bagnold")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// The tiny cell: the smallest the validator allows comfortably, a fraction of a strain.
+const BASE: &str = r#"name = "tiny-sweep"
+[particles]
+d_m = 0.04
+[cell]
+lx_d = 4.0
+ly_d = 4.0
+height_d = 5.0
+particles = 120
+[drive]
+sigma_n_pa = 950.0
+shear_velocity_m_per_s = 2.6
+[measure]
+min_strain = 0.2
+max_strain = 0.6
+[output]
+progress = false
+"#;
+
+/// A profile `BASE` + `sweep` in a fresh temporary folder; returns (folder, profile path).
+fn profile(sweep: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("sweep.toml");
+    std::fs::write(&p, format!("{BASE}{sweep}")).unwrap();
+    (dir, p)
+}
+
+const TWO_BY_TWO: &str = "[sweep]\n\"drive.sigma_n_pa\" = [950.0, 2000.0]\n\
+                          \"drive.shear_velocity_m_per_s\" = [2.6, 4]\n";
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn list_numbers_the_points_in_sorted_key_order_last_fastest() {
+    let (_d, p) = profile(TWO_BY_TWO);
+    let o = bagnold(&["sweep", s(&p), "--list"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "0 drive.shear_velocity_m_per_s=2.6 drive.sigma_n_pa=950.0\n\
+         1 drive.shear_velocity_m_per_s=2.6 drive.sigma_n_pa=2000.0\n\
+         2 drive.shear_velocity_m_per_s=4 drive.sigma_n_pa=950.0\n\
+         3 drive.shear_velocity_m_per_s=4 drive.sigma_n_pa=2000.0\n\
+         4 points\n"
+    );
+    let o = bagnold(&["sweep", s(&p), "--count"]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout), "4\n", "{}", text(&o));
+}
+
+#[test]
+fn points_run_alone_then_together_skip_finished_and_collect_their_summaries() {
+    let (d, p) = profile(TWO_BY_TWO);
+    let out = d.path().join("out");
+    for k in ["0", "2"] {
+        let o = bagnold(&["sweep", s(&p), "--point", k, "--out", s(&out)]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    }
+    let p2 = out.join("point-2");
+    for f in [
+        "summary.json",
+        "timeseries.csv",
+        "profile.toml",
+        "point.json",
+        "manifest.json",
+    ] {
+        assert!(p2.join(f).is_file(), "point-2 lacks {f}");
+    }
+    let point = json(&p2.join("point.json"));
+    assert_eq!(point["point"], 2);
+    assert_eq!(point["values"]["drive.shear_velocity_m_per_s"], 4);
+    assert_eq!(point["values"]["drive.sigma_n_pa"], 950.0);
+    let toml = std::fs::read_to_string(p2.join("profile.toml")).unwrap();
+    assert!(toml.contains("shear_velocity_m_per_s = 4.0"), "{toml}");
+    assert!(!toml.contains("[sweep]"), "{toml}");
+    // Two of four: collect writes what is there and exits 4, naming the missing ones.
+    let o = bagnold(&["collect", s(&out)]);
+    assert_eq!(o.status.code(), Some(4), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("2 of 4 points finished"), "{}", text(&o));
+    assert!(
+        said.contains("missing: point 1 (drive.shear_velocity_m_per_s=2.6 drive.sigma_n_pa=2000.0): not started"),
+        "{}",
+        text(&o)
+    );
+    // All points: 0 and 2 are finished and not run again (their summaries untouched).
+    let before = std::fs::read(p2.join("summary.json")).unwrap();
+    let stamp = std::fs::metadata(p2.join("summary.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let o = bagnold(&["sweep", s(&p), "--out", s(&out), "--jobs", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("point 0 (") && said.contains("already finished"),
+        "{said}"
+    );
+    assert!(
+        said.contains("4 of 4 points finished (2 run now, 2 before)"),
+        "{said}"
+    );
+    assert_eq!(std::fs::read(p2.join("summary.json")).unwrap(), before);
+    assert_eq!(
+        std::fs::metadata(p2.join("summary.json"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        stamp
+    );
+    let o = bagnold(&["collect", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // One row per point, in point order; each number is the point's summary value.
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..5],
+        [
+            "point",
+            "drive.shear_velocity_m_per_s",
+            "drive.sigma_n_pa",
+            "void_ratio",
+            "void_ratio_stderr"
+        ]
+    );
+    assert_eq!(header.last(), Some(&"stop_reason"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row[0], k.to_string());
+        let summary = json(&out.join(format!("point-{k}/summary.json")));
+        for col in [
+            "void_ratio",
+            "void_ratio_stderr",
+            "gamma_dot_d_m_per_s",
+            "inertial_number",
+            "stress_ratio",
+            "sigma_n_pa",
+            "sigma_n_pa_stderr",
+        ] {
+            let i = header.iter().position(|h| *h == col).unwrap();
+            let got: f64 = row[i].parse().unwrap();
+            assert_eq!(got, summary[col].as_f64().unwrap(), "point {k} {col}");
+        }
+        // γ̇d's error is γ̇'s times d, exactly.
+        let i = header
+            .iter()
+            .position(|h| *h == "gamma_dot_d_m_per_s_stderr")
+            .unwrap();
+        let want =
+            summary["shear_rate_per_s_stderr"].as_f64().unwrap() * summary["d_m"].as_f64().unwrap();
+        assert_eq!(row[i].parse::<f64>().unwrap(), want, "point {k}");
+        assert_eq!(row.last(), Some(&summary["stop_reason"].as_str().unwrap()));
+    }
+    assert_eq!(rows[3][1..3], ["4", "2000.0"]);
+    let merged = json(&out.join("sweep.json"));
+    assert_eq!(merged["points"], 4);
+    assert_eq!(merged["finished"].as_array().unwrap().len(), 4);
+    assert!(merged["missing"].as_array().unwrap().is_empty());
+    assert!(merged["failed"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn a_killed_point_is_run_again_to_the_same_results() {
+    let (d, p) = profile("[sweep]\n\"drive.sigma_n_pa\" = [950.0, 2000.0]\n");
+    let out = d.path().join("out");
+    let o = bagnold(&["sweep", s(&p), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let first = json(&out.join("point-1/summary.json"));
+    // As a kill during the final writes leaves it: files, and no manifest.
+    std::fs::remove_file(out.join("point-1/manifest.json")).unwrap();
+    let o = bagnold(&["collect", s(&out)]);
+    assert_eq!(o.status.code(), Some(4), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("started, not finished"),
+        "{}",
+        text(&o)
+    );
+    let o = bagnold(&["sweep", s(&p), "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("(1 run now, 1 before)"), "{said}");
+    let again = json(&out.join("point-1/summary.json"));
+    // The same run, bit for bit (the determinism tests' promise); only the clock differs.
+    for (key, v) in first.as_object().unwrap() {
+        if key != "wall_s" && key != "particle_steps_per_s" {
+            assert_eq!(&again[key], v, "{key}");
+        }
+    }
+    assert!(out.join("point-1/manifest.json").is_file());
+}
+
+#[test]
+fn bad_points_and_folders_are_refused_before_anything_is_written() {
+    let (d, p) = profile(TWO_BY_TWO);
+    let out = d.path().join("out");
+    let o = bagnold(&["sweep", s(&p), "--point", "4", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("invalid --point = 4: allowed a point of this sweep: 0 to 3"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // A bad value is refused naming the point, its values, the key and the range.
+    let (d2, bad) = profile("[sweep]\n\"drive.sigma_n_pa\" = [950.0, -5.0]\n");
+    let o = bagnold(&["sweep", s(&bad), "--out", s(&d2.path().join("out"))]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(
+            "sweep point 1 of 2 (drive.sigma_n_pa=-5.0): invalid drive.sigma_n_pa = -5: \
+             allowed a finite stress > 0 Pa"
+        ),
+        "{err}"
+    );
+    assert!(!d2.path().join("out").exists());
+    // A folder holding another sweep's points is not mixed into.
+    let o = bagnold(&["sweep", s(&p), "--point", "0", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let (_d3, other) = profile("[sweep]\n\"drive.sigma_n_pa\" = [950.0, 3000.0]\n");
+    let o = bagnold(&["sweep", s(&other), "--point", "0", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("holds another sweep's points"),
+        "{}",
+        text(&o)
+    );
+    // A folder that is no sweep's.
+    let o = bagnold(&["collect", s(d.path())]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is not a sweep folder"));
+}
+
+#[test]
+fn a_failed_point_leaves_its_error_and_collect_reports_it() {
+    // An overlap limit of 1e-9 of the radius: the first real contact stops the run.
+    let (d, p) = profile("[sweep]\n\"time.max_overlap_ratio\" = [0.1, 1e-9]\n");
+    let out = d.path().join("out");
+    let o = bagnold(&["sweep", s(&p), "--point", "1", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    let record = json(&out.join("point-1/error.json"));
+    assert_eq!(record["exit_code"], 3);
+    assert_eq!(record["overrides"][0], "time.max_overlap_ratio=1e-9");
+    assert!(
+        record["error"]
+            .as_str()
+            .unwrap()
+            .starts_with("simulation unstable"),
+        "{record}"
+    );
+    assert!(!out.join("point-1/manifest.json").exists());
+    let o = bagnold(&["sweep", s(&p), "--point", "0", "--out", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let o = bagnold(&["collect", s(&out)]);
+    assert_eq!(o.status.code(), Some(4), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("failed: point 1 (time.max_overlap_ratio=1e-9): simulation unstable"),
+        "{said}"
+    );
+    assert!(said.contains("(exit 3)"), "{said}");
+    let merged = json(&out.join("sweep.json"));
+    assert_eq!(merged["failed"][0]["point"], 1);
+    assert_eq!(merged["finished"].as_array().unwrap().len(), 1);
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+}
