@@ -12,7 +12,9 @@
 //!   whose manifest is missing (a killed run), bit for bit the same results;
 //! - `collect` writes one row per finished point whose numbers are the point's
 //!   `summary.json` values exactly, lists missing and failed points (a failed point's
-//!   error from its `error.json`), and exits 4 unless every point finished.
+//!   error from its `error.json`), and exits 4 unless every point finished;
+//! - the shipped sweeps (`profiles/sweeps/`) validate, and Figure 4's has the paper plan's
+//!   Bagnold line V = 118 m/s × √(σn / 25 kPa) on its diagonal (to the 0.1 m/s written).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -307,4 +309,33 @@ fn a_failed_point_leaves_its_error_and_collect_reports_it() {
     assert_eq!(merged["finished"].as_array().unwrap().len(), 1);
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "{csv}");
+}
+
+#[test]
+fn shipped_sweeps_validate_and_figure4s_diagonal_is_the_papers_bagnold_line() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/sweeps");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            bagnold::shear::sweep::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+    let fig4 = bagnold::shear::sweep::load(&dir.join("figure4.toml")).unwrap();
+    assert_eq!(fig4.points.len(), 16);
+    // The paper plan's V = 118 m/s × √(σn / 25 kPa) (src/paper/plan.rs), written to 0.1 m/s.
+    for k in [0, 5, 10, 15] {
+        let d = &fig4.points[k].profile.drive;
+        let v = 118.0 * (d.sigma_n_pa / 25_000.0).sqrt();
+        assert!(
+            (d.shear_velocity_m_per_s - v).abs() <= 0.05,
+            "point {k}: V {} against {v}",
+            d.shear_velocity_m_per_s
+        );
+    }
+    let stresses: Vec<f64> = fig4.points[..4]
+        .iter()
+        .map(|p| p.profile.drive.sigma_n_pa)
+        .collect();
+    assert_eq!(stresses, [1000.0, 5000.0, 25000.0, 75000.0]);
 }

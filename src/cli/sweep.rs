@@ -11,7 +11,7 @@ use bagnold::shear::sweep::{self, Point};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A profile with a [sweep] table, e.g. profiles/sweep-figure4.toml.
+    /// A profile with a [sweep] table, e.g. profiles/sweeps/figure4.toml.
     profile: PathBuf,
     /// Print the points, one a line (K, then its key=value overrides), and their count.
     #[arg(long, conflicts_with_all = ["count", "point", "out", "jobs", "threads"])]
