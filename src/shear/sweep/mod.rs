@@ -44,7 +44,7 @@ pub const MAX_POINTS: usize = 100_000;
 pub enum SweepError {
     /// The file cannot be read or is not TOML.
     #[error(transparent)]
-    Profile(ProfileError),
+    Profile(Box<ProfileError>),
     /// The profile has no `[sweep]` table.
     #[error("sweep error: the profile declares no [sweep] table (e.g. [sweep] \"drive.sigma_n_pa\" = [950.0, 25000.0]); `bagnold run` runs a profile without one")]
     NoSweep,
@@ -77,7 +77,7 @@ pub enum SweepError {
         point: usize,
         count: usize,
         label: String,
-        source: ProfileError,
+        source: Box<ProfileError>,
     },
 }
 
@@ -124,19 +124,22 @@ pub struct Sweep {
 /// error names the file.
 pub fn load(path: &Path) -> Result<Sweep, SweepError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
-        SweepError::Profile(ProfileError::Io {
+        SweepError::Profile(Box::new(ProfileError::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
-        })
+        }))
     })?;
     parse(&text).map_err(|e| match e {
-        SweepError::Profile(ProfileError::Syntax {
-            path: None,
-            message,
-        }) => SweepError::Profile(ProfileError::Syntax {
-            path: Some(path.to_path_buf()),
-            message,
-        }),
+        SweepError::Profile(inner) => SweepError::Profile(Box::new(match *inner {
+            ProfileError::Syntax {
+                path: None,
+                message,
+            } => ProfileError::Syntax {
+                path: Some(path.to_path_buf()),
+                message,
+            },
+            other => other,
+        })),
         other => other,
     })
 }
@@ -144,10 +147,10 @@ pub fn load(path: &Path) -> Result<Sweep, SweepError> {
 /// The sweep a profile's text declares, every point resolved and validated.
 pub fn parse(text: &str) -> Result<Sweep, SweepError> {
     let mut table: Table = toml::from_str(text).map_err(|e| {
-        SweepError::Profile(ProfileError::Syntax {
+        SweepError::Profile(Box::new(ProfileError::Syntax {
             path: None,
             message: e.to_string().trim_end().to_string(),
-        })
+        }))
     })?;
     let lists = match table.remove(SWEEP_TABLE) {
         None => return Err(SweepError::NoSweep),
@@ -198,7 +201,7 @@ pub fn parse(text: &str) -> Result<Sweep, SweepError> {
                     point: index,
                     count,
                     label: overrides.join(" "),
-                    source,
+                    source: Box::new(source),
                 })?;
             Ok(Point {
                 index,
@@ -213,7 +216,7 @@ pub fn parse(text: &str) -> Result<Sweep, SweepError> {
 
 /// The values of point `index`: its digits in the mixed radix of the list lengths, the
 /// last list varying fastest.
-fn digits<'l>(mut index: usize, lists: &'l [Vec<Value>]) -> Vec<&'l Value> {
+fn digits(mut index: usize, lists: &[Vec<Value>]) -> Vec<&Value> {
     let mut chosen: Vec<&Value> = lists
         .iter()
         .rev()
