@@ -9,7 +9,8 @@
 //!   an out-of-range K, a bad swept value or another sweep's folder is refused with exit 2
 //!   before anything is written;
 //! - running all points skips the finished ones (their files untouched) and reruns one
-//!   whose manifest is missing (a killed run), bit for bit the same results;
+//!   whose manifest is missing (a killed run), bit for bit the same results; a sweep
+//!   killed by SIGTERM mid-run (exit 130) continues where it stopped when run again;
 //! - `collect` writes one row per finished point whose numbers are the point's
 //!   `summary.json` values exactly, lists missing and failed points (a failed point's
 //!   error from its `error.json`), and exits 4 unless every point finished;
@@ -338,4 +339,61 @@ fn shipped_sweeps_validate_and_figure4s_diagonal_is_the_papers_bagnold_line() {
         .map(|p| p.profile.drive.sigma_n_pa)
         .collect();
     assert_eq!(stresses, [1000.0, 5000.0, 25000.0, 75000.0]);
+}
+
+#[test]
+fn a_sweep_killed_mid_run_continues_where_it_stopped() {
+    // Three points of about 0.7 s of CPU each (strain 8), one at a time.
+    let (d, p) = profile(
+        "[sweep]\n\"drive.sigma_n_pa\" = [950.0, 1500.0, 2000.0]\n\"measure.max_strain\" = [8.0]\n",
+    );
+    let out = d.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(["sweep", s(&p), "--out", s(&out), "--jobs", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = out.join("point-0/manifest.json");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !first.exists() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "point 0 never finished"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    assert!(
+        !out.join("point-2/manifest.json").exists(),
+        "the sweep ended before it was killed"
+    );
+    let kept = std::fs::read(out.join("point-0/summary.json")).unwrap();
+    let o = bagnold(&["sweep", s(&p), "--out", s(&out), "--jobs", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("3 of 3 points finished"), "{said}");
+    assert!(
+        said.contains("point 0 (drive.sigma_n_pa=950.0 measure.max_strain=8.0): already finished"),
+        "{said}"
+    );
+    assert_eq!(
+        std::fs::read(out.join("point-0/summary.json")).unwrap(),
+        kept
+    );
+    // No temporary file of the killed writer is left in any point.
+    for k in 0..3 {
+        for e in std::fs::read_dir(out.join(format!("point-{k}"))).unwrap() {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            assert!(!name.starts_with(".bagnold-"), "point-{k}/{name}");
+        }
+    }
+    let o = bagnold(&["collect", s(&out)]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }
