@@ -16,7 +16,8 @@ say() { echo "ci-slurm: $*"; }
 fail() { echo "ci-slurm: $*" >&2; exit 1; }
 
 [[ $(id -u) == 0 ]] || fail "needs root (it installs packages and starts munged, slurmctld, slurmd)"
-[[ -x $bagnold ]] || cargo build --release
+# Always build: a binary left from another checkout may lack `sweep` (a no-op when fresh).
+[[ -n ${BAGNOLD:-} ]] || cargo build --release
 [[ -x $bagnold ]] || fail "no bagnold binary at $bagnold"
 
 if ! command -v sbatch >/dev/null || [[ ! -x /usr/sbin/slurmctld || ! -x /usr/sbin/munged ]]; then
