@@ -283,7 +283,8 @@ fn run_into(
     let mut results = ResultSet::open(here)?;
     let mut cell = ShearCell::new(&p.profile.cell_spec())?;
     let settings = p.profile.run_settings();
-    let particles = cell.sim.particles.len();
+    // The profile's count is the cell's, platforms included.
+    let particles = p.profile.cell.particles;
     let (summary, samples) = run_in(threads, particles, || {
         run_to_steady(&mut cell, &settings, |s, _| on_strain(s.strain))
     })?;
