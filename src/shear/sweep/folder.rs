@@ -313,6 +313,9 @@ pub fn run_all(
     jobs: usize,
     on_done: impl Fn(&Point, &Result<Outcome>) + Sync,
 ) -> Vec<Result<Outcome>> {
+    // Plain threads taking the next point, not a rayon pool: each point installs its own
+    // one-thread pool (`threads::run_in`), and a rayon worker waiting on another pool's
+    // `install` steals more points meanwhile, running more than `jobs` at once.
     let n = sweep.points.len();
     let next = AtomicUsize::new(0);
     let outcomes: Mutex<Vec<Option<Result<Outcome>>>> = Mutex::new((0..n).map(|_| None).collect());

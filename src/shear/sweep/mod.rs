@@ -18,9 +18,10 @@
 //! validated before anything runs: a bad value is refused naming the point, its values,
 //! the key and the allowed range.
 //!
-//! One job per file: this one the sweep's definition and its points, [`folder`] a sweep's
-//! output folder (its plan, a folder per point, running points), [`collect`] merging the
-//! finished points into one table.
+//! One job per file: this one the sweep's definition and its points,
+//! [`folder`](crate::shear::sweep::folder) a sweep's output folder (its plan, a folder per
+//! point, running points), [`collect`](crate::shear::sweep::collect) merging the finished
+//! points into one table.
 
 pub mod collect;
 pub mod folder;
