@@ -43,7 +43,15 @@ stop_daemons() {
     done
 }
 work=$(mktemp -d /tmp/bagnold-ci-slurm.XXXXXX)
-cleanup() { stop_daemons; rm -rf "$work"; }
+# A task still running (sbatch timed out) is cancelled before its daemons stop.
+cleanup() {
+    if [[ -s /run/slurmctld.pid ]] && squeue -h -n bagnold-ci-slurm 2>/dev/null | grep -q .; then
+        scancel --name=bagnold-ci-slurm 2>/dev/null || true
+        sleep 2
+    fi
+    stop_daemons
+    rm -rf "$work"
+}
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 stop_daemons
