@@ -9,3 +9,7 @@ pub mod profile;
 pub mod run;
 pub mod target;
 pub mod threads;
+
+/// Sweeps: a profile's `[sweep]` lists of values, its points, their folders and the merge of
+/// their results (`bagnold sweep`, `bagnold collect`).
+pub mod sweep;
