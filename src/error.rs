@@ -30,6 +30,10 @@ pub enum Error {
     /// its largest strain, a target search out of trials).
     #[error("not converged: {0}")]
     NotConverged(String),
+    /// A run stopped on SIGINT or SIGTERM, its checkpoint written: where it stopped and
+    /// how to continue.
+    #[error("interrupted at {0}")]
+    Interrupted(String),
     /// A structured error of another part of the crate, with what was being done.
     #[error("{context}: {source}")]
     Caused {
@@ -69,6 +73,8 @@ pub mod exit {
     pub const NOT_CONVERGED: i32 = 4;
     /// A file could not be read or written.
     pub const IO: i32 = 5;
+    /// Interrupted by SIGINT or SIGTERM (128 + SIGINT, the shell's convention).
+    pub const INTERRUPTED: i32 = 130;
 }
 
 impl Error {
@@ -79,6 +85,7 @@ impl Error {
             Error::Unstable(_) => exit::UNSTABLE,
             Error::NotConverged(_) => exit::NOT_CONVERGED,
             Error::Io(_) => exit::IO,
+            Error::Interrupted(_) => exit::INTERRUPTED,
         }
     }
 }

@@ -46,7 +46,7 @@ pub const MANIFEST: &str = "manifest.json";
 
 /// Temporary files of [`write_atomic`] start with this; leftovers of a killed writer are
 /// removed when a result set next opens the folder.
-const TMP_PREFIX: &str = ".bagnold-";
+pub(crate) const TMP_PREFIX: &str = ".bagnold-";
 
 /// One run's result files in one folder (see the module doc).
 #[derive(Debug)]

@@ -53,11 +53,21 @@ pub fn at(place: String) {
     *WHERE.lock().unwrap_or_else(|e| e.into_inner()) = place;
 }
 
-/// On SIGINT or SIGTERM: say where the command stopped, and exit 130. Result files are
-/// written atomically and a run's set is complete only with its manifest.json, so nothing
-/// half-written is left to be mistaken for a result.
+/// Where the command is now (see [`at`]).
+pub fn place() -> String {
+    WHERE.lock().map(|w| w.clone()).unwrap_or_default()
+}
+
+/// On SIGINT or SIGTERM: a command that checkpoints (`run`, `paper`) is asked to stop
+/// after its current step, to write its checkpoint and say where it stopped (exit 130);
+/// any other, or on a second signal, say where the command stopped and exit 130. Result
+/// files are written atomically and a run's set is complete only with its manifest.json,
+/// so nothing half-written is left to be mistaken for a result.
 fn on_interrupt() {
-    let place = WHERE.lock().map(|w| w.clone()).unwrap_or_default();
+    if bagnold::shear::checkpoint::request_stop() {
+        return;
+    }
+    let place = place();
     eprintln!(
         "bagnold: interrupted{}; the results of the interrupted run were not written (a \
          result folder is complete only with its manifest.json)",

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::shear::run::{run_to_steady, timeseries_csv};
+use bagnold::shear::checkpoint::{self, Checkpointer};
+use bagnold::shear::profile::Profile;
+use bagnold::shear::run::{run_from, timeseries_csv, RunState};
 use bagnold::shear::threads::run_in;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -15,7 +17,8 @@ const CLOSURE_WARN: f64 = 0.05;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The run profile (TOML), e.g. profiles/table2-a.toml.
-    profile: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    profile: Option<PathBuf>,
     /// Output folder (default: out/<profile name>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -27,21 +30,42 @@ pub struct Args {
     /// run executes in a pool of this size.
     #[arg(long)]
     threads: Option<usize>,
+    /// Continue the run whose output folder is DIR from its checkpoint (DIR/checkpoint.bagnold),
+    /// with the profile stored in it; the results are those of a run never interrupted.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["profile", "out", "set"])]
+    resume: Option<PathBuf>,
 }
 
+/// What a run's checkpoint holds besides the cell and the run's state.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RunContext {
+    name: String,
+    /// The resolved profile, as `profile.toml` holds it.
+    profile_toml: String,
+}
+
+/// The checkpoint's payload kind for a `bagnold run`.
+const KIND: &str = "run";
+
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let profile = bagnold::shear::profile::load(&a.profile, &a.set)?;
-    let name = profile.name.clone().unwrap_or_else(|| {
-        a.profile
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "run".into())
-    });
-    let folder = bagnold::shear::profile::folder_name(&name);
-    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(folder));
+    let (profile, name, out, mut cell, mut state) = match &a.resume {
+        Some(dir) => resumed(dir)?,
+        None => fresh(&a)?,
+    };
     let settings = profile.run_settings();
     let mut results = ResultSet::open(&out)?;
-    let mut cell = ShearCell::new(&profile.cell_spec())?;
+    // Withdraw an old manifest and a killed writer's temporaries before the first
+    // checkpoint lands in the folder.
+    results.start()?;
+    let mut checkpoints = Checkpointer::new(
+        out.join(checkpoint::FILE),
+        KIND,
+        RunContext {
+            name: name.clone(),
+            profile_toml: profile.to_toml_string(),
+        },
+        (&profile.checkpoint).into(),
+    );
     let bar = if profile.output.progress {
         ProgressBar::new(1000)
     } else {
@@ -56,38 +80,60 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     super::at(format!(
-        "{name}: strain 0 of at most {:.1}",
-        settings.max_strain
+        "{name}: strain {:.2} of at most {:.1}",
+        cell.strain, settings.max_strain
     ));
-    let (summary, samples) = run_in(a.threads, particles, || {
-        run_to_steady(&mut cell, &settings, |s, p| {
-            super::at(format!(
-                "{name}: strain {:.2} of at most {:.1} ({})",
-                s.strain,
-                p.max_strain,
-                if p.steady { "steady" } else { "transient" }
-            ));
-            bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
-            bar.set_message(format!(
-                "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
-                s.strain,
-                if p.steady { "steady" } else { "transient" },
-                p.void_ratio,
-                p.shear_rate_per_s,
-                p.rel_err_shear_rate,
-                p.rel_err_void_ratio
-            ));
-        })
+    let watch = checkpoint::watch();
+    let summary = run_in(a.threads, particles, || {
+        run_from(
+            &mut cell,
+            &settings,
+            &mut state,
+            |c, s| checkpoints.after_step(c, s),
+            |s, p| {
+                super::at(format!(
+                    "{name}: strain {:.2} of at most {:.1} ({})",
+                    s.strain,
+                    p.max_strain,
+                    if p.steady { "steady" } else { "transient" }
+                ));
+                bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
+                bar.set_message(format!(
+                    "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
+                    s.strain,
+                    if p.steady { "steady" } else { "transient" },
+                    p.void_ratio,
+                    p.shear_rate_per_s,
+                    p.rel_err_shear_rate,
+                    p.rel_err_void_ratio
+                ));
+            },
+        )
     })?;
+    drop(watch);
     bar.finish_and_clear();
+    let samples = &state.samples;
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
     results.write("summary.json", json.as_bytes())?;
     if profile.output.timeseries {
-        results.write("timeseries.csv", timeseries_csv(&samples).as_bytes())?;
+        results.write("timeseries.csv", timeseries_csv(samples).as_bytes())?;
     }
     results.write("profile.toml", profile.to_toml_string().as_bytes())?;
+    if summary.stop_reason == "interrupted" {
+        // The set stays without its manifest: incomplete, to be continued.
+        return Err(bagnold::Error::Interrupted(format!(
+            "{}; checkpoint {} and the partial summary written; continue with \
+             `bagnold run --resume {}`",
+            super::place(),
+            checkpoints.path().display(),
+            out.display()
+        )));
+    }
     results.finish()?;
+    // A finished run needs no checkpoint (killed before this line, a resume finishes
+    // again from it, to the same results).
+    checkpoint::remove(checkpoints.path())?;
     println!(
         "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
          (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \
@@ -133,4 +179,59 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         )));
     }
     Ok(())
+}
+
+type Start = (Profile, String, PathBuf, ShearCell, RunState);
+
+/// A new run of the profile: refused if its folder holds an unfinished run's checkpoint.
+fn fresh(a: &Args) -> bagnold::Result<Start> {
+    let path = a
+        .profile
+        .as_ref()
+        .expect("clap requires PROFILE without --resume");
+    let profile = bagnold::shear::profile::load(path, &a.set)?;
+    let name = profile.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into())
+    });
+    let folder = bagnold::shear::profile::folder_name(&name);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(folder));
+    let ckpt = out.join(checkpoint::FILE);
+    if ckpt.exists() {
+        return Err(bagnold::Error::Config(format!(
+            "{} holds the checkpoint of an unfinished run ({}): continue it with `bagnold run \
+             --resume {}`, or remove the file to start afresh",
+            out.display(),
+            ckpt.display(),
+            out.display()
+        )));
+    }
+    let cell = ShearCell::new(&profile.cell_spec())?;
+    let state = RunState::new(&cell, &profile.run_settings());
+    Ok((profile, name, out, cell, state))
+}
+
+/// The run whose checkpoint is in `dir`, as it was when the checkpoint was written.
+fn resumed(dir: &std::path::Path) -> bagnold::Result<Start> {
+    let path = dir.join(checkpoint::FILE);
+    if !path.exists() {
+        let done = dir.join(bagnold::io::MANIFEST).exists();
+        return Err(bagnold::Error::Io(format!(
+            "--resume {}: no checkpoint {} to continue from{}",
+            dir.display(),
+            path.display(),
+            if done {
+                " (the run there is complete: its manifest.json is written)"
+            } else {
+                ""
+            }
+        )));
+    }
+    let p: checkpoint::Payload<RunContext> = checkpoint::read_run(&path, KIND)?;
+    let profile = bagnold::shear::profile::parse(&p.context.profile_toml, &[])?;
+    Ok((profile, p.context.name, dir.to_path_buf(), p.cell, p.state))
 }

@@ -3,7 +3,7 @@
 use crate::engine::real::{Real, V3};
 use crate::error::{Error, Result};
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Domain {
     pub lo: [f64; 3],
     pub hi: [f64; 3],

@@ -13,7 +13,7 @@ use crate::engine::store::Vec3Cols;
 
 /// History columns aligned with a list of contacts (neighbour pairs, or particles for a
 /// wall).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HistoryCols {
     pub shear: Vec3Cols,
     pub ks: Vec<f64>,
@@ -66,7 +66,7 @@ impl HistoryCols {
 /// The contact history of the neighbour pairs: `states[c]` belongs to pair `pairs[c]`
 /// (indices into the list, ascending; the shear force on the pair's `i`), followed by one
 /// zero entry that pairs without history point at. Pairs not listed have none.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct PairHistory {
     pub pairs: Vec<u32>,
     pub states: HistoryCols,

@@ -13,7 +13,7 @@
 use crate::engine::real::dot;
 
 /// Three columns, one per Cartesian component.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Vec3Cols {
     pub x: Vec<f64>,
     pub y: Vec<f64>,
@@ -79,7 +79,7 @@ impl Vec3Cols {
 }
 
 /// How a particle moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum Kind {
     /// Integrated from the forces on it.
@@ -90,7 +90,7 @@ pub enum Kind {
 }
 
 /// Per-particle data the step loop touches every step.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Hot {
     pub pos: Vec3Cols,
     pub vel: Vec3Cols,
@@ -104,7 +104,7 @@ pub struct Hot {
 }
 
 /// Per-particle data that changes rarely.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cold {
     pub radius: Vec<f64>,
     pub mass: Vec<f64>,
@@ -122,7 +122,7 @@ pub struct Cold {
 }
 
 /// The particle store. Indices are positions in the current order; `cold.id` is stable.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     pub hot: Hot,
     pub cold: Cold,

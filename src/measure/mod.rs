@@ -6,7 +6,7 @@ pub mod batch_means;
 pub mod geometry;
 pub mod velocity_gradient;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::engine::real::dot;
 use crate::error::{Error, Result};
@@ -22,7 +22,7 @@ pub struct MeasurementSphere {
 /// Where to put the sphere: fixed in units of d, or (each `None`) the default, centred in
 /// the cell at mid-height and as large as stays clear of both platforms' particles and
 /// of its own periodic images.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpherePlacement {
     pub center_d: Option<[f64; 3]>,
     pub radius_d: Option<f64>,
@@ -54,7 +54,7 @@ impl SpherePlacement {
 }
 
 /// One measurement. Stresses are compression positive (Pa), `stress[i][j]` = σ_ij.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Sample {
     pub time_s: f64,
     pub strain: f64,

@@ -1,9 +1,10 @@
 //! Runs of the plane-shear cell: run profiles ([`profile`]), the run to a steady state
 //! ([`run`]), the search for a target void ratio ([`target`]) and the benchmark scenes
-//! ([`mod@bench`]), a cell as a LAMMPS data file ([`export`]), and the thread pool a run
-//! executes in ([`threads`]).
+//! ([`mod@bench`]), a cell as a LAMMPS data file ([`export`]), the thread pool a run
+//! executes in ([`threads`]), and checkpoints to resume a run from ([`checkpoint`]).
 
 pub mod bench;
+pub mod checkpoint;
 pub mod export;
 pub mod profile;
 pub mod run;

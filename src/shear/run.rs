@@ -26,7 +26,7 @@ use crate::scene::shear_cell::ShearCell;
 /// of strain can pass the trend test by chance while the lid is still settling.
 pub const MIN_WINDOW_STRAIN: f64 = 2.0;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunSettings {
     pub sample_every_strain: f64,
     pub min_strain: f64,
@@ -112,7 +112,7 @@ pub struct Progress {
 }
 
 /// Energy ledger snapshot for the audit of the steady window.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Audit {
     energy: f64,
     work_in: f64,
@@ -143,64 +143,95 @@ fn mean_err(xs: &[f64], batches: usize) -> (f64, f64) {
     }
 }
 
-/// Run the cell to a steady answer. `on_sample` sees every sample (for time series and
-/// progress display).
-pub fn run_to_steady(
-    cell: &mut ShearCell,
-    settings: &RunSettings,
-    mut on_sample: impl FnMut(&Sample, &Progress),
-) -> Result<(Summary, Vec<Sample>)> {
-    if settings.batches < 4 {
-        return Err(Error::invalid("measure.batches", settings.batches, ">= 4"));
+/// Everything a run carries from one step to the next besides the cell: the samples so
+/// far, the steady window, the strain of the next sample, the energy audit at the
+/// window's start. With the cell it is the whole state of a run, which a checkpoint
+/// holds ([`crate::shear::checkpoint`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunState {
+    /// The samples so far (the time series).
+    pub samples: Vec<Sample>,
+    /// Index of the steady window's first sample.
+    start: Option<usize>,
+    window_audit: Option<Audit>,
+    steady: bool,
+    /// Strain of the next sample.
+    next: f64,
+    max_overlap: f64,
+    /// The step count the run started at, and the wall time of its earlier sessions (s):
+    /// only for the summary's timing fields.
+    steps0: u64,
+    wall_s_before: f64,
+    #[serde(skip)]
+    session: Option<std::time::Instant>,
+}
+
+impl RunState {
+    /// A run starting from the cell's state now.
+    pub fn new(cell: &ShearCell, settings: &RunSettings) -> Self {
+        Self {
+            samples: Vec::new(),
+            start: None,
+            window_audit: None,
+            steady: false,
+            next: cell.strain + settings.sample_every_strain,
+            max_overlap: 0.0,
+            steps0: cell.sim.steps,
+            wall_s_before: 0.0,
+            session: None,
+        }
     }
-    let wall = std::time::Instant::now();
-    let steps0 = cell.sim.steps;
-    let criteria = SteadyStateCriteria::default();
-    let mut samples: Vec<Sample> = Vec::new();
-    let mut start: Option<usize> = None;
-    let mut window_audit: Option<Audit> = None;
-    let mut steady = false;
-    let mut next = cell.strain + settings.sample_every_strain;
-    let stop_reason;
-    let mut max_overlap = 0.0f64;
-    loop {
-        cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= next;
-        cell.step()?;
-        if start.is_some() {
-            max_overlap = max_overlap.max(cell.sim.stats.max_overlap_ratio);
-        }
-        if !cell.sim.record_contacts {
-            continue;
-        }
-        next += settings.sample_every_strain;
+
+    /// Wall time of the run so far, over all its sessions (s).
+    pub fn wall_s(&self) -> f64 {
+        self.wall_s_before + self.session.map_or(0.0, |t| t.elapsed().as_secs_f64())
+    }
+
+    /// Move this session's wall time into the stored total (before a checkpoint).
+    pub fn bank_wall_time(&mut self) {
+        self.wall_s_before = self.wall_s();
+        self.session = self.session.map(|_| std::time::Instant::now());
+    }
+
+    /// Take a sample now (the last step recorded its contacts), update the window, and
+    /// say whether the stopping rule is met.
+    fn sample_now(
+        &mut self,
+        cell: &ShearCell,
+        settings: &RunSettings,
+        on_sample: &mut impl FnMut(&Sample, &Progress),
+    ) -> Result<Option<&'static str>> {
+        let criteria = SteadyStateCriteria::default();
+        let samples = &mut self.samples;
+        self.next += settings.sample_every_strain;
         let sphere = settings.sphere.resolve(cell);
         let s = sample(cell, &sphere)?;
         samples.push(s);
         let k = samples.len() - 1;
-        if start.is_none() && s.strain >= settings.min_strain {
-            start = Some(k);
-            window_audit = Some(audit(cell));
+        if self.start.is_none() && s.strain >= settings.min_strain {
+            self.start = Some(k);
+            self.window_audit = Some(audit(cell));
         }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
-        if let Some(k0) = start {
+        if let Some(k0) = self.start {
             let w = &samples[k0..];
             let g: Vec<f64> = w.iter().map(|s| s.shear_rate_per_s).collect();
             let e: Vec<f64> = w.iter().map(|s| s.void_ratio).collect();
             let lid: Vec<f64> = w.iter().map(|s| s.lid_stress_pa).collect();
-            steady = [&g, &e, &lid]
+            self.steady = [&g, &e, &lid]
                 .iter()
                 .all(|x| batch_means::transient_ended(x, &criteria));
             // Drop the first tenth of the window while it fails the trend test, but keep at
             // least the later half of the run since min_strain: a long run must not be
             // trimmed down to a few strain units that pass by being short.
             let keep_from = 0.5 * (settings.min_strain + s.strain);
-            if !steady
+            if !self.steady
                 && w.len() >= 2 * criteria.n_batches
                 && k.is_multiple_of(10)
                 && samples[k0 + w.len() / 10].strain <= keep_from
             {
-                start = Some(k0 + w.len() / 10);
-                window_audit = Some(audit(cell));
+                self.start = Some(k0 + w.len() / 10);
+                self.window_audit = Some(audit(cell));
             }
             let (gm, ge) = mean_err(&g, settings.batches);
             let (em, ee) = mean_err(&e, settings.batches);
@@ -212,29 +243,97 @@ pub fn run_to_steady(
             &Progress {
                 strain: cell.strain,
                 max_strain: settings.max_strain,
-                steady,
+                steady: self.steady,
                 rel_err_shear_rate: rel_g,
                 rel_err_void_ratio: rel_e,
                 void_ratio: s.void_ratio,
                 shear_rate_per_s: s.shear_rate_per_s,
             },
         );
-        let span = start.map_or(0.0, |k0| s.strain - samples[k0].strain);
-        if steady
+        let span = self.start.map_or(0.0, |k0| s.strain - samples[k0].strain);
+        if self.steady
             && span >= MIN_WINDOW_STRAIN
             && rel_g < settings.tol_shear_rate_rel
             && rel_e < settings.tol_void_ratio_rel
         {
-            stop_reason = "converged";
-            break;
+            return Ok(Some("converged"));
         }
         if cell.strain >= settings.max_strain {
-            stop_reason = "max_strain";
-            break;
+            return Ok(Some("max_strain"));
         }
+        Ok(None)
     }
-    let k0 = start.unwrap_or(0);
-    let w = &samples[k0..];
+}
+
+/// What the caller's hook asks for after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    /// Stop now; the summary says `"stop_reason": "interrupted"`.
+    Stop,
+}
+
+/// Run the cell to a steady answer. `on_sample` sees every sample (for time series and
+/// progress display).
+pub fn run_to_steady(
+    cell: &mut ShearCell,
+    settings: &RunSettings,
+    on_sample: impl FnMut(&Sample, &Progress),
+) -> Result<(Summary, Vec<Sample>)> {
+    let mut state = RunState::new(cell, settings);
+    let summary = run_from(
+        cell,
+        settings,
+        &mut state,
+        |_, _| Ok(Control::Continue),
+        on_sample,
+    )?;
+    Ok((summary, state.samples))
+}
+
+/// Continue a run from `state` (a new [`RunState`], or one read from a checkpoint with
+/// its cell) to a steady answer. `after_step` sees the cell and the state after every
+/// step that did not end the run (a checkpoint is written there); when it returns
+/// [`Control::Stop`] the run ends with the summary so far. A run continued from a state
+/// ends as the run that state came from would have, bit for bit.
+pub fn run_from(
+    cell: &mut ShearCell,
+    settings: &RunSettings,
+    state: &mut RunState,
+    mut after_step: impl FnMut(&ShearCell, &mut RunState) -> Result<Control>,
+    mut on_sample: impl FnMut(&Sample, &Progress),
+) -> Result<Summary> {
+    if settings.batches < 4 {
+        return Err(Error::invalid("measure.batches", settings.batches, ">= 4"));
+    }
+    state.session = Some(std::time::Instant::now());
+    let stop_reason = loop {
+        cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= state.next;
+        cell.step()?;
+        if state.start.is_some() {
+            state.max_overlap = state.max_overlap.max(cell.sim.stats.max_overlap_ratio);
+        }
+        if cell.sim.record_contacts {
+            if let Some(reason) = state.sample_now(cell, settings, &mut on_sample)? {
+                break reason;
+            }
+        }
+        if after_step(cell, state)? == Control::Stop {
+            break "interrupted";
+        }
+    };
+    Ok(summarize(cell, settings, state, stop_reason))
+}
+
+/// The summary of a run from its state now.
+fn summarize(
+    cell: &ShearCell,
+    settings: &RunSettings,
+    state: &RunState,
+    stop_reason: &str,
+) -> Summary {
+    let k0 = state.start.unwrap_or(0);
+    let w = &state.samples[k0..];
     let col = |f: fn(&Sample) -> f64| -> Vec<f64> { w.iter().map(f).collect() };
     let b = settings.batches;
     let (sig, sig_e) = mean_err(&col(|s| s.sigma_n_pa), b);
@@ -244,7 +343,7 @@ pub fn run_to_steady(
     let (phi, _) = mean_err(&col(|s| s.solid_fraction), b);
     let (g, g_e) = mean_err(&col(|s| s.shear_rate_per_s), b);
     let (kin, _) = mean_err(&col(|s| s.stress_kinetic_pa[2][2]), b);
-    let a0 = window_audit.unwrap_or_else(|| audit(cell));
+    let a0 = state.window_audit.unwrap_or_else(|| audit(cell));
     let a1 = audit(cell);
     let work = a1.work_in - a0.work_in;
     let stiffness = a1.stiffness - a0.stiffness;
@@ -253,9 +352,9 @@ pub fn run_to_steady(
         / work.abs().max(f64::MIN_POSITIVE);
     let d = cell.spec.d_m;
     let rho = cell.spec.material.density_kg_m3;
-    let wall_s = wall.elapsed().as_secs_f64();
-    let steps = cell.sim.steps - steps0;
-    let summary = Summary {
+    let wall_s = state.wall_s();
+    let steps = cell.sim.steps - state.steps0;
+    Summary {
         sigma_n_pa: sig,
         sigma_n_pa_stderr: sig_e,
         sigma_n_target_pa: cell.target_sigma_pa,
@@ -274,7 +373,7 @@ pub fn run_to_steady(
         gamma_dot_d_m_per_s: g * d,
         inertial_number: g * d / (sig / rho).sqrt(),
         kinetic_stress_fraction: kin / sig,
-        max_overlap_ratio: max_overlap,
+        max_overlap_ratio: state.max_overlap,
         d_m: d,
         shear_velocity_m_per_s: cell.spec.shear_velocity_m_per_s,
         particles: cell.sim.particles.len(),
@@ -283,7 +382,7 @@ pub fn run_to_steady(
         strain: cell.strain,
         steady_from_strain: w.first().map_or(f64::NAN, |s| s.strain),
         samples_averaged: w.len(),
-        steady,
+        steady: state.steady,
         stop_reason: stop_reason.into(),
         energy_closure_rel: closure,
         energy_work_in_j: work,
@@ -292,8 +391,7 @@ pub fn run_to_steady(
         energy_mindlin_stiffness_j: stiffness,
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
-    };
-    Ok((summary, samples))
+    }
 }
 
 /// The time series of samples as CSV, one row per sample.

@@ -60,7 +60,7 @@ pub struct ContactOutput<R: Real = f64> {
 
 /// Which optional parts of the law a scene uses, fixed for a whole run so the pair loop
 /// is specialised once, outside the loop, and an unused part costs nothing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LawParts {
     pub friction: bool,
     pub damping: bool,

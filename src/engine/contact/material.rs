@@ -31,6 +31,34 @@ pub enum Damping {
     SeedFormula { stiffness: DampingStiffness },
 }
 
+/// [`Damping`] in a checkpoint: the `mode`-tagged form of its own serde needs a
+/// self-describing format, which a checkpoint's binary payload is not.
+mod damping_untagged {
+    use super::{Damping, DampingStiffness};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    enum Plain {
+        Restitution,
+        SeedFormula(DampingStiffness),
+    }
+
+    pub(super) fn serialize<S: Serializer>(d: &Damping, s: S) -> Result<S::Ok, S::Error> {
+        match *d {
+            Damping::Restitution => Plain::Restitution,
+            Damping::SeedFormula { stiffness } => Plain::SeedFormula(stiffness),
+        }
+        .serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Damping, D::Error> {
+        Ok(match Plain::deserialize(d)? {
+            Plain::Restitution => Damping::Restitution,
+            Plain::SeedFormula(stiffness) => Damping::SeedFormula { stiffness },
+        })
+    }
+}
+
 impl Damping {
     /// Factor s in k_d = s E* √(R* δ).
     pub fn stiffness_factor(self) -> f64 {
@@ -55,13 +83,14 @@ impl Damping {
 }
 
 /// A material. The seed paper's Table 1 is [`Material::seed_polystyrene`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     pub young_pa: f64,
     pub poisson: f64,
     pub density_kg_m3: f64,
     pub friction: f64,
     pub restitution: f64,
+    #[serde(with = "damping_untagged")]
     pub damping: Damping,
     /// A rigid body (a wall): infinite modulus in the effective-moduli sums.
     pub rigid: bool,
@@ -121,7 +150,7 @@ impl Material {
 /// - Mindlin tangent shear stiffness (paper Eq. 2b): kt = `kt_coef` √(R* δ), `kt_coef` = 8 G*;
 /// - dashpots (paper Eq. 3c, C = 2β√(m k)): Cn = `gamma_n` √m* (R*δ)^{1/4} with
 ///   `gamma_n` = 2β√(s E*), Ct = `gamma_t` √m* (R*δ)^{1/4} with `gamma_t` = 2β√(8 G*).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairCoeffs {
     pub e_star: f64,
     pub g_star: f64,
@@ -186,7 +215,7 @@ impl PairCoeffs {
 }
 
 /// Pair coefficients for every ordered pair of materials.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairTable {
     n: usize,
     coeffs: Vec<Option<PairCoeffs>>,

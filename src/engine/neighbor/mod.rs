@@ -24,7 +24,7 @@ pub use rebuild::HorizontalFlow;
 use crate::engine::store::Vec3Cols;
 
 /// Half neighbour list with a Verlet skin.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
     pub skin: f64,
     pub i: Vec<u32>,

@@ -12,7 +12,7 @@ use crate::engine::store::Vec3Cols;
 /// An expected horizontal flow u(z) = u0 + g (z − z0) (x and y components only), e.g.
 /// the shear a cell's platforms impose. It changes only how often the list is rebuilt,
 /// never which pairs it holds (see [`NeighborList::needs_rebuild`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HorizontalFlow {
     pub u0: [f64; 2],
     pub z0: f64,

@@ -3,7 +3,7 @@
 use crate::engine::contact::hertz_mindlin::LawParts;
 
 /// Run-wide choices, fixed for a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimConfig {
     pub dt: f64,
     /// Verlet skin (m).

@@ -4,7 +4,7 @@
 use crate::engine::kernel::{lane, lane3, PairForces};
 
 /// Energy bookkeeping since the start of the run (J).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyLedger {
     /// Work done on the free particles by kinematic particles, walls and gravity.
     pub work_in: f64,
@@ -37,7 +37,7 @@ impl EnergyLedger {
 
 /// One contact as the measurement sees it: force on `i` at `point`, branch vector
 /// `branch` = x_i − x_j (minimum image). For a wall contact `j` is `u32::MAX - wall`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactRecord {
     pub i: u32,
     pub j: u32,
@@ -47,7 +47,7 @@ pub struct ContactRecord {
 }
 
 /// Per-step observations of the force pass.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StepStats {
     pub contacts: usize,
     pub max_overlap_ratio: f64,
@@ -108,7 +108,7 @@ impl StepStats {
 
 /// Wall time spent in each stage of the step since the start (s), from `Instant` timers
 /// around each stage (cheap next to a step: a few tens of ns each).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     /// Kicks and drift.
     pub integrate_s: f64,

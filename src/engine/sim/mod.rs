@@ -51,7 +51,7 @@ macro_rules! with_lanes {
     };
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     pub particles: Particles,
     pub domain: Domain,
@@ -64,9 +64,13 @@ pub struct Simulation {
     /// Contact history of the neighbour pairs that touched in the last force pass.
     hist: PairHistory,
     /// Scratch of the force passes: the touching pairs, where each finds its history in
-    /// `hist.states`, and the law's results.
+    /// `hist.states`, and the law's results. Each pass writes before it reads them, so a
+    /// checkpoint leaves them out.
+    #[serde(skip)]
     touching: Vec<u32>,
+    #[serde(skip)]
     hist_src: Vec<u32>,
+    #[serde(skip)]
     pair_out: PairForces,
     pub config: SimConfig,
     pub time: f64,
@@ -83,6 +87,8 @@ pub struct Simulation {
     kinematic: Vec<u32>,
     /// When set, the force pass fills `contacts`.
     pub record_contacts: bool,
+    /// Filled by the force pass when `record_contacts` is set (cleared by every pass).
+    #[serde(skip)]
     pub contacts: Vec<ContactRecord>,
     forces_valid: bool,
 }

@@ -7,7 +7,7 @@ use crate::engine::contact::hertz_mindlin::{hertz_mindlin, ContactInput, ShearSt
 use crate::engine::real::{add, cross, dot, scale, sub};
 
 /// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Wall {
     pub point: [f64; 3],
     pub normal: [f64; 3],

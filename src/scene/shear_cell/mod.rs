@@ -35,7 +35,7 @@ pub const BOTTOM: u16 = 1;
 pub const TOP: u16 = 2;
 
 /// The running cell: the simulation plus the platforms' state and the servo.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct ShearCell {
     pub sim: Simulation,
     pub spec: ShearCellSpec,
@@ -58,6 +58,7 @@ pub struct ShearCell {
     /// stress the lid felt, every step counted.
     pub lid_stress_integral: f64,
     /// Scratch: indices of the lid's particles in the current order, refreshed each step.
+    #[serde(skip)]
     lid: Vec<u32>,
 }
 

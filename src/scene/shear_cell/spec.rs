@@ -4,7 +4,7 @@
 use crate::engine::contact::material::Material;
 
 /// Everything that defines a shear cell run's physics (a profile maps onto this).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShearCellSpec {
     pub material: Material,
     pub d_m: f64,

@@ -103,6 +103,9 @@ impl Profile {
             ("measure.tol_void_ratio_rel", s.tol_void_ratio_rel, Above(0.0), "relative error", ""),
             ("measure.max_strain", s.max_strain, Above(s.min_strain), "strain",
                 "(measure.min_strain)"),
+            // Up to a year: a larger number is a typo, and NaN or infinity says nothing.
+            ("checkpoint.every_minutes", self.checkpoint.every_minutes, Closed(0.0, 525_600.0),
+                "wall time", "minutes (0: no checkpoint by time)"),
         ];
         for (key, v, bound, noun, unit) in rows {
             range(key, v, bound, noun, unit)?;

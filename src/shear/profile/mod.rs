@@ -31,8 +31,8 @@ mod tests;
 
 pub use error::ProfileError;
 pub use schema::{
-    CellSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, OutputSpec, ParticleSpec,
-    PlatformLayer, SizeDistribution, TimeSpec,
+    CellSpec, CheckpointSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, OutputSpec,
+    ParticleSpec, PlatformLayer, SizeDistribution, TimeSpec,
 };
 
 use overrides::apply_override;
@@ -61,6 +61,8 @@ pub struct Profile {
     pub measure: MeasureSpec,
     #[serde(default)]
     pub output: OutputSpec,
+    #[serde(default)]
+    pub checkpoint: CheckpointSpec,
 }
 
 impl Profile {
@@ -87,6 +89,7 @@ impl Profile {
             time: TimeSpec::default(),
             measure: MeasureSpec::default(),
             output: OutputSpec::default(),
+            checkpoint: CheckpointSpec::default(),
         }
     }
 

@@ -284,3 +284,25 @@ impl Default for OutputSpec {
         }
     }
 }
+
+/// When a run writes its checkpoint (`checkpoint.bagnold` in its output folder,
+/// [`crate::shear::checkpoint`]): every `every_steps` steps, every `every_minutes` of wall
+/// time, whichever comes first; 0 switches that trigger off, and both 0 switch periodic
+/// checkpoints off (SIGINT and SIGTERM still write one).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CheckpointSpec {
+    pub every_steps: u64,
+    pub every_minutes: f64,
+}
+
+impl Default for CheckpointSpec {
+    /// Every 10 minutes: a lost run costs at most that, and a checkpoint of the 100 000
+    /// particle cell (tens of MB) every 10 minutes costs nothing measurable.
+    fn default() -> Self {
+        Self {
+            every_steps: 0,
+            every_minutes: 10.0,
+        }
+    }
+}

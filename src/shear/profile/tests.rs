@@ -116,7 +116,7 @@ fn unknown_keys_are_named_with_the_allowed_ones() {
     assert!(
         msg.contains("`drivee`")
             && msg.contains(
-                "allowed: name, description, material, particles, cell, drive, time, measure, output"
+                "allowed: name, description, material, particles, cell, drive, time, measure, output, checkpoint"
             ),
         "{msg}"
     );
