@@ -109,10 +109,23 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     );
     super::warn_threads(a.threads);
     let pool = bagnold::shear::threads::pool(threads, "--threads")?;
+    // Points complete in an earlier run into this folder are taken from its checkpoints,
+    // points under way continue from theirs.
+    let policy = (&bagnold::shear::profile::CheckpointSpec::default()).into();
+    let store = paper::Store::in_output(&out, policy);
+    store.open()?;
+    let (complete, under_way) = store.count();
+    if complete + under_way > 0 {
+        println!(
+            "resuming from {}: {complete} points complete, {under_way} under way",
+            store.dir().display()
+        );
+    }
     let wall = Instant::now();
     let done = Mutex::new(0usize);
+    let watch = bagnold::shear::checkpoint::watch();
     let outcome = pool.install(|| {
-        paper::execute(&plan, &|r| {
+        paper::execute_with(&plan, Some(&store), &|r| {
             let mut n = done.lock().unwrap_or_else(|e| e.into_inner());
             *n += 1;
             let s = &r.summary;
@@ -130,6 +143,16 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             );
         })
     });
+    drop(watch);
+    if bagnold::shear::checkpoint::stop_requested() {
+        let (complete, under_way) = store.count();
+        return Err(bagnold::Error::Interrupted(format!(
+            "{}: {complete} of {total} points complete, {under_way} checkpointed in {}; run \
+             the same command again to continue",
+            out.display(),
+            store.dir().display()
+        )));
+    }
     for f in &outcome.failures {
         eprintln!("point {} failed: {}", f.id, f.message);
     }
@@ -150,7 +173,10 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         wall_s / 60.0,
         out.join("report.md").display()
     );
-    if !outcome.failures.is_empty() {
+    if outcome.failures.is_empty() {
+        // The plan ran whole: a later run into this folder starts afresh.
+        store.remove()?;
+    } else {
         return Err(bagnold::Error::Unstable(format!(
             "{} of {total} points failed (listed in the report): {}",
             outcome.failures.len(),

@@ -57,13 +57,13 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     // Withdraw an old manifest and a killed writer's temporaries before the first
     // checkpoint lands in the folder.
     results.start()?;
+    let context = RunContext {
+        name: name.clone(),
+        profile_toml: profile.to_toml_string(),
+    };
     let mut checkpoints = Checkpointer::new(
         out.join(checkpoint::FILE),
         KIND,
-        RunContext {
-            name: name.clone(),
-            profile_toml: profile.to_toml_string(),
-        },
         (&profile.checkpoint).into(),
     );
     let bar = if profile.output.progress {
@@ -89,7 +89,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             &mut cell,
             &settings,
             &mut state,
-            |c, s| checkpoints.after_step(c, s),
+            |c, s| checkpoints.after_step(&context, c, s),
             |s, p| {
                 super::at(format!(
                     "{name}: strain {:.2} of at most {:.1} ({})",

@@ -1,16 +1,20 @@
 //! Running a plan: each root on the rayon pool, each point's children in parallel once it
-//! is done, a failed point reported with its error and its children skipped.
+//! is done, a failed point reported with its error and its children skipped. With a
+//! checkpoint [`Store`], a point already complete is taken from it and a point under way
+//! continues from its checkpoint ([`super::resume`]).
 
 use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::resume::{self, Store};
 use super::{Failure, Outcome, Point, PointResult, Start, Velocity};
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
+use crate::shear::checkpoint::{stop_requested, Checkpointer};
 use crate::shear::profile;
-use crate::shear::run::run_to_steady;
-use crate::shear::target::{target_void_ratio, TargetSettings};
+use crate::shear::run::{run_from, Control, RunSettings, RunState};
+use crate::shear::target::{target_from, Search, TargetSettings};
 
 /// Built-in starting profiles (the files of `profiles/`, compiled in).
 fn builtin(name: &str) -> Result<&'static str> {
@@ -45,9 +49,22 @@ fn ids(points: &[Point], out: &mut Vec<String>) {
 /// point that fails (an unstable run, say) is reported with its error, its children are
 /// skipped, and the rest of the plan goes on.
 pub fn execute(points: &[Point], on_done: &(dyn Fn(&PointResult) + Sync)) -> Outcome {
+    execute_with(points, None, on_done)
+}
+
+/// [`execute`], with checkpoints in `store` when given: a point complete there is not run
+/// again (`on_done` sees it all the same), a point under way continues from its
+/// checkpoint, each running point writes one as the store's policy says and on a stop
+/// ([`crate::shear::checkpoint::request_stop`]), after which points not yet started fail
+/// as interrupted.
+pub fn execute_with(
+    points: &[Point],
+    store: Option<&Store>,
+    on_done: &(dyn Fn(&PointResult) + Sync),
+) -> Outcome {
     let parts: Vec<Outcome> = points
         .par_iter()
-        .map(|p| execute_point(p, None, on_done))
+        .map(|p| execute_point(p, None, "", store, on_done))
         .collect();
     let mut out = Outcome::default();
     for o in parts {
@@ -60,15 +77,18 @@ pub fn execute(points: &[Point], on_done: &(dyn Fn(&PointResult) + Sync)) -> Out
 fn execute_point(
     p: &Point,
     parent: Option<(&ShearCell, &PointResult)>,
+    parent_key: &str,
+    store: Option<&Store>,
     on_done: &(dyn Fn(&PointResult) + Sync),
 ) -> Outcome {
-    match run_point(p, parent) {
+    let key = resume::key(p, parent_key);
+    match finish_point(p, parent, &key, store) {
         Ok((cell, result)) => {
             on_done(&result);
             let kids: Vec<Outcome> = p
                 .children
                 .par_iter()
-                .map(|c| execute_point(c, Some((&cell, &result)), on_done))
+                .map(|c| execute_point(c, Some((&cell, &result)), &key, store, on_done))
                 .collect();
             let mut out = Outcome {
                 results: vec![result],
@@ -95,12 +115,36 @@ fn execute_point(
     }
 }
 
-fn run_point(
+/// The point's final cell and result: from the store if it is complete there, else run
+/// (from its checkpoint if it has one) and recorded complete.
+fn finish_point(
     p: &Point,
     parent: Option<(&ShearCell, &PointResult)>,
+    key: &str,
+    store: Option<&Store>,
 ) -> Result<(ShearCell, PointResult)> {
-    let wall = Instant::now();
-    let (mut cell, origin) = match (&p.start, parent) {
+    if let Some(s) = store {
+        if let Some((result, cell)) = s.load_done(&p.id, key)? {
+            return Ok((cell, result));
+        }
+    }
+    if store.map_or(stop_requested(), Store::stopped) {
+        return Err(Error::Interrupted(format!("{}: not started", p.id)));
+    }
+    let (cell, result) = run_point(p, parent, key, store)?;
+    if let Some(s) = store {
+        s.write_done(&p.id, key, &result, &cell)?;
+    }
+    Ok((cell, result))
+}
+
+/// Where a point starts: a fresh packing, or its parent's final state changed as the point
+/// says; and how, in words.
+fn start_cell(
+    p: &Point,
+    parent: Option<(&ShearCell, &PointResult)>,
+) -> Result<(ShearCell, String)> {
+    Ok(match (&p.start, parent) {
         (Start::Fresh { profile, overrides }, _) => {
             let prof = profile::parse(builtin(profile)?, overrides)?;
             let over = if overrides.is_empty() {
@@ -141,10 +185,62 @@ fn run_point(
                 p.id
             )))
         }
+    })
+}
+
+fn run_point(
+    p: &Point,
+    parent: Option<(&ShearCell, &PointResult)>,
+    key: &str,
+    store: Option<&Store>,
+) -> Result<(ShearCell, PointResult)> {
+    let wall = Instant::now();
+    let resumed = match store {
+        Some(s) => s.load_point(&p.id, key)?,
+        None => None,
     };
-    let mut run = p.run;
-    run.min_strain += cell.strain;
-    run.max_strain += cell.strain;
+    let (mut cell, origin, run, search, trial, wall_before) = match resumed {
+        Some(r) => {
+            let (_, run, trial, origin, search, wall_before) = r.context;
+            (
+                r.cell,
+                origin,
+                run,
+                search,
+                Some((trial, r.state)),
+                wall_before,
+            )
+        }
+        None => {
+            let (cell, origin) = start_cell(p, parent)?;
+            let mut run = p.run;
+            run.min_strain += cell.strain;
+            run.max_strain += cell.strain;
+            (cell, origin, run, None, None, 0.0)
+        }
+    };
+    let mut ckpt = store.map(|s| {
+        Checkpointer::new(s.point_path(&p.id), resume::POINT, s.policy()).stop_on(s.stop_flag())
+    });
+    let mut hook = |c: &ShearCell,
+                    search: Option<&Search>,
+                    trial: &RunSettings,
+                    state: &mut RunState|
+     -> Result<Control> {
+        match &mut ckpt {
+            Some(k) => {
+                let w = wall_before + wall.elapsed().as_secs_f64();
+                k.after_step(&(key, &run, trial, &origin, search, w), c, state)
+            }
+            None => Ok(Control::Continue),
+        }
+    };
+    let interrupted = |cell: &ShearCell| {
+        Error::Interrupted(format!(
+            "{}: strain {:.2}, checkpoint written",
+            p.id, cell.strain
+        ))
+    };
     let (summary, trials, converged, trial_path) = match p.target {
         Some((e, tol, max_trials)) => {
             let t = TargetSettings {
@@ -153,7 +249,19 @@ fn run_point(
                 max_trials,
                 retrial: Some(p.retrial),
             };
-            let r = target_void_ratio(&mut cell, &run, &t, |_| {})?;
+            let mut search = search.unwrap_or_default();
+            let found = target_from(
+                &mut cell,
+                &run,
+                &t,
+                &mut search,
+                trial,
+                |c, s, ts, st| hook(c, Some(s), ts, st),
+                |_| {},
+            )?;
+            let Some(r) = found else {
+                return Err(interrupted(&cell));
+            };
             let path = r
                 .trials
                 .iter()
@@ -161,12 +269,23 @@ fn run_point(
                 .collect();
             (r.summary, r.trials.len(), Some(r.converged), path)
         }
-        None => (
-            run_to_steady(&mut cell, &run, |_, _| {})?.0,
-            1,
-            None,
-            vec![],
-        ),
+        None => {
+            let mut state = match trial {
+                Some((_, state)) => state,
+                None => RunState::new(&cell, &run),
+            };
+            let summary = run_from(
+                &mut cell,
+                &run,
+                &mut state,
+                |c, st| hook(c, None, &run, st),
+                |_, _| {},
+            )?;
+            if summary.stop_reason == "interrupted" {
+                return Err(interrupted(&cell));
+            }
+            (summary, 1, None, vec![])
+        }
     };
     let result = PointResult {
         id: p.id.clone(),
@@ -179,7 +298,7 @@ fn run_point(
         converged,
         trial_path,
         summary,
-        wall_s: wall.elapsed().as_secs_f64(),
+        wall_s: wall_before + wall.elapsed().as_secs_f64(),
     };
     Ok((cell, result))
 }

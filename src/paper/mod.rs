@@ -24,6 +24,7 @@
 //! The files, by job:
 //! - [`plan`](mod@plan): the plan, one builder per experiment, and its pruning;
 //! - [`execute`](mod@execute): running the points on the rayon pool, failures included;
+//! - [`resume`]: the checkpoints that let a re-run skip complete points and continue the others;
 //! - [`outputs`]: `results.json` read back, and every output written;
 //! - [`published`]: the paper's own numbers, each with where in the paper it is;
 //! - [`analysis`]: the Figure 4 and 5 numbers and the points of each table and figure;
@@ -40,15 +41,17 @@ pub mod markdown;
 pub mod outputs;
 pub mod plan;
 pub mod published;
+pub mod resume;
 
 use serde::{Deserialize, Serialize};
 
 use crate::shear::run::{RunSettings, Summary};
 
-pub use execute::execute;
+pub use execute::{execute, execute_with};
 pub use outputs::{load_results, write_outputs, Saved};
 pub use plan::{cell_side_d, count, figure4_stresses, is_figure4, plan, prune, window};
 pub use published::{E_DENSE, E_LOOSE, E_LOOSE_T2};
+pub use resume::Store;
 
 /// Which table or figure a point belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

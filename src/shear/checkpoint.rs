@@ -61,6 +61,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::de::DeserializeOwned;
@@ -302,28 +303,37 @@ impl From<&crate::shear::profile::CheckpointSpec> for Policy {
 
 /// The hook [`run_from`](crate::shear::run::run_from) calls after each step: writes the
 /// checkpoint when it is due, and on a requested stop writes it and stops the run.
-pub struct Checkpointer<C> {
+pub struct Checkpointer {
     path: PathBuf,
     kind: &'static str,
-    context: C,
     policy: Policy,
     last: Instant,
     abort_at_step: Option<u64>,
+    /// A stop flag of the caller's, besides the process-wide one.
+    stop: Option<Arc<AtomicBool>>,
     /// Checkpoints written by this hook.
     pub written: usize,
 }
 
-impl<C: Serialize> Checkpointer<C> {
-    pub fn new(path: PathBuf, kind: &'static str, context: C, policy: Policy) -> Self {
+impl Checkpointer {
+    /// Checkpoints of payload `kind` to `path`, as often as `policy` says.
+    pub fn new(path: PathBuf, kind: &'static str, policy: Policy) -> Self {
         Self {
             path,
             kind,
-            context,
             policy,
             last: Instant::now(),
             abort_at_step: test_hook("BAGNOLD_TEST_ABORT_AT_STEP"),
+            stop: None,
             written: 0,
         }
+    }
+
+    /// Stop also when `flag` is set (as on [`request_stop`], which stops every run of the
+    /// process).
+    pub fn stop_on(mut self, flag: Option<Arc<AtomicBool>>) -> Self {
+        self.stop = flag;
+        self
     }
 
     /// The file this hook writes.
@@ -331,13 +341,18 @@ impl<C: Serialize> Checkpointer<C> {
         &self.path
     }
 
-    /// Write the checkpoint of `cell` and `state` now.
-    pub fn write(&mut self, cell: &ShearCell, state: &mut RunState) -> Result<()> {
+    /// Write the checkpoint of `cell` and `state`, with the caller's `context`, now.
+    pub fn write<C: Serialize>(
+        &mut self,
+        context: &C,
+        cell: &ShearCell,
+        state: &mut RunState,
+    ) -> Result<()> {
         state.bank_wall_time();
         let bytes = encode(
             self.kind,
             &PayloadRef {
-                context: &self.context,
+                context,
                 cell,
                 state,
             },
@@ -349,13 +364,23 @@ impl<C: Serialize> Checkpointer<C> {
     }
 
     /// After a step: stop (with a checkpoint) when asked to, else write one when due.
-    pub fn after_step(&mut self, cell: &ShearCell, state: &mut RunState) -> Result<Control> {
+    pub fn after_step<C: Serialize>(
+        &mut self,
+        context: &C,
+        cell: &ShearCell,
+        state: &mut RunState,
+    ) -> Result<Control> {
         let steps = cell.sim.steps;
         if self.abort_at_step == Some(steps) {
             std::process::abort();
         }
-        if stop_requested() {
-            self.write(cell, state)?;
+        if stop_requested()
+            || self
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+        {
+            self.write(context, cell, state)?;
             return Ok(Control::Stop);
         }
         let p = self.policy;
@@ -363,7 +388,7 @@ impl<C: Serialize> Checkpointer<C> {
         let by_time =
             p.every_minutes > 0.0 && self.last.elapsed().as_secs_f64() >= 60.0 * p.every_minutes;
         if by_steps || by_time {
-            self.write(cell, state)?;
+            self.write(context, cell, state)?;
         }
         Ok(Control::Continue)
     }

@@ -8,11 +8,11 @@
 //! factor-1.5 step and limited to a factor 2 per trial; it stops when |e − target| is
 //! within the tolerance, or after `max_trials`.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
-use crate::shear::run::{run_to_steady, RunSettings, Summary};
+use crate::shear::run::{run_from, Control, RunSettings, RunState, Summary};
 
 #[derive(Clone, Copy, Debug)]
 pub struct TargetSettings {
@@ -25,7 +25,7 @@ pub struct TargetSettings {
     pub retrial: Option<RunSettings>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Trial {
     pub shear_velocity_m_per_s: f64,
     pub void_ratio: f64,
@@ -48,13 +48,52 @@ pub struct TargetResult {
     pub summary: Summary,
 }
 
+/// Where a search is between trials: the trials so far, the closest one, and the
+/// (ln V, e) points the slope is fitted to. With the current trial's settings and
+/// [`RunState`] it is what a checkpoint of a search holds.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Search {
+    pub trials: Vec<Trial>,
+    best: Option<(usize, Summary)>,
+    points: Vec<(f64, f64)>,
+}
+
+/// A trial under way: its run rules (strains from the search's start) and its state.
+pub type TrialState = (RunSettings, RunState);
+
 /// Search V for `t.void_ratio`, starting from the cell's current V.
 pub fn target_void_ratio(
     cell: &mut ShearCell,
     run: &RunSettings,
     t: &TargetSettings,
-    mut on_trial: impl FnMut(&Trial),
+    on_trial: impl FnMut(&Trial),
 ) -> Result<TargetResult> {
+    let result = target_from(
+        cell,
+        run,
+        t,
+        &mut Search::default(),
+        None,
+        |_, _, _, _| Ok(Control::Continue),
+        on_trial,
+    )?;
+    Ok(result.expect("the hook never stops the search"))
+}
+
+/// Continue a search from `search` and, if a trial was under way, its settings and state
+/// (a checkpoint's). `after_step` sees the cell, the search, the trial's settings and
+/// state after each step (a checkpoint is written there); when it returns
+/// [`Control::Stop`] the search stops and returns `None`.
+#[allow(clippy::type_complexity)]
+pub fn target_from(
+    cell: &mut ShearCell,
+    run: &RunSettings,
+    t: &TargetSettings,
+    search: &mut Search,
+    mut trial: Option<TrialState>,
+    mut after_step: impl FnMut(&ShearCell, &Search, &RunSettings, &mut RunState) -> Result<Control>,
+    mut on_trial: impl FnMut(&Trial),
+) -> Result<Option<TargetResult>> {
     if !(t.void_ratio.is_finite() && t.void_ratio > 0.0) {
         return Err(Error::invalid(
             "--void-ratio",
@@ -65,20 +104,34 @@ pub fn target_void_ratio(
     if !(t.tolerance.is_finite() && t.tolerance > 0.0) {
         return Err(Error::invalid("--tolerance", t.tolerance, "a value > 0"));
     }
-    let mut trials: Vec<Trial> = Vec::new();
-    let mut best: Option<(usize, Summary)> = None;
-    let mut points: Vec<(f64, f64)> = Vec::new(); // (ln V, e)
     loop {
         let v = cell.spec.shear_velocity_m_per_s;
-        // Later trials continue from the previous state: the transient to discard is
-        // the change of V, not the start-up.
-        let mut settings = *run;
-        if !trials.is_empty() {
-            settings = t.retrial.unwrap_or(*run);
-            settings.min_strain += cell.strain;
-            settings.max_strain += cell.strain;
+        let (settings, mut state) = trial.take().unwrap_or_else(|| {
+            // Later trials continue from the previous state: the transient to discard is
+            // the change of V, not the start-up.
+            let mut settings = *run;
+            if !search.trials.is_empty() {
+                settings = t.retrial.unwrap_or(*run);
+                settings.min_strain += cell.strain;
+                settings.max_strain += cell.strain;
+            }
+            (settings, RunState::new(cell, &settings))
+        });
+        let summary = run_from(
+            cell,
+            &settings,
+            &mut state,
+            |c, s| after_step(c, search, &settings, s),
+            |_, _| {},
+        )?;
+        if summary.stop_reason == "interrupted" {
+            return Ok(None);
         }
-        let (summary, _) = run_to_steady(cell, &settings, |_, _| {})?;
+        let Search {
+            trials,
+            best,
+            points,
+        } = search;
         let trial = Trial {
             shear_velocity_m_per_s: v,
             void_ratio: summary.void_ratio,
@@ -94,21 +147,21 @@ pub fn target_void_ratio(
             .as_ref()
             .is_none_or(|(_, b)| miss.abs() < (t.void_ratio - b.void_ratio).abs());
         if closer {
-            best = Some((trials.len() - 1, summary));
+            *best = Some((trials.len() - 1, summary));
         }
         if miss.abs() <= t.tolerance || trials.len() >= t.max_trials {
             // Not converged: report the trial closest to the target, not the last one
             // (single windows scatter by ±0.01–0.03 in e).
             let (k, summary) = best.take().expect("one trial has run");
-            return Ok(TargetResult {
+            return Ok(Some(TargetResult {
                 target_void_ratio: t.void_ratio,
                 tolerance: t.tolerance,
                 converged: miss.abs() <= t.tolerance,
                 shear_velocity_m_per_s: trials[k].shear_velocity_m_per_s,
-                trials,
+                trials: std::mem::take(trials),
                 best_trial: k,
                 summary,
-            });
+            }));
         }
         // Slope de/dln V by least squares over all trials so far (a two-point secant
         // chases the noise of single windows), then a Newton step from the last point.

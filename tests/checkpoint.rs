@@ -1,0 +1,397 @@
+//! A run killed anywhere and resumed from its checkpoint ends bit for bit as a run never
+//! interrupted; a damaged or foreign checkpoint is refused by name and left in place.
+//!
+//! Contract, on the smallest cell the profile allows (3d × 3d × 4d, 60 particles, about
+//! 46 000 steps to strain 1.5, a second per run):
+//! - (a) a run killed as SIGKILL would kill it (`abort`, no destructor) after steps 7 001,
+//!   23 456 and 40 000 in turn, each time resumed with `bagnold run --resume`, and a run
+//!   killed in the middle of a checkpoint write (half its temporary file written), and
+//!   one killed by a real SIGKILL at whatever step it reached: `summary.json` and
+//!   `timeseries.csv` are byte for byte those of a run with checkpoints off, except
+//!   `summary.json`'s two wall-clock fields (`wall_s`, `particle_steps_per_s`, which
+//!   `scripts/run-hash.sh` strips as well). No tolerance: the engine is deterministic,
+//!   and a resume that lost any bit of state (pair order, history, servo, sums) shows
+//!   within a few steps of chaotic flow;
+//! - (b) a truncated checkpoint, one with one byte flipped, and ones of another format or
+//!   crate version are refused with exit 2 and a message naming the file and the fault,
+//!   and the file is left as it was;
+//! - (c) SIGINT stops the run with a checkpoint and a partial summary marked
+//!   `"stop_reason": "interrupted"`, exit 130, no manifest and no temporary file; the
+//!   resume completes to the same bytes;
+//! - (d) a paper plan stopped while its points run, then run again on the same
+//!   checkpoint folder, skips the points complete and continues the others, to the same
+//!   results as a plan never stopped.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const PROFILE: &str = "profiles/seed-dense.toml";
+
+/// The small cell, strain 0.5–`max_strain`, no progress bar.
+fn small(max_strain: f64) -> Vec<String> {
+    [
+        "cell.lx_d=3",
+        "cell.ly_d=3",
+        "cell.height_d=4",
+        "cell.particles=60",
+        "measure.min_strain=0.5",
+        "output.progress=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([format!("measure.max_strain={max_strain}")])
+    .collect()
+}
+
+fn bagnold(args: &[String], env: &[(&str, String)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_bagnold"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run bagnold")
+}
+
+fn run_args(out: &Path, max_strain: f64, extra: &[&str]) -> Vec<String> {
+    let mut a = vec![
+        "run".to_string(),
+        PROFILE.to_string(),
+        "--out".to_string(),
+        out.display().to_string(),
+    ];
+    for s in small(max_strain).iter().map(String::as_str).chain(extra.iter().copied()) {
+        a.push("--set".to_string());
+        a.push(s.to_string());
+    }
+    a
+}
+
+fn resume(dir: &Path, env: &[(&str, String)]) -> Output {
+    bagnold(
+        &["run".into(), "--resume".into(), dir.display().to_string()],
+        env,
+    )
+}
+
+/// `summary.json` without its two wall-clock lines, and `timeseries.csv`.
+fn results(dir: &Path) -> (String, Vec<u8>) {
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let kept: Vec<&str> = summary
+        .lines()
+        .filter(|l| {
+            !(l.trim_start().starts_with("\"wall_s\"")
+                || l.trim_start().starts_with("\"particle_steps_per_s\""))
+        })
+        .collect();
+    assert_eq!(kept.len() + 2, summary.lines().count(), "{summary}");
+    (
+        kept.join("\n"),
+        std::fs::read(dir.join("timeseries.csv")).unwrap(),
+    )
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A run at max_strain ends with exit 4 (results written, not converged).
+fn finished(o: &Output) {
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(o));
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+fn reference(dir: &Path, max_strain: f64) -> (String, Vec<u8>) {
+    let o = bagnold(
+        &run_args(
+            dir,
+            max_strain,
+            &["checkpoint.every_steps=0", "checkpoint.every_minutes=0"],
+        ),
+        &[],
+    );
+    finished(&o);
+    results(dir)
+}
+
+#[test]
+fn killed_runs_resume_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let want = reference(&tmp.path().join("ref"), 1.5);
+
+    // Killed three times, resumed after each.
+    let dir = tmp.path().join("killed");
+    let at = |n: u64| [("BAGNOLD_TEST_ABORT_AT_STEP", n.to_string())];
+    let o = bagnold(
+        &run_args(&dir, 1.5, &["checkpoint.every_steps=5000"]),
+        &at(7_001),
+    );
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    assert_eq!(files(&dir), ["checkpoint.bagnold"]);
+    for n in [23_456, 40_000] {
+        let o = resume(&dir, &at(n));
+        assert!(o.status.code().is_none(), "killed at {n}: {}", stderr(&o));
+    }
+    finished(&resume(&dir, &[]));
+    assert_eq!(results(&dir), want, "resumed after kills at 7001, 23456, 40000");
+    // Complete: the checkpoint is gone, the manifest written.
+    assert_eq!(
+        files(&dir),
+        ["manifest.json", "profile.toml", "summary.json", "timeseries.csv"]
+    );
+
+    // Killed in the middle of the third checkpoint write (step 15 000): the second one
+    // (step 10 000) stays whole beside the half-written temporary file.
+    let dir = tmp.path().join("torn");
+    let o = bagnold(
+        &run_args(&dir, 1.5, &["checkpoint.every_steps=5000"]),
+        &[("BAGNOLD_TEST_ABORT_IN_CHECKPOINT", "3".into())],
+    );
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    let left = files(&dir);
+    assert_eq!(left.len(), 2, "{left:?}");
+    assert!(left[0].starts_with(".bagnold-") && left[0].ends_with(".tmp"));
+    assert_eq!(left[1], "checkpoint.bagnold");
+    finished(&resume(&dir, &[]));
+    assert_eq!(results(&dir), want, "resumed after a torn checkpoint write");
+    assert!(!files(&dir).iter().any(|f| f.ends_with(".tmp")));
+}
+
+#[cfg(unix)]
+#[test]
+fn a_real_sigkill_anywhere_resumes_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let want = reference(&tmp.path().join("ref"), 3.0);
+    let dir = tmp.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(run_args(&dir, 3.0, &["checkpoint.every_steps=1000"]))
+        .spawn()
+        .unwrap();
+    // Killed a little after its first checkpoint, at whatever step it has reached.
+    while !dir.join("checkpoint.bagnold").exists() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(37));
+    let killed = Command::new("kill")
+        .args(["-KILL", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert!(status.code().is_none(), "the run ended before the kill");
+    finished(&resume(&dir, &[]));
+    assert_eq!(results(&dir), want);
+}
+
+#[test]
+fn damaged_and_foreign_checkpoints_are_refused_and_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = tmp.path().join("good");
+    let o = bagnold(
+        &run_args(&good, 1.5, &["checkpoint.every_steps=5000"]),
+        &[("BAGNOLD_TEST_ABORT_AT_STEP", "12000".into())],
+    );
+    assert!(o.status.code().is_none(), "{}", stderr(&o));
+    let bytes = std::fs::read(good.join("checkpoint.bagnold")).unwrap();
+    let tag = bytes
+        .windows(4)
+        .position(|w| w == b"run\0")
+        .expect("the header names its kind");
+    let version_len = env!("CARGO_PKG_VERSION").len();
+    let mut cases: Vec<(&str, Vec<u8>, &str)> = Vec::new();
+    cases.push(("truncated", bytes[..bytes.len() / 2].to_vec(), "truncated"));
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() * 2 / 3] ^= 0x01;
+    cases.push(("flipped", flipped, "corrupt: CRC-32"));
+    let mut format = bytes.clone();
+    format[8..12].copy_from_slice(&99u32.to_le_bytes());
+    cases.push(("format", format, "format version 99"));
+    let mut version = bytes.clone();
+    version[tag + 4..tag + 4 + version_len].fill(b'9');
+    cases.push(("version", version, "written by bagnold 9"));
+    for (name, content, says) in cases {
+        let dir = tmp.path().join(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("checkpoint.bagnold");
+        std::fs::write(&file, &content).unwrap();
+        let o = resume(&dir, &[]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {msg}");
+        assert!(
+            msg.contains(&file.display().to_string()) && msg.contains(says),
+            "{name}: {msg}"
+        );
+        assert_eq!(std::fs::read(&file).unwrap(), content, "{name}: file changed");
+    }
+    // The good one still resumes.
+    finished(&resume(&good, &[]));
+    // And a fresh run into a folder with an unfinished run's checkpoint is refused.
+    let o = bagnold(&run_args(&tmp.path().join("flipped"), 1.5, &[]), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_writes_a_checkpoint_and_a_partial_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let want = reference(&tmp.path().join("ref"), 3.0);
+    let dir = tmp.path().join("interrupted");
+    let child = Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(run_args(&dir, 3.0, &["checkpoint.every_steps=1000"]))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    while !dir.join("checkpoint.bagnold").exists() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{msg}");
+    assert!(
+        msg.contains("interrupted at seed-dense: strain") && msg.contains("--resume"),
+        "{msg}"
+    );
+    assert_eq!(
+        files(&dir),
+        ["checkpoint.bagnold", "profile.toml", "summary.json", "timeseries.csv"]
+    );
+    let partial: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(partial["stop_reason"], "interrupted");
+    assert!(partial["strain"].as_f64().unwrap() < 3.0);
+    finished(&resume(&dir, &[]));
+    assert_eq!(results(&dir), want);
+}
+
+mod paper_resume {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+
+    use bagnold::paper::{self, Group, Point, Start, Store, Velocity};
+    use bagnold::shear::checkpoint::Policy;
+
+    fn small_point(id: &str, start: Start, children: Vec<Point>) -> Point {
+        Point {
+            id: id.into(),
+            group: Group::Table2Dense,
+            start,
+            d_m: None,
+            sigma_n_pa: None,
+            velocity: Velocity::Inherit,
+            target: None,
+            run: paper::window(0.3, 0.5, 0.02),
+            retrial: paper::window(0.1, 0.3, 0.02),
+            children,
+        }
+    }
+
+    /// A root on the small cell; a child at twice the stress; a grandchild that searches V
+    /// for a void ratio over two trials.
+    fn plan() -> Vec<Point> {
+        let overrides = ["cell.lx_d=3", "cell.ly_d=3", "cell.height_d=4", "cell.particles=60"]
+            .map(String::from)
+            .to_vec();
+        let mut search = small_point("search", Start::Continue, vec![]);
+        search.target = Some((0.1, 1e-6, 2));
+        let mut child = small_point("child", Start::Continue, vec![search]);
+        child.sigma_n_pa = Some(1900.0);
+        child.velocity = Velocity::Bagnold;
+        vec![small_point(
+            "root",
+            Start::Fresh {
+                profile: "table2-e",
+                overrides,
+            },
+            vec![child],
+        )]
+    }
+
+    /// Each point's result without its wall-clock fields, by id.
+    fn by_id(out: &paper::Outcome) -> Vec<(String, String)> {
+        let mut v: Vec<(String, String)> = out
+            .results
+            .iter()
+            .map(|r| {
+                let mut j = serde_json::to_value(r).unwrap();
+                j.as_object_mut().unwrap().remove("wall_s");
+                let s = j["summary"].as_object_mut().unwrap();
+                s.remove("wall_s");
+                s.remove("particle_steps_per_s");
+                (r.id.clone(), j.to_string())
+            })
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_stopped_plan_continues_where_it_stopped() {
+        let want = paper::execute(&plan(), &|_| {});
+        assert!(want.failures.is_empty(), "{:?}", want.failures);
+        assert_eq!(want.results.len(), 3);
+
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("checkpoints");
+        let policy = Policy {
+            every_steps: 2000,
+            every_minutes: 0.0,
+        };
+        // Stopped once the search has written its first checkpoint: root and child are
+        // complete, the search is under way.
+        let stop = Arc::new(AtomicBool::new(false));
+        let store = Store::new(dir.clone(), policy).stop_on(stop.clone());
+        store.open().unwrap();
+        let first = std::thread::scope(|s| {
+            s.spawn(|| {
+                while !dir.join("search.ckpt").exists() {
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                }
+                stop.store(true, Ordering::SeqCst);
+            });
+            paper::execute_with(&plan(), Some(&store), &|_| {})
+        });
+        let ids: Vec<&str> = first.results.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids, ["root", "child"]);
+        assert_eq!(first.failures.len(), 1);
+        assert!(
+            first.failures[0].message.contains("interrupted at search"),
+            "{:?}",
+            first.failures
+        );
+        assert_eq!(store.count(), (2, 1));
+
+        // Run again: root and child are taken from the store (not run: `on_done` sees
+        // them at once, and their files are unchanged), the search continues.
+        let done_before = std::fs::read(dir.join("root.done")).unwrap();
+        let store = Store::new(dir.clone(), policy);
+        let second = paper::execute_with(&plan(), Some(&store), &|_| {});
+        assert!(second.failures.is_empty(), "{:?}", second.failures);
+        assert_eq!(std::fs::read(dir.join("root.done")).unwrap(), done_before);
+        assert_eq!(store.count(), (3, 0));
+        assert_eq!(by_id(&second), by_id(&want));
+
+        // A file of another plan is not taken for this one: with another window the root
+        // runs afresh (and gives another result).
+        let mut other = plan();
+        other[0].run = paper::window(0.3, 0.6, 0.02);
+        other[0].children.clear();
+        let third = paper::execute_with(&other, Some(&store), &|_| {});
+        assert_eq!(third.results.len(), 1);
+        assert_ne!(by_id(&third)[0], by_id(&want)[1], "the root's old result");
+    }
+}
