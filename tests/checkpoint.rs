@@ -59,7 +59,11 @@ fn run_args(out: &Path, max_strain: f64, extra: &[&str]) -> Vec<String> {
         "--out".to_string(),
         out.display().to_string(),
     ];
-    for s in small(max_strain).iter().map(String::as_str).chain(extra.iter().copied()) {
+    for s in small(max_strain)
+        .iter()
+        .map(String::as_str)
+        .chain(extra.iter().copied())
+    {
         a.push("--set".to_string());
         a.push(s.to_string());
     }
@@ -140,11 +144,20 @@ fn killed_runs_resume_to_the_same_bytes() {
         assert!(o.status.code().is_none(), "killed at {n}: {}", stderr(&o));
     }
     finished(&resume(&dir, &[]));
-    assert_eq!(results(&dir), want, "resumed after kills at 7001, 23456, 40000");
+    assert_eq!(
+        results(&dir),
+        want,
+        "resumed after kills at 7001, 23456, 40000"
+    );
     // Complete: the checkpoint is gone, the manifest written.
     assert_eq!(
         files(&dir),
-        ["manifest.json", "profile.toml", "summary.json", "timeseries.csv"]
+        [
+            "manifest.json",
+            "profile.toml",
+            "summary.json",
+            "timeseries.csv"
+        ]
     );
 
     // Killed in the middle of the third checkpoint write (step 15 000): the second one
@@ -228,7 +241,11 @@ fn damaged_and_foreign_checkpoints_are_refused_and_kept() {
             msg.contains(&file.display().to_string()) && msg.contains(says),
             "{name}: {msg}"
         );
-        assert_eq!(std::fs::read(&file).unwrap(), content, "{name}: file changed");
+        assert_eq!(
+            std::fs::read(&file).unwrap(),
+            content,
+            "{name}: file changed"
+        );
     }
     // The good one still resumes.
     finished(&resume(&good, &[]));
@@ -267,11 +284,15 @@ fn sigint_writes_a_checkpoint_and_a_partial_summary() {
     );
     assert_eq!(
         files(&dir),
-        ["checkpoint.bagnold", "profile.toml", "summary.json", "timeseries.csv"]
+        [
+            "checkpoint.bagnold",
+            "profile.toml",
+            "summary.json",
+            "timeseries.csv"
+        ]
     );
     let partial: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(partial["stop_reason"], "interrupted");
     assert!(partial["strain"].as_f64().unwrap() < 3.0);
     finished(&resume(&dir, &[]));
@@ -303,9 +324,14 @@ mod paper_resume {
     /// A root on the small cell; a child at twice the stress; a grandchild that searches V
     /// for a void ratio over two trials.
     fn plan() -> Vec<Point> {
-        let overrides = ["cell.lx_d=3", "cell.ly_d=3", "cell.height_d=4", "cell.particles=60"]
-            .map(String::from)
-            .to_vec();
+        let overrides = [
+            "cell.lx_d=3",
+            "cell.ly_d=3",
+            "cell.height_d=4",
+            "cell.particles=60",
+        ]
+        .map(String::from)
+        .to_vec();
         let mut search = small_point("search", Start::Continue, vec![]);
         search.target = Some((0.1, 1e-6, 2));
         let mut child = small_point("child", Start::Continue, vec![search]);

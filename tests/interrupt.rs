@@ -2,8 +2,11 @@
 //! result that looks complete.
 //!
 //! Contract (Unix): a long run interrupted after about a second exits 130, its message
-//! names the profile and the strain reached, and its output folder holds no
-//! `manifest.json` (no complete result set) and no temporary file.
+//! names the profile and the strain reached, and its output folder holds its checkpoint
+//! and the partial results (`summary.json` with `"stop_reason": "interrupted"`,
+//! `timeseries.csv`, `profile.toml`), but no `manifest.json` (no complete result set) and
+//! no temporary file. That the run then resumes to the bytes of an uninterrupted one is
+//! `tests/checkpoint.rs`'s.
 
 #[cfg(unix)]
 #[test]
@@ -37,7 +40,25 @@ fn an_interrupted_run_says_where_it_stopped() {
             msg.contains("interrupted at table2-a: strain"),
             "{signal}: {msg}"
         );
-        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
-        assert!(left.is_empty(), "{signal}: {left:?}");
+        let mut left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                "checkpoint.bagnold",
+                "profile.toml",
+                "summary.json",
+                "timeseries.csv"
+            ],
+            "{signal}"
+        );
+        let summary = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+        assert!(
+            summary.contains("\"stop_reason\": \"interrupted\""),
+            "{signal}: {summary}"
+        );
     }
 }

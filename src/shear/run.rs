@@ -13,7 +13,8 @@
 //!   correlated samples are not independent);
 //! - the run stops when the window is steady, spans at least [`MIN_WINDOW_STRAIN`] of
 //!   strain, and the relative standard errors of γ̇ and e are below their tolerances (`stop_reason` "converged"), or at `max_strain`
-//!   ("max_strain").
+//!   ("max_strain"), or when the caller's hook asks it to ("interrupted": a signal; the
+//!   run continues from its checkpoint, [`crate::shear::checkpoint`]).
 
 use serde::{Deserialize, Serialize};
 

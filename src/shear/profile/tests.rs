@@ -17,6 +17,7 @@ drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ra
 time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max_overlap_ratio = 0.05 }
 measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
 output = { timeseries = false, progress = false }
+checkpoint = { every_steps = 100000, every_minutes = 0.0 }
 "#;
 
 fn with(overrides: &[&str]) -> Result<Profile, ProfileError> {
@@ -95,7 +96,7 @@ fn allowed_keys_are_the_structs_fields() {
             sections += 1;
         }
     }
-    assert_eq!((sections, table.len()), (7, 9));
+    assert_eq!((sections, table.len()), (8, 10));
 }
 
 #[test]
@@ -273,6 +274,8 @@ fn wrong_types_name_the_key() {
         "material.damping=viscous",
         "measure.sphere_center_d=[1, 2]",
         "particles.seed=-1",
+        "checkpoint.every_steps=-5",
+        "checkpoint.every_steps=2.5",
     ] {
         let key = bad.split('=').next().unwrap_or_default();
         let msg = message(with(&[bad]));
@@ -336,6 +339,9 @@ fn each_range_check_names_key_and_value() {
         ("measure.tol_shear_rate_rel=0", "measure.tol_shear_rate_rel", "0"),
         ("measure.tol_void_ratio_rel=-0.1", "measure.tol_void_ratio_rel", "-0.1"),
         ("measure.max_strain=2", "measure.max_strain", "2"),
+        ("checkpoint.every_minutes=-1", "checkpoint.every_minutes", "-1"),
+        ("checkpoint.every_minutes=nan", "checkpoint.every_minutes", "NaN"),
+        ("checkpoint.every_minutes=1e9", "checkpoint.every_minutes", "1e9"),
     ];
     for (set, key, value) in cases {
         let err = with(&[set]).expect_err(set);
