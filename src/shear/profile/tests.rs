@@ -341,7 +341,7 @@ fn each_range_check_names_key_and_value() {
         ("measure.max_strain=2", "measure.max_strain", "2"),
         ("checkpoint.every_minutes=-1", "checkpoint.every_minutes", "-1"),
         ("checkpoint.every_minutes=nan", "checkpoint.every_minutes", "NaN"),
-        ("checkpoint.every_minutes=1e9", "checkpoint.every_minutes", "1e9"),
+        ("checkpoint.every_minutes=1e9", "checkpoint.every_minutes", "1000000000"),
     ];
     for (set, key, value) in cases {
         let err = with(&[set]).expect_err(set);
