@@ -84,7 +84,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         cell.strain, settings.max_strain
     ));
     let watch = checkpoint::watch();
-    let summary = run_in(a.threads, particles, || {
+    let ran = run_in(a.threads, particles, || {
         run_from(
             &mut cell,
             &settings,
@@ -109,8 +109,17 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 ));
             },
         )
-    })?;
+    });
     drop(watch);
+    let summary = match ran {
+        // Resumed, the checkpoint would run into the same instability: it goes, so that
+        // the folder does not block a new run (see `fresh`).
+        Err(e @ bagnold::Error::Unstable(_)) => {
+            checkpoint::remove(checkpoints.path())?;
+            return Err(e);
+        }
+        other => other?,
+    };
     bar.finish_and_clear();
     let samples = &state.samples;
     let json = serde_json::to_string_pretty(&summary)
