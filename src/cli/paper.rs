@@ -147,9 +147,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     if bagnold::shear::checkpoint::stop_requested() {
         let (complete, under_way) = store.count();
         return Err(bagnold::Error::Interrupted(format!(
-            "{}: {complete} of {total} points complete, {under_way} checkpointed in {}; run \
-             the same command again to continue",
-            out.display(),
+            "{complete} of {total} points complete ({under_way} checkpointed in {}); run the \
+             same command again to continue",
             store.dir().display()
         )));
     }
