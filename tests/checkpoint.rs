@@ -4,9 +4,10 @@
 //! Contract, on the smallest cell the profile allows (3d × 3d × 4d, 60 particles, about
 //! 46 000 steps to strain 1.5, a second per run):
 //! - (a) a run killed as SIGKILL would kill it (`abort`, no destructor) after steps 7 001,
-//!   23 456 and 40 000 in turn, each time resumed with `bagnold run --resume`, and a run
-//!   killed in the middle of a checkpoint write (half its temporary file written), and
-//!   one killed by a real SIGKILL at whatever step it reached: `summary.json` and
+//!   23 456 and 40 000 in turn, each time resumed with `bagnold run --resume`; a run
+//!   checkpointed by wall time only; a run killed in the middle of a checkpoint write
+//!   (half its temporary file written); and one killed by a real SIGKILL at whatever step
+//!   it reached: `summary.json` and
 //!   `timeseries.csv` are byte for byte those of a run with checkpoints off, except
 //!   `summary.json`'s two wall-clock fields (`wall_s`, `particle_steps_per_s`, which
 //!   `scripts/run-hash.sh` strips as well). No tolerance: the engine is deterministic,
@@ -159,6 +160,24 @@ fn killed_runs_resume_to_the_same_bytes() {
             "timeseries.csv"
         ]
     );
+
+    // Checkpoints by wall time only (every 30 ms), killed near the end.
+    let dir = tmp.path().join("by-time");
+    let o = bagnold(
+        &run_args(
+            &dir,
+            1.5,
+            &[
+                "checkpoint.every_steps=0",
+                "checkpoint.every_minutes=0.0005",
+            ],
+        ),
+        &at(44_000),
+    );
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    assert_eq!(files(&dir), ["checkpoint.bagnold"]);
+    finished(&resume(&dir, &[]));
+    assert_eq!(results(&dir), want, "checkpoints by time");
 
     // Killed in the middle of the third checkpoint write (step 15 000): the second one
     // (step 10 000) stays whole beside the half-written temporary file.
