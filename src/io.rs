@@ -7,7 +7,12 @@
 //! and `manifest.json`, written last, lists the files of one complete run. A folder
 //! without it holds no complete result (a run was killed while writing, or is writing);
 //! a file a previous run listed and this one does not write (a time series switched off)
-//! is removed, so old and new results never stand side by side.
+//! is removed, so old and new results never stand side by side. A set's files may sit in
+//! a subfolder of it (`snapshots/step-000000100.vtp`).
+//!
+//! [`vtk`] writes VTK XML PolyData and ParaView collections (a run's snapshots).
+
+pub mod vtk;
 
 use std::io::Write;
 use std::path::Path;
@@ -39,6 +44,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
     Ok(())
+}
+
+/// `name` is a relative path that stays inside its folder: no root, no `..`, no `.`.
+fn inside(name: &str) -> bool {
+    let p = Path::new(name);
+    p.components().count() > 0
+        && p.components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)))
 }
 
 /// The manifest a complete result set ends with.
@@ -103,12 +116,23 @@ impl ResultSet {
         })
     }
 
-    /// Write one result file (atomically). The first write withdraws the folder's old
-    /// manifest and clears a killed writer's temporary files.
+    /// Write one result file (atomically); `name` is a path relative to the folder. The
+    /// first write withdraws the folder's old manifest and clears a killed writer's
+    /// temporary files. A file written again (a collection rewritten as it grows) is
+    /// listed once, at its last size.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        if !inside(name) {
+            return Err(Error::Io(format!(
+                "result file {name}: not a path inside the output folder"
+            )));
+        }
         self.start()?;
         write_atomic(&self.dir.join(name), bytes)?;
-        self.written.push((name.to_string(), bytes.len() as u64));
+        let size = bytes.len() as u64;
+        match self.written.iter_mut().find(|(n, _)| n == name) {
+            Some(entry) => entry.1 = size,
+            None => self.written.push((name.to_string(), size)),
+        }
         Ok(())
     }
 
@@ -140,14 +164,24 @@ impl ResultSet {
         };
         let io = |e: std::io::Error| Error::Io(format!("{}: {e}", self.dir.display()));
         gone(std::fs::remove_file(self.dir.join(MANIFEST))).map_err(io)?;
+        // The folder and its subfolders one level down (a set's files sit in either).
+        let mut dirs = vec![self.dir.clone()];
         for entry in std::fs::read_dir(&self.dir).map_err(io)? {
-            let path = entry.map_err(io)?.path();
-            let leftover = path
-                .file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with(TMP_PREFIX) && n.contains(".tmp"));
-            if leftover && path.is_file() {
-                gone(std::fs::remove_file(&path)).map_err(io)?;
+            let entry = entry.map_err(io)?;
+            if entry.file_type().map_err(io)?.is_dir() {
+                dirs.push(entry.path());
+            }
+        }
+        for dir in dirs {
+            for entry in std::fs::read_dir(&dir).map_err(io)? {
+                let path = entry.map_err(io)?.path();
+                let leftover = path
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with(TMP_PREFIX) && n.contains(".tmp"));
+                if leftover && path.is_file() {
+                    gone(std::fs::remove_file(&path)).map_err(io)?;
+                }
             }
         }
         self.started = true;
@@ -159,11 +193,8 @@ impl ResultSet {
     pub fn finish(mut self) -> Result<()> {
         for old in &self.previous {
             let stale = !self.written.iter().any(|(n, _)| n == old);
-            // Only plain names a manifest of ours lists: never a path out of the folder.
-            let plain = Path::new(old)
-                .file_name()
-                .is_some_and(|f| f == old.as_str());
-            if stale && plain {
+            // Only paths inside the folder, as ours are: never one out of it.
+            if stale && inside(old) {
                 let p = self.dir.join(old);
                 if p.is_file() {
                     std::fs::remove_file(&p)
@@ -241,6 +272,38 @@ mod tests {
             serde_json::from_str(&std::fs::read_to_string(d.join(MANIFEST)).unwrap()).unwrap();
         let names: Vec<_> = m.files.iter().map(|f| (f.name.as_str(), f.bytes)).collect();
         assert_eq!(names, vec![("summary.json", 10)]);
+    }
+
+    #[test]
+    fn files_in_a_subfolder_belong_to_the_set_and_leave_with_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let mut first = ResultSet::open(d).unwrap();
+        first.write("snapshots/step-1.vtp", b"one").unwrap();
+        first.write("snapshots.pvd", b"<a/>").unwrap();
+        first.write("snapshots.pvd", b"<a/><b/>").unwrap();
+        first.finish().unwrap();
+        let m: Manifest =
+            serde_json::from_str(&std::fs::read_to_string(d.join(MANIFEST)).unwrap()).unwrap();
+        let names: Vec<_> = m.files.iter().map(|f| (f.name.as_str(), f.bytes)).collect();
+        assert_eq!(
+            names,
+            vec![("snapshots/step-1.vtp", 3), ("snapshots.pvd", 8)],
+            "a rewritten file is listed once, at its last size"
+        );
+        std::fs::write(d.join("snapshots/.bagnold-x.tmp"), b"x").unwrap();
+        let mut second = ResultSet::open(d).unwrap();
+        second.write("summary.json", b"{}").unwrap();
+        assert!(!d.join("snapshots/.bagnold-x.tmp").exists());
+        second.finish().unwrap();
+        assert!(
+            !d.join("snapshots/step-1.vtp").exists(),
+            "stale snapshot kept"
+        );
+        for bad in ["../x", "/tmp/x", "a/../../x", "./x", ""] {
+            let mut s = ResultSet::open(d).unwrap();
+            assert!(s.write(bad, b"x").is_err(), "{bad}");
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@ mod bench;
 mod collide;
 mod export;
 mod paper;
+mod progress;
 mod run;
 mod target;
 

@@ -1,11 +1,12 @@
 //! `bagnold paper [--out DIR] [--quick]`: the seed paper's experiments in one command.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::Instant;
 
 use bagnold::io::ResultSet;
 use bagnold::paper::{self, Group};
+
+use super::progress::{PaperReporter, ProgressArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -25,6 +26,8 @@ pub struct Args {
     /// Redraw the report, CSVs and charts of DIR from its results.json (no simulation).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "only", "threads"])]
     replot: Option<PathBuf>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
 fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
@@ -93,6 +96,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             "out/paper"
         })
     });
+    let reporter = PaperReporter::new(&a.progress)?;
     // Checked before the plan runs: a bad --out fails now, not after it.
     let results = ResultSet::open(&out)?;
     let mut plan = paper::plan(a.quick);
@@ -102,6 +106,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         });
     }
     let total = paper::count(&plan);
+    reporter.set_total(total);
     println!(
         "bagnold paper{}: {total} state points on {threads} threads -> {}",
         if a.quick { " --quick" } else { "" },
@@ -110,26 +115,12 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     super::warn_threads(a.threads);
     let pool = bagnold::shear::threads::pool(threads, "--threads")?;
     let wall = Instant::now();
-    let done = Mutex::new(0usize);
     let outcome = pool.install(|| {
-        paper::execute(&plan, &|r| {
-            let mut n = done.lock().unwrap_or_else(|e| e.into_inner());
-            *n += 1;
-            let s = &r.summary;
-            println!(
-                "[{:>2}/{total}] {:<22} e = {:.3} ± {:.3}  γ̇d = {:.4} m/s  σn(lid) = {:.0} Pa  V = {:.2} m/s  {:.0} s  ({:.0} s in)",
-                *n,
-                r.id,
-                s.void_ratio,
-                s.void_ratio_stderr,
-                s.gamma_dot_d_m_per_s,
-                s.lid_stress_time_avg_pa,
-                s.shear_velocity_m_per_s,
-                r.wall_s,
-                wall.elapsed().as_secs_f64()
-            );
+        paper::execute_observed(&plan, &|r| reporter.done(r), &|id, p| {
+            reporter.progress(id, p)
         })
     });
+    reporter.finish();
     for f in &outcome.failures {
         eprintln!("point {} failed: {}", f.id, f.message);
     }

@@ -4,9 +4,11 @@ use std::path::PathBuf;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::shear::run::{run_to_steady, timeseries_csv};
+use bagnold::shear::run::{run_observed, timeseries_csv};
+use bagnold::shear::snapshot::Snapshots;
 use bagnold::shear::threads::run_in;
-use indicatif::{ProgressBar, ProgressStyle};
+
+use super::progress::{ProgressArgs, Reporter};
 
 /// An energy closure beyond this (relative to the work in) is reported: the production
 /// profiles close to a few 1e-3 (docs/validation.md).
@@ -27,6 +29,8 @@ pub struct Args {
     /// run executes in a pool of this size.
     #[arg(long)]
     threads: Option<usize>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -40,46 +44,30 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let folder = bagnold::shear::profile::folder_name(&name);
     let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(folder));
     let settings = profile.run_settings();
+    let reporter = Reporter::new(&name, &a.progress, profile.output.progress)?;
     let mut results = ResultSet::open(&out)?;
     let mut cell = ShearCell::new(&profile.cell_spec())?;
-    let bar = if profile.output.progress {
-        ProgressBar::new(1000)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% eta {eta} {msg}")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(name.clone());
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     super::at(format!(
         "{name}: strain 0 of at most {:.1}",
         settings.max_strain
     ));
-    let (summary, samples) = run_in(a.threads, particles, || {
-        run_to_steady(&mut cell, &settings, |s, p| {
-            super::at(format!(
-                "{name}: strain {:.2} of at most {:.1} ({})",
-                s.strain,
-                p.max_strain,
-                if p.steady { "steady" } else { "transient" }
-            ));
-            bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
-            bar.set_message(format!(
-                "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
-                s.strain,
-                if p.steady { "steady" } else { "transient" },
-                p.void_ratio,
-                p.shear_rate_per_s,
-                p.rel_err_shear_rate,
-                p.rel_err_void_ratio
-            ));
-        })
-    })?;
-    bar.finish_and_clear();
+    let (summary, samples) = match profile.snapshots() {
+        // Snapshots: the first now, then as the run goes, the last at its end.
+        Some(every) => {
+            let mut snaps = Snapshots::start(&mut results, every, &cell)?;
+            let r = run_in(a.threads, particles, || {
+                run_observed(&mut cell, &settings, &mut (&reporter, &mut snaps))
+            })?;
+            snaps.finish(&cell)?;
+            r
+        }
+        None => run_in(a.threads, particles, || {
+            run_observed(&mut cell, &settings, &mut &reporter)
+        })?,
+    };
+    reporter.finish();
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
     results.write("summary.json", json.as_bytes())?;

@@ -4,8 +4,10 @@ use std::path::PathBuf;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::shear::target::{target_void_ratio, TargetSettings};
+use bagnold::shear::target::{target_observed, TargetSettings};
 use bagnold::shear::threads::run_in;
+
+use super::progress::{ProgressArgs, Reporter};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -30,6 +32,8 @@ pub struct Args {
     /// run executes in a pool of this size.
     #[arg(long)]
     threads: Option<usize>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -42,6 +46,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-target", folder_name(&name))));
+    let reporter = Reporter::new(&name, &a.progress, profile.output.progress)?;
     let mut results = ResultSet::open(&out)?;
     let mut cell = ShearCell::new(&profile.cell_spec())?;
     let t = TargetSettings {
@@ -52,22 +57,35 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     };
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
+    let max_trials = a.max_trials;
+    reporter.set_prefix(format!("{name} trial 1/{max_trials}"));
+    let mut done = 0;
     let r = run_in(a.threads, particles, || {
-        target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
+        let on_trial = |tr: &bagnold::shear::target::Trial| {
+            done += 1;
             super::at(format!(
                 "{name}: after the trial at V = {:.4} m/s (e = {:.4})",
                 tr.shear_velocity_m_per_s, tr.void_ratio
             ));
-            println!(
+            reporter.println(&format!(
                 "trial V = {:.4} m/s: e = {:.4} ± {:.4}, γ̇d = {:.4} m/s{}",
                 tr.shear_velocity_m_per_s,
                 tr.void_ratio,
                 tr.void_ratio_stderr,
                 tr.gamma_dot_d_m_per_s,
                 if tr.steady { "" } else { " (not steady)" }
-            );
-        })
+            ));
+            reporter.set_prefix(format!("{name} trial {}/{max_trials}", done + 1));
+        };
+        target_observed(
+            &mut cell,
+            &profile.run_settings(),
+            &t,
+            on_trial,
+            &mut &reporter,
+        )
     })?;
+    reporter.finish();
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
     results.write("target.json", json.as_bytes())?;
     results.finish()?;

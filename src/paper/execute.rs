@@ -7,10 +7,30 @@ use rayon::prelude::*;
 
 use super::{Failure, Outcome, Point, PointResult, Start, Velocity};
 use crate::error::{Error, Result};
+use crate::measure::Sample;
 use crate::scene::shear_cell::ShearCell;
+use crate::shear::observe::{Progress, RunObserver};
 use crate::shear::profile;
-use crate::shear::run::run_to_steady;
-use crate::shear::target::{target_void_ratio, TargetSettings};
+use crate::shear::run::run_observed;
+use crate::shear::target::{target_observed, TargetSettings};
+
+/// A point's progress as it runs: its id and where its run is (from any worker thread).
+pub type OnProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
+
+/// Hands one point's progress on with its id.
+struct PointProgress<'a> {
+    id: &'a str,
+    on_progress: OnProgress<'a>,
+}
+
+impl RunObserver for PointProgress<'_> {
+    fn progress(&mut self, p: &Progress) {
+        (self.on_progress)(self.id, p)
+    }
+    fn sample(&mut self, _: &Sample, p: &Progress) {
+        (self.on_progress)(self.id, p)
+    }
+}
 
 /// Built-in starting profiles (the files of `profiles/`, compiled in).
 fn builtin(name: &str) -> Result<&'static str> {
@@ -45,9 +65,19 @@ fn ids(points: &[Point], out: &mut Vec<String>) {
 /// point that fails (an unstable run, say) is reported with its error, its children are
 /// skipped, and the rest of the plan goes on.
 pub fn execute(points: &[Point], on_done: &(dyn Fn(&PointResult) + Sync)) -> Outcome {
+    execute_observed(points, on_done, &|_, _| {})
+}
+
+/// [`execute`], with `on_progress` told where each running point is every
+/// [`crate::shear::observe::PROGRESS_EVERY_STEPS`] steps and at each sample.
+pub fn execute_observed(
+    points: &[Point],
+    on_done: &(dyn Fn(&PointResult) + Sync),
+    on_progress: OnProgress,
+) -> Outcome {
     let parts: Vec<Outcome> = points
         .par_iter()
-        .map(|p| execute_point(p, None, on_done))
+        .map(|p| execute_point(p, None, on_done, on_progress))
         .collect();
     let mut out = Outcome::default();
     for o in parts {
@@ -61,14 +91,15 @@ fn execute_point(
     p: &Point,
     parent: Option<(&ShearCell, &PointResult)>,
     on_done: &(dyn Fn(&PointResult) + Sync),
+    on_progress: OnProgress,
 ) -> Outcome {
-    match run_point(p, parent) {
+    match run_point(p, parent, on_progress) {
         Ok((cell, result)) => {
             on_done(&result);
             let kids: Vec<Outcome> = p
                 .children
                 .par_iter()
-                .map(|c| execute_point(c, Some((&cell, &result)), on_done))
+                .map(|c| execute_point(c, Some((&cell, &result)), on_done, on_progress))
                 .collect();
             let mut out = Outcome {
                 results: vec![result],
@@ -98,8 +129,13 @@ fn execute_point(
 fn run_point(
     p: &Point,
     parent: Option<(&ShearCell, &PointResult)>,
+    on_progress: OnProgress,
 ) -> Result<(ShearCell, PointResult)> {
     let wall = Instant::now();
+    let mut obs = PointProgress {
+        id: &p.id,
+        on_progress,
+    };
     let (mut cell, origin) = match (&p.start, parent) {
         (Start::Fresh { profile, overrides }, _) => {
             let prof = profile::parse(builtin(profile)?, overrides)?;
@@ -153,7 +189,7 @@ fn run_point(
                 max_trials,
                 retrial: Some(p.retrial),
             };
-            let r = target_void_ratio(&mut cell, &run, &t, |_| {})?;
+            let r = target_observed(&mut cell, &run, &t, |_| {}, &mut obs)?;
             let path = r
                 .trials
                 .iter()
@@ -161,12 +197,7 @@ fn run_point(
                 .collect();
             (r.summary, r.trials.len(), Some(r.converged), path)
         }
-        None => (
-            run_to_steady(&mut cell, &run, |_, _| {})?.0,
-            1,
-            None,
-            vec![],
-        ),
+        None => (run_observed(&mut cell, &run, &mut obs)?.0, 1, None, vec![]),
     };
     let result = PointResult {
         id: p.id.clone(),

@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::shear::run::{RunSettings, Summary};
 
-pub use execute::execute;
+pub use execute::{execute, execute_observed};
 pub use outputs::{load_results, write_outputs, Saved};
 pub use plan::{cell_side_d, count, figure4_stresses, is_figure4, plan, prune, window};
 pub use published::{E_DENSE, E_LOOSE, E_LOOSE_T2};

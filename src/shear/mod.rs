@@ -1,11 +1,14 @@
 //! Runs of the plane-shear cell: run profiles ([`profile`]), the run to a steady state
 //! ([`run`]), the search for a target void ratio ([`target`]) and the benchmark scenes
 //! ([`mod@bench`]), a cell as a LAMMPS data file ([`export`]), and the thread pool a run
-//! executes in ([`threads`]).
+//! executes in ([`threads`]); what a run tells its caller while it runs ([`observe`]) and
+//! its snapshots for ParaView ([`snapshot`]).
 
 pub mod bench;
 pub mod export;
+pub mod observe;
 pub mod profile;
 pub mod run;
+pub mod snapshot;
 pub mod target;
 pub mod threads;

@@ -21,6 +21,8 @@ use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
 use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
+pub use crate::shear::observe::Progress;
+use crate::shear::observe::{OnSample, RunObserver, Tracker, Window};
 
 /// The shortest steady window (in strain) a run may stop on: a window of a few tenths
 /// of strain can pass the trend test by chance while the lid is still settling.
@@ -99,18 +101,6 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
 }
 
-/// Progress shown while running.
-#[derive(Clone, Copy, Debug)]
-pub struct Progress {
-    pub strain: f64,
-    pub max_strain: f64,
-    pub steady: bool,
-    pub rel_err_shear_rate: f64,
-    pub rel_err_void_ratio: f64,
-    pub void_ratio: f64,
-    pub shear_rate_per_s: f64,
-}
-
 /// Energy ledger snapshot for the audit of the steady window.
 #[derive(Clone, Copy, Debug)]
 struct Audit {
@@ -148,7 +138,18 @@ fn mean_err(xs: &[f64], batches: usize) -> (f64, f64) {
 pub fn run_to_steady(
     cell: &mut ShearCell,
     settings: &RunSettings,
-    mut on_sample: impl FnMut(&Sample, &Progress),
+    on_sample: impl FnMut(&Sample, &Progress),
+) -> Result<(Summary, Vec<Sample>)> {
+    run_observed(cell, settings, &mut OnSample(on_sample))
+}
+
+/// [`run_to_steady`] with an observer that sees every step, progress every
+/// [`crate::shear::observe::PROGRESS_EVERY_STEPS`] steps and every sample (a progress
+/// display, snapshots). Observing changes nothing in the results.
+pub fn run_observed(
+    cell: &mut ShearCell,
+    settings: &RunSettings,
+    obs: &mut dyn RunObserver,
 ) -> Result<(Summary, Vec<Sample>)> {
     if settings.batches < 4 {
         return Err(Error::invalid("measure.batches", settings.batches, ">= 4"));
@@ -163,9 +164,11 @@ pub fn run_to_steady(
     let mut next = cell.strain + settings.sample_every_strain;
     let stop_reason;
     let mut max_overlap = 0.0f64;
+    let mut tracker = Tracker::new(cell, settings);
     loop {
         cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= next;
         cell.step()?;
+        tracker.step(cell, obs)?;
         if start.is_some() {
             max_overlap = max_overlap.max(cell.sim.stats.max_overlap_ratio);
         }
@@ -182,6 +185,8 @@ pub fn run_to_steady(
             window_audit = Some(audit(cell));
         }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
+        let nan = (f64::NAN, f64::NAN);
+        let (mut gme, mut eme) = (nan, nan);
         if let Some(k0) = start {
             let w = &samples[k0..];
             let g: Vec<f64> = w.iter().map(|s| s.shear_rate_per_s).collect();
@@ -206,19 +211,15 @@ pub fn run_to_steady(
             let (em, ee) = mean_err(&e, settings.batches);
             rel_g = (ge / gm).abs();
             rel_e = (ee / em).abs();
+            (gme, eme) = ((gm, ge), (em, ee));
         }
-        on_sample(
-            &s,
-            &Progress {
-                strain: cell.strain,
-                max_strain: settings.max_strain,
-                steady,
-                rel_err_shear_rate: rel_g,
-                rel_err_void_ratio: rel_e,
-                void_ratio: s.void_ratio,
-                shear_rate_per_s: s.shear_rate_per_s,
-            },
-        );
+        let window = Window {
+            steady,
+            from_strain: start.map_or(f64::NAN, |k0| samples[k0].strain),
+            shear_rate: gme,
+            void_ratio: eme,
+        };
+        tracker.sample(cell, &s, &window, obs);
         let span = start.map_or(0.0, |k0| s.strain - samples[k0].strain);
         if steady
             && span >= MIN_WINDOW_STRAIN

@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
-use crate::shear::run::{run_to_steady, RunSettings, Summary};
+use crate::shear::observe::RunObserver;
+use crate::shear::run::{run_observed, RunSettings, Summary};
 
 #[derive(Clone, Copy, Debug)]
 pub struct TargetSettings {
@@ -53,7 +54,19 @@ pub fn target_void_ratio(
     cell: &mut ShearCell,
     run: &RunSettings,
     t: &TargetSettings,
+    on_trial: impl FnMut(&Trial),
+) -> Result<TargetResult> {
+    target_observed(cell, run, t, on_trial, &mut ())
+}
+
+/// [`target_void_ratio`] with an observer of every trial's run
+/// ([`crate::shear::run::run_observed`]).
+pub fn target_observed(
+    cell: &mut ShearCell,
+    run: &RunSettings,
+    t: &TargetSettings,
     mut on_trial: impl FnMut(&Trial),
+    obs: &mut dyn RunObserver,
 ) -> Result<TargetResult> {
     if !(t.void_ratio.is_finite() && t.void_ratio > 0.0) {
         return Err(Error::invalid(
@@ -78,7 +91,7 @@ pub fn target_void_ratio(
             settings.min_strain += cell.strain;
             settings.max_strain += cell.strain;
         }
-        let (summary, _) = run_to_steady(cell, &settings, |_, _| {})?;
+        let (summary, _) = run_observed(cell, &settings, obs)?;
         let trial = Trial {
             shear_velocity_m_per_s: v,
             void_ratio: summary.void_ratio,

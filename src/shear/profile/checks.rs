@@ -196,7 +196,7 @@ impl Profile {
         for (ok, key, value, allowed) in rules {
             check(ok, key, value, &allowed)?;
         }
-        Ok(())
+        snapshots(self)
     }
 }
 
@@ -208,6 +208,37 @@ fn lattice_sites(l_d: f64) -> f64 {
 
 /// The fewest particles a cell of `lx_d` × `ly_d` takes: more than its two platforms of
 /// round(lx_d) · round(ly_d) particles each (the builder's rule), and at least 50.
+/// Snapshots a run may write at most: each holds about 145 B a particle.
+const MAX_SNAPSHOTS: f64 = 1e5;
+
+/// `output.snapshots_every_*`, each in range.
+fn snapshots(p: &Profile) -> Result<(), ProfileError> {
+    let o = &p.output;
+    if let Some(every) = o.snapshots_every_strain {
+        let lo = p.measure.max_strain / MAX_SNAPSHOTS;
+        check(
+            every.is_finite() && every >= lo,
+            "output.snapshots_every_strain",
+            show(every),
+            &format!(
+                "a strain >= measure.max_strain / {} = {} (at most {} snapshots a run)",
+                show(MAX_SNAPSHOTS),
+                show(lo),
+                show(MAX_SNAPSHOTS)
+            ),
+        )?;
+    }
+    if let Some(every) = o.snapshots_every_steps {
+        check(
+            every >= 1,
+            "output.snapshots_every_steps",
+            every,
+            "a step count >= 1",
+        )?;
+    }
+    Ok(())
+}
+
 fn min_particles(lx_d: f64, ly_d: f64) -> usize {
     let platforms = 2.0 * lattice_sites(lx_d) * lattice_sites(ly_d);
     // Saturates for lattices no machine could hold; `max_particles` refuses those.

@@ -63,4 +63,14 @@ impl Profile {
             },
         }
     }
+
+    /// When to write snapshots (`output.snapshots_every_*`), if at all.
+    pub fn snapshots(&self) -> Option<crate::shear::snapshot::Every> {
+        let o = &self.output;
+        let every = crate::shear::snapshot::Every {
+            strain: o.snapshots_every_strain,
+            steps: o.snapshots_every_steps,
+        };
+        (every.strain.is_some() || every.steps.is_some()).then_some(every)
+    }
 }

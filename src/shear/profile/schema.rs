@@ -273,7 +273,16 @@ impl Default for MeasureSpec {
 #[serde(default, deny_unknown_fields)]
 pub struct OutputSpec {
     pub timeseries: bool,
+    /// Show progress while running (false: as `--quiet`).
     pub progress: bool,
+    /// A VTK snapshot (`snapshots/step-NNNNNNNNN.vtp`, listed in `snapshots.pvd`) every
+    /// this much nominal strain; off when unset. With `snapshots_every_steps` too, a
+    /// snapshot whenever either comes due.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshots_every_strain: Option<f64>,
+    /// A snapshot every this many steps; off when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshots_every_steps: Option<u64>,
 }
 
 impl Default for OutputSpec {
@@ -281,6 +290,8 @@ impl Default for OutputSpec {
         Self {
             timeseries: true,
             progress: true,
+            snapshots_every_strain: None,
+            snapshots_every_steps: None,
         }
     }
 }
