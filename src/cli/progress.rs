@@ -312,7 +312,8 @@ impl PaperReporter {
             running,
         } = s;
         mode.show("paper", fraction, || {
-            let eta = match fraction > 0.0 {
+            // Below 1 % the share done says nothing yet of the time left.
+            let eta = match fraction >= 0.01 {
                 true => format!(
                     "ETA ~{} (from the share done)",
                     duration(wall * (1.0 - fraction) / fraction)

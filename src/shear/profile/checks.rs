@@ -208,7 +208,7 @@ fn lattice_sites(l_d: f64) -> f64 {
 
 /// The fewest particles a cell of `lx_d` × `ly_d` takes: more than its two platforms of
 /// round(lx_d) · round(ly_d) particles each (the builder's rule), and at least 50.
-/// Snapshots a run may write at most: each holds about 145 B a particle.
+/// Snapshots a run may write at most by strain: each holds about 158 B a particle.
 const MAX_SNAPSHOTS: f64 = 1e5;
 
 /// `output.snapshots_every_*`, each in range.
