@@ -12,9 +12,11 @@
 //!   manifest lists it;
 //! - observing changes nothing: the run's summary and samples are bitwise those of the
 //!   same run without snapshots;
+//! - a strain interval writes the start, the first step past each interval and the end;
+//! - `bagnold run` and `bagnold target` put the series in their result sets' manifests;
 //! - the profile keys are validated by name.
 //!
-//! A 300-particle cell for 0.35 strain, twice (under 1 s).
+//! A 300-particle cell for 0.35 strain, five times (under 2 s).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -390,5 +392,43 @@ fn a_strain_interval_writes_one_snapshot_per_interval_crossed() {
     assert_eq!(strains.len(), 1 + crossed, "{strains:?} up to {end}");
     for (k, s) in strains.iter().enumerate() {
         assert_eq!(((s - start) / 0.1).floor() as usize, k, "{strains:?}");
+    }
+}
+
+/// `bagnold run` and `bagnold target` write the series into their result sets: every file
+/// the collection names exists and is in the manifest, and so is the collection.
+#[test]
+fn run_and_target_write_snapshots_into_their_result_sets() {
+    for command in [
+        &["run"][..],
+        &["target", "--void-ratio", "0.9", "--max-trials", "1"],
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_bagnold"))
+            .args(command)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .arg("profiles/seed-dense.toml")
+            .args(["--set", "cell.particles=300", "--set", "cell.lx_d=6"])
+            .args(["--set", "cell.ly_d=6", "--set", "measure.min_strain=0.1"])
+            .args(["--set", "measure.max_strain=0.35", "--quiet"])
+            .args(["--set", "output.snapshots_every_strain=0.1", "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        // Stopped at max_strain, or out of trials: results written, exit 4.
+        assert_eq!(o.status.code(), Some(4), "{command:?}: {o:?}");
+        let manifest = std::fs::read_to_string(dir.path().join("manifest.json")).unwrap();
+        let text = std::fs::read_to_string(dir.path().join(COLLECTION)).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let files: Vec<&str> = doc
+            .descendants()
+            .filter_map(|x| x.attribute("file"))
+            .collect();
+        // The start, 0.1, 0.2, 0.3 and the end.
+        assert_eq!(files.len(), 5, "{command:?}: {files:?}");
+        for f in files.iter().chain([&COLLECTION]) {
+            assert!(dir.path().join(f).is_file(), "{command:?}: {f}");
+            assert!(manifest.contains(&format!("\"{f}\"")), "{command:?}: {f}");
+        }
     }
 }

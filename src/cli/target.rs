@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
+use bagnold::shear::snapshot::Snapshots;
 use bagnold::shear::target::{target_observed, TargetSettings};
 use bagnold::shear::threads::run_in;
 
@@ -60,6 +61,11 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let max_trials = a.max_trials;
     reporter.set_prefix(format!("{name} trial 1/{max_trials}"));
     let mut done = 0;
+    // Snapshots (the profile's output.snapshots_every_*) run through every trial.
+    let mut snaps = match profile.snapshots() {
+        Some(every) => Some(Snapshots::start(&mut results, every, &cell)?),
+        None => None,
+    };
     let r = run_in(a.threads, particles, || {
         let on_trial = |tr: &bagnold::shear::target::Trial| {
             done += 1;
@@ -77,15 +83,16 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             ));
             reporter.set_prefix(format!("{name} trial {}/{max_trials}", done + 1));
         };
-        target_observed(
-            &mut cell,
-            &profile.run_settings(),
-            &t,
-            on_trial,
-            &mut &reporter,
-        )
+        let run = profile.run_settings();
+        match snaps.as_mut() {
+            Some(snaps) => target_observed(&mut cell, &run, &t, on_trial, &mut (&reporter, snaps)),
+            None => target_observed(&mut cell, &run, &t, on_trial, &mut &reporter),
+        }
     })?;
     reporter.finish();
+    if let Some(snaps) = snaps {
+        snaps.finish(&cell)?;
+    }
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
     results.write("target.json", json.as_bytes())?;
     results.finish()?;
