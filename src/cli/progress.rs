@@ -89,10 +89,11 @@ impl Mode {
         }
     }
 
-    /// Print a result line on stdout, above the bar if there is one.
+    /// Print a result line on stdout, above the bar if there is one (the bar steps
+    /// aside: its own `println` would write to stderr, and a redirected stdout lose it).
     fn println(&self, line: &str) {
         match self {
-            Mode::Bar(bar) => bar.println(line),
+            Mode::Bar(bar) => bar.suspend(|| println!("{line}")),
             _ => println!("{line}"),
         }
     }
