@@ -18,7 +18,11 @@
 //!   and the file is left as it was;
 //! - (c) SIGINT stops the run with a checkpoint and a partial summary marked
 //!   `"stop_reason": "interrupted"`, exit 130, no manifest and no temporary file; the
-//!   resume completes to the same bytes;
+//!   resume completes to the same bytes; with snapshots on, the message counts the
+//!   snapshots on disk, which `snapshots.pvd` lists;
+//! - (e) with snapshots on, a run killed twice and resumed ends with the same snapshot
+//!   files, `snapshots.pvd` and manifest list (names, sizes) as a run never interrupted,
+//!   byte for byte;
 //! - (d) a paper plan stopped while its points run, then run again on the same
 //!   checkpoint folder, skips the points complete and continues the others, to the same
 //!   results as a plan never stopped.
@@ -196,6 +200,90 @@ fn killed_runs_resume_to_the_same_bytes() {
     assert!(!files(&dir).iter().any(|f| f.ends_with(".tmp")));
 }
 
+/// The snapshot files (`snapshots.pvd` and `snapshots/*`) by name, with their bytes, and
+/// the manifest's list of files (name and size, sorted; `summary.json`'s size as 0).
+/// Files by name with their bytes; a manifest's list of (name, size).
+type Files = Vec<(String, Vec<u8>)>;
+type Listed = Vec<(String, u64)>;
+
+fn snapshot_files(dir: &Path) -> (Files, Listed) {
+    let mut snaps = vec![(
+        "snapshots.pvd".to_string(),
+        std::fs::read(dir.join("snapshots.pvd")).unwrap(),
+    )];
+    for f in files(&dir.join("snapshots")) {
+        let bytes = std::fs::read(dir.join("snapshots").join(&f)).unwrap();
+        snaps.push((format!("snapshots/{f}"), bytes));
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    // summary.json's size varies with its wall-clock fields' digits: its name only.
+    let mut listed: Listed = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            let name = f["name"].as_str().unwrap().to_string();
+            let bytes = match name.as_str() {
+                "summary.json" => 0,
+                _ => f["bytes"].as_u64().unwrap(),
+            };
+            (name, bytes)
+        })
+        .collect();
+    listed.sort();
+    (snaps, listed)
+}
+
+/// With snapshots on, a killed and resumed run ends with the same snapshot files, the
+/// same `snapshots.pvd` and the same manifest list as a run never interrupted: the
+/// checkpoint holds the series, and the snapshot written after the last checkpoint
+/// (step 6 000, after the one at 5 000) is written again, to the same bytes.
+#[test]
+fn a_resumed_run_continues_its_snapshot_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let snap = "output.snapshots_every_steps=2000";
+    let reference = tmp.path().join("ref");
+    finished(&bagnold(
+        // The same profile (so the same profile.toml), never interrupted.
+        &run_args(&reference, 1.5, &[snap, "checkpoint.every_steps=5000"]),
+        &[],
+    ));
+    let (want_snaps, want_listed) = snapshot_files(&reference);
+    assert!(want_snaps.len() > 20, "{} snapshot files", want_snaps.len());
+
+    let dir = tmp.path().join("killed");
+    let at = |n: u64| [("BAGNOLD_TEST_ABORT_AT_STEP", n.to_string())];
+    let o = bagnold(
+        &run_args(&dir, 1.5, &[snap, "checkpoint.every_steps=5000"]),
+        &at(7_001),
+    );
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    // Snapshots at 0, 2000, 4000 and 6000 on disk; the checkpoint (step 5000) lists three.
+    assert_eq!(
+        files(&dir.join("snapshots")),
+        [
+            "step-000000000.vtp",
+            "step-000002000.vtp",
+            "step-000004000.vtp",
+            "step-000006000.vtp"
+        ]
+    );
+    let o = resume(&dir, &at(23_456));
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    finished(&resume(&dir, &[]));
+    let (snaps, listed) = snapshot_files(&dir);
+    let names = |v: &[(String, Vec<u8>)]| v.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&snaps), names(&want_snaps));
+    for ((name, got), (_, want)) in snaps.iter().zip(&want_snaps) {
+        assert!(got == want, "{name} differs from the uninterrupted run's");
+    }
+    assert_eq!(
+        listed, want_listed,
+        "the manifests list other files or sizes"
+    );
+}
+
 #[cfg(unix)]
 #[test]
 fn a_real_sigkill_anywhere_resumes_to_the_same_bytes() {
@@ -281,7 +369,14 @@ fn sigint_writes_a_checkpoint_and_a_partial_summary() {
     let want = reference(&tmp.path().join("ref"), 3.0);
     let dir = tmp.path().join("interrupted");
     let child = Command::new(env!("CARGO_BIN_EXE_bagnold"))
-        .args(run_args(&dir, 3.0, &["checkpoint.every_steps=1000"]))
+        .args(run_args(
+            &dir,
+            3.0,
+            &[
+                "checkpoint.every_steps=1000",
+                "output.snapshots_every_steps=2000",
+            ],
+        ))
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -306,9 +401,25 @@ fn sigint_writes_a_checkpoint_and_a_partial_summary() {
         [
             "checkpoint.bagnold",
             "profile.toml",
+            "snapshots",
+            "snapshots.pvd",
             "summary.json",
             "timeseries.csv"
         ]
+    );
+    // The message counts the snapshots on disk, which the collection lists.
+    let on_disk = files(&dir.join("snapshots")).len();
+    let listed = std::fs::read_to_string(dir.join("snapshots.pvd"))
+        .unwrap()
+        .matches("<DataSet")
+        .count();
+    assert_eq!(listed, on_disk);
+    assert!(
+        msg.contains(&format!(
+            "{on_disk} snapshot{} (in ",
+            if on_disk == 1 { "" } else { "s" }
+        )) && msg.contains("no manifest.json (incomplete)"),
+        "{on_disk} snapshots on disk: {msg}"
     );
     let partial: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -408,7 +519,7 @@ mod paper_resume {
                 }
                 stop.store(true, Ordering::SeqCst);
             });
-            paper::execute_with(&plan(), Some(&store), &|_| {})
+            paper::execute_with(&plan(), Some(&store), &|_| {}, &|_, _| {})
         });
         let ids: Vec<&str> = first.results.iter().map(|r| r.id.as_str()).collect();
         assert_eq!(ids, ["root", "child"]);
@@ -424,8 +535,15 @@ mod paper_resume {
         // them at once, and their files are unchanged), the search continues.
         let done_before = std::fs::read(dir.join("root.done")).unwrap();
         let store = Store::new(dir.clone(), policy);
-        let second = paper::execute_with(&plan(), Some(&store), &|_| {});
+        // Progress comes from the one point that runs, the search, from its checkpoint on.
+        let reports = std::sync::Mutex::new(Vec::new());
+        let second = paper::execute_with(&plan(), Some(&store), &|_| {}, &|id, p| {
+            reports.lock().unwrap().push((id.to_string(), p.strain));
+        });
         assert!(second.failures.is_empty(), "{:?}", second.failures);
+        let reports = reports.into_inner().unwrap();
+        assert!(!reports.is_empty(), "no progress from the resumed plan");
+        assert!(reports.iter().all(|(id, _)| id == "search"), "{reports:?}");
         assert_eq!(std::fs::read(dir.join("root.done")).unwrap(), done_before);
         assert_eq!(store.count(), (3, 0));
         assert_eq!(by_id(&second), by_id(&want));
@@ -435,7 +553,7 @@ mod paper_resume {
         let mut other = plan();
         other[0].run = paper::window(0.3, 0.6, 0.02);
         other[0].children.clear();
-        let third = paper::execute_with(&other, Some(&store), &|_| {});
+        let third = paper::execute_with(&other, Some(&store), &|_| {}, &|_, _| {});
         assert_eq!(third.results.len(), 1);
         assert_ne!(by_id(&third)[0], by_id(&want)[1], "the root's old result");
     }

@@ -7,6 +7,7 @@ mod collect;
 mod collide;
 mod export;
 mod paper;
+mod progress;
 mod run;
 mod sweep;
 mod target;

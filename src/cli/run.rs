@@ -5,10 +5,13 @@ use std::path::PathBuf;
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::checkpoint::{self, Checkpointer};
+use bagnold::shear::observe::RunObserver;
 use bagnold::shear::profile::Profile;
 use bagnold::shear::run::{run_from, timeseries_csv, RunState};
+use bagnold::shear::snapshot::{Series, Snapshots};
 use bagnold::shear::threads::run_in;
-use indicatif::{ProgressBar, ProgressStyle};
+
+use super::progress::{ProgressArgs, Reporter};
 
 /// An energy closure beyond this (relative to the work in) is reported: the production
 /// profiles close to a few 1e-3 (docs/validation.md).
@@ -34,9 +37,11 @@ pub struct Args {
     /// with the profile stored in it; the results are those of a run never interrupted.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["profile", "out", "set"])]
     resume: Option<PathBuf>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
-/// What a run's checkpoint holds besides the cell and the run's state.
+/// What a run's checkpoint holds besides the cell, the run's state and its snapshot series.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct RunContext {
     name: String,
@@ -48,11 +53,12 @@ struct RunContext {
 const KIND: &str = "run";
 
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let (profile, name, out, mut cell, mut state) = match &a.resume {
+    let (profile, name, out, mut cell, mut state, series) = match &a.resume {
         Some(dir) => resumed(dir)?,
         None => fresh(&a)?,
     };
     let settings = profile.run_settings();
+    let reporter = Reporter::new(&name, &a.progress, profile.output.progress)?;
     let mut results = ResultSet::open(&out)?;
     // Withdraw an old manifest and a killed writer's temporaries before the first
     // checkpoint lands in the folder.
@@ -66,51 +72,38 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         KIND,
         (&profile.checkpoint).into(),
     );
-    let bar = if profile.output.progress {
-        ProgressBar::new(1000)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% eta {eta} {msg}")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(name.clone());
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     super::at(format!(
         "{name}: strain {:.2} of at most {:.1}",
         cell.strain, settings.max_strain
     ));
+    // Snapshots: the first now, then as the run goes, the last at its end; a resumed run
+    // goes on with the series its checkpoint holds.
+    let mut snaps = match (series, profile.snapshots()) {
+        (Some(series), _) => Some(Snapshots::resume(&mut results, series)?),
+        (None, Some(every)) => Some(Snapshots::start(&mut results, every, &cell)?),
+        (None, None) => None,
+    };
     let watch = checkpoint::watch();
     let ran = run_in(a.threads, particles, || {
         run_from(
             &mut cell,
             &settings,
             &mut state,
-            |c, s| checkpoints.after_step(&context, c, s),
-            |s, p| {
-                super::at(format!(
-                    "{name}: strain {:.2} of at most {:.1} ({})",
-                    s.strain,
-                    p.max_strain,
-                    if p.steady { "steady" } else { "transient" }
-                ));
-                bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
-                bar.set_message(format!(
-                    "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
-                    s.strain,
-                    if p.steady { "steady" } else { "transient" },
-                    p.void_ratio,
-                    p.shear_rate_per_s,
-                    p.rel_err_shear_rate,
-                    p.rel_err_void_ratio
-                ));
+            |c, s| {
+                // The snapshot first: the checkpoint then holds the series with it.
+                if let Some(snaps) = snaps.as_mut() {
+                    snaps.after_step(c)?;
+                }
+                let series = snaps.as_ref().map(Snapshots::state);
+                checkpoints.after_step(&(&context, series), c, s)
             },
+            &mut &reporter,
         )
     });
     drop(watch);
+    reporter.finish();
     let summary = match ran {
         // Resumed, the checkpoint would run into the same instability: it goes, so that
         // the folder does not block a new run (see `fresh`).
@@ -120,7 +113,18 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         }
         other => other?,
     };
-    bar.finish_and_clear();
+    let interrupted = summary.stop_reason == "interrupted";
+    // An interrupted run's series stops at its last due snapshot (the checkpoint's); a
+    // finished one ends with the final state.
+    let snapshots = match snaps {
+        Some(snaps) if interrupted => snaps.series().len(),
+        Some(snaps) => {
+            let n = snaps.series().len();
+            snaps.finish(&cell)?;
+            n
+        }
+        None => 0,
+    };
     let samples = &state.samples;
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
@@ -129,11 +133,19 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         results.write("timeseries.csv", timeseries_csv(samples).as_bytes())?;
     }
     results.write("profile.toml", profile.to_toml_string().as_bytes())?;
-    if summary.stop_reason == "interrupted" {
+    if interrupted {
         // The set stays without its manifest: incomplete, to be continued.
+        let snapshots = match snapshots {
+            0 => String::new(),
+            n => format!(
+                ", {n} snapshot{} (in {})",
+                if n == 1 { "" } else { "s" },
+                out.join(bagnold::shear::snapshot::COLLECTION).display()
+            ),
+        };
         return Err(bagnold::Error::Interrupted(format!(
-            "{}; checkpoint {} and the partial summary written; continue with \
-             `bagnold run --resume {}`",
+            "{}; checkpoint {}, the partial summary{snapshots} written, no manifest.json \
+             (incomplete); continue with `bagnold run --resume {}`",
             super::place(),
             checkpoints.path().display(),
             out.display()
@@ -190,7 +202,16 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     Ok(())
 }
 
-type Start = (Profile, String, PathBuf, ShearCell, RunState);
+/// What a run starts from: its profile, name, folder, cell and state, and the snapshot
+/// series so far (a resumed run's).
+type Start = (
+    Profile,
+    String,
+    PathBuf,
+    ShearCell,
+    RunState,
+    Option<Series>,
+);
 
 /// A new run of the profile: refused if its folder holds an unfinished run's checkpoint.
 fn fresh(a: &Args) -> bagnold::Result<Start> {
@@ -221,7 +242,7 @@ fn fresh(a: &Args) -> bagnold::Result<Start> {
     }
     let cell = ShearCell::new(&profile.cell_spec())?;
     let state = RunState::new(&cell, &profile.run_settings());
-    Ok((profile, name, out, cell, state))
+    Ok((profile, name, out, cell, state, None))
 }
 
 /// The run whose checkpoint is in `dir`, as it was when the checkpoint was written.
@@ -240,7 +261,15 @@ fn resumed(dir: &std::path::Path) -> bagnold::Result<Start> {
             }
         )));
     }
-    let p: checkpoint::Payload<RunContext> = checkpoint::read_run(&path, KIND)?;
-    let profile = bagnold::shear::profile::parse(&p.context.profile_toml, &[])?;
-    Ok((profile, p.context.name, dir.to_path_buf(), p.cell, p.state))
+    let p: checkpoint::Payload<(RunContext, Option<Series>)> = checkpoint::read_run(&path, KIND)?;
+    let (context, series) = p.context;
+    let profile = bagnold::shear::profile::parse(&context.profile_toml, &[])?;
+    Ok((
+        profile,
+        context.name,
+        dir.to_path_buf(),
+        p.cell,
+        p.state,
+        series,
+    ))
 }

@@ -10,11 +10,31 @@ use rayon::prelude::*;
 use super::resume::{self, Store};
 use super::{Failure, Outcome, Point, PointResult, Start, Velocity};
 use crate::error::{Error, Result};
+use crate::measure::Sample;
 use crate::scene::shear_cell::ShearCell;
 use crate::shear::checkpoint::{stop_requested, Checkpointer};
+use crate::shear::observe::{Progress, RunObserver};
 use crate::shear::profile;
 use crate::shear::run::{run_from, Control, RunSettings, RunState};
 use crate::shear::target::{target_from, Search, TargetSettings};
+
+/// A point's progress as it runs: its id and where its run is (from any worker thread).
+pub type OnProgress<'a> = &'a (dyn Fn(&str, &Progress) + Sync);
+
+/// Hands one point's progress on with its id.
+struct PointProgress<'a> {
+    id: &'a str,
+    on_progress: OnProgress<'a>,
+}
+
+impl RunObserver for PointProgress<'_> {
+    fn progress(&mut self, p: &Progress) {
+        (self.on_progress)(self.id, p)
+    }
+    fn sample(&mut self, _: &Sample, p: &Progress) {
+        (self.on_progress)(self.id, p)
+    }
+}
 
 /// Built-in starting profiles (the files of `profiles/`, compiled in).
 fn builtin(name: &str) -> Result<&'static str> {
@@ -49,22 +69,34 @@ fn ids(points: &[Point], out: &mut Vec<String>) {
 /// point that fails (an unstable run, say) is reported with its error, its children are
 /// skipped, and the rest of the plan goes on.
 pub fn execute(points: &[Point], on_done: &(dyn Fn(&PointResult) + Sync)) -> Outcome {
-    execute_with(points, None, on_done)
+    execute_with(points, None, on_done, &|_, _| {})
+}
+
+/// [`execute`], with `on_progress` told where each running point is every
+/// [`crate::shear::observe::PROGRESS_EVERY_STEPS`] steps and at each sample.
+pub fn execute_observed(
+    points: &[Point],
+    on_done: &(dyn Fn(&PointResult) + Sync),
+    on_progress: OnProgress,
+) -> Outcome {
+    execute_with(points, None, on_done, on_progress)
 }
 
 /// [`execute`], with checkpoints in `store` when given: a point complete there is not run
 /// again (`on_done` sees it all the same), a point under way continues from its
 /// checkpoint, each running point writes one as the store's policy says and on a stop
 /// ([`crate::shear::checkpoint::request_stop`]), after which points not yet started fail
-/// as interrupted.
+/// as interrupted; `on_progress` as in [`execute_observed`] (a resumed point's progress
+/// goes on from its checkpoint's).
 pub fn execute_with(
     points: &[Point],
     store: Option<&Store>,
     on_done: &(dyn Fn(&PointResult) + Sync),
+    on_progress: OnProgress,
 ) -> Outcome {
     let parts: Vec<Outcome> = points
         .par_iter()
-        .map(|p| execute_point(p, None, "", store, on_done))
+        .map(|p| execute_point(p, None, "", store, on_done, on_progress))
         .collect();
     let mut out = Outcome::default();
     for o in parts {
@@ -80,15 +112,18 @@ fn execute_point(
     parent_key: &str,
     store: Option<&Store>,
     on_done: &(dyn Fn(&PointResult) + Sync),
+    on_progress: OnProgress,
 ) -> Outcome {
     let key = resume::key(p, parent_key);
-    match finish_point(p, parent, &key, store) {
+    match finish_point(p, parent, &key, store, on_progress) {
         Ok((cell, result)) => {
             on_done(&result);
             let kids: Vec<Outcome> = p
                 .children
                 .par_iter()
-                .map(|c| execute_point(c, Some((&cell, &result)), &key, store, on_done))
+                .map(|c| {
+                    execute_point(c, Some((&cell, &result)), &key, store, on_done, on_progress)
+                })
                 .collect();
             let mut out = Outcome {
                 results: vec![result],
@@ -122,6 +157,7 @@ fn finish_point(
     parent: Option<(&ShearCell, &PointResult)>,
     key: &str,
     store: Option<&Store>,
+    on_progress: OnProgress,
 ) -> Result<(ShearCell, PointResult)> {
     if let Some(s) = store {
         if let Some((result, cell)) = s.load_done(&p.id, key)? {
@@ -131,7 +167,7 @@ fn finish_point(
     if store.map_or(stop_requested(), Store::stopped) {
         return Err(Error::Interrupted(format!("{}: not started", p.id)));
     }
-    let (cell, result) = run_point(p, parent, key, store)?;
+    let (cell, result) = run_point(p, parent, key, store, on_progress)?;
     if let Some(s) = store {
         s.write_done(&p.id, key, &result, &cell)?;
     }
@@ -193,8 +229,13 @@ fn run_point(
     parent: Option<(&ShearCell, &PointResult)>,
     key: &str,
     store: Option<&Store>,
+    on_progress: OnProgress,
 ) -> Result<(ShearCell, PointResult)> {
     let wall = Instant::now();
+    let mut obs = PointProgress {
+        id: &p.id,
+        on_progress,
+    };
     let resumed = match store {
         Some(s) => s.load_point(&p.id, key)?,
         None => None,
@@ -258,6 +299,7 @@ fn run_point(
                 trial,
                 |c, s, ts, st| hook(c, Some(s), ts, st),
                 |_| {},
+                &mut obs,
             )?;
             let Some(r) = found else {
                 return Err(interrupted(&cell));
@@ -279,7 +321,7 @@ fn run_point(
                 &run,
                 &mut state,
                 |c, st| hook(c, None, &run, st),
-                |_, _| {},
+                &mut obs,
             )?;
             if summary.stop_reason == "interrupted" {
                 return Err(interrupted(&cell));

@@ -47,7 +47,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::shear::run::{RunSettings, Summary};
 
-pub use execute::{execute, execute_with};
+pub use execute::{execute, execute_observed, execute_with};
 pub use outputs::{load_results, write_outputs, Saved};
 pub use plan::{cell_side_d, count, figure4_stresses, is_figure4, plan, prune, window};
 pub use published::{E_DENSE, E_LOOSE, E_LOOSE_T2};

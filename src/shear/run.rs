@@ -22,6 +22,8 @@ use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
 use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
+pub use crate::shear::observe::Progress;
+use crate::shear::observe::{OnSample, RunObserver, Tracker, Window};
 
 /// The shortest steady window (in strain) a run may stop on: a window of a few tenths
 /// of strain can pass the trend test by chance while the lid is still settling.
@@ -100,18 +102,6 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
 }
 
-/// Progress shown while running.
-#[derive(Clone, Copy, Debug)]
-pub struct Progress {
-    pub strain: f64,
-    pub max_strain: f64,
-    pub steady: bool,
-    pub rel_err_shear_rate: f64,
-    pub rel_err_void_ratio: f64,
-    pub void_ratio: f64,
-    pub shear_rate_per_s: f64,
-}
-
 /// Energy ledger snapshot for the audit of the steady window.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Audit {
@@ -165,6 +155,10 @@ pub struct RunState {
     wall_s_before: f64,
     #[serde(skip)]
     session: Option<std::time::Instant>,
+    /// The strain the run started at, and the progress at the last sample: a resumed
+    /// run's display goes on from where it was ([`crate::shear::observe`]).
+    start_strain: f64,
+    progress: Option<Progress>,
 }
 
 impl RunState {
@@ -180,6 +174,8 @@ impl RunState {
             steps0: cell.sim.steps,
             wall_s_before: 0.0,
             session: None,
+            start_strain: cell.strain,
+            progress: None,
         }
     }
 
@@ -200,7 +196,8 @@ impl RunState {
         &mut self,
         cell: &ShearCell,
         settings: &RunSettings,
-        on_sample: &mut impl FnMut(&Sample, &Progress),
+        tracker: &mut Tracker,
+        obs: &mut dyn RunObserver,
     ) -> Result<Option<&'static str>> {
         let criteria = SteadyStateCriteria::default();
         let samples = &mut self.samples;
@@ -214,6 +211,8 @@ impl RunState {
             self.window_audit = Some(audit(cell));
         }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
+        let nan = (f64::NAN, f64::NAN);
+        let (mut gme, mut eme) = (nan, nan);
         if let Some(k0) = self.start {
             let w = &samples[k0..];
             let g: Vec<f64> = w.iter().map(|s| s.shear_rate_per_s).collect();
@@ -238,19 +237,15 @@ impl RunState {
             let (em, ee) = mean_err(&e, settings.batches);
             rel_g = (ge / gm).abs();
             rel_e = (ee / em).abs();
+            (gme, eme) = ((gm, ge), (em, ee));
         }
-        on_sample(
-            &s,
-            &Progress {
-                strain: cell.strain,
-                max_strain: settings.max_strain,
-                steady: self.steady,
-                rel_err_shear_rate: rel_g,
-                rel_err_void_ratio: rel_e,
-                void_ratio: s.void_ratio,
-                shear_rate_per_s: s.shear_rate_per_s,
-            },
-        );
+        let window = Window {
+            steady: self.steady,
+            from_strain: self.start.map_or(f64::NAN, |k0| samples[k0].strain),
+            shear_rate: gme,
+            void_ratio: eme,
+        };
+        self.progress = Some(tracker.sample(cell, &s, &window, obs));
         let span = self.start.map_or(0.0, |k0| s.strain - samples[k0].strain);
         if self.steady
             && span >= MIN_WINDOW_STRAIN
@@ -281,13 +276,24 @@ pub fn run_to_steady(
     settings: &RunSettings,
     on_sample: impl FnMut(&Sample, &Progress),
 ) -> Result<(Summary, Vec<Sample>)> {
+    run_observed(cell, settings, &mut OnSample(on_sample))
+}
+
+/// [`run_to_steady`] with an observer that sees every step, progress every
+/// [`crate::shear::observe::PROGRESS_EVERY_STEPS`] steps and every sample (a progress
+/// display, snapshots). Observing changes nothing in the results.
+pub fn run_observed(
+    cell: &mut ShearCell,
+    settings: &RunSettings,
+    obs: &mut dyn RunObserver,
+) -> Result<(Summary, Vec<Sample>)> {
     let mut state = RunState::new(cell, settings);
     let summary = run_from(
         cell,
         settings,
         &mut state,
         |_, _| Ok(Control::Continue),
-        on_sample,
+        obs,
     )?;
     Ok((summary, state.samples))
 }
@@ -295,27 +301,38 @@ pub fn run_to_steady(
 /// Continue a run from `state` (a new [`RunState`], or one read from a checkpoint with
 /// its cell) to a steady answer. `after_step` sees the cell and the state after every
 /// step that did not end the run (a checkpoint is written there); when it returns
-/// [`Control::Stop`] the run ends with the summary so far. A run continued from a state
-/// ends as the run that state came from would have, bit for bit.
+/// [`Control::Stop`] the run ends with the summary so far. `obs` sees every step (before
+/// the sample and `after_step`), progress and every sample, as in [`run_observed`]; a
+/// continued run's progress goes on from the state's. A run continued from a state ends
+/// as the run that state came from would have, bit for bit.
 pub fn run_from(
     cell: &mut ShearCell,
     settings: &RunSettings,
     state: &mut RunState,
     mut after_step: impl FnMut(&ShearCell, &mut RunState) -> Result<Control>,
-    mut on_sample: impl FnMut(&Sample, &Progress),
+    obs: &mut dyn RunObserver,
 ) -> Result<Summary> {
     if settings.batches < 4 {
         return Err(Error::invalid("measure.batches", settings.batches, ">= 4"));
     }
     state.session = Some(std::time::Instant::now());
+    let mut tracker = Tracker::new(
+        cell,
+        settings,
+        state.start_strain,
+        state.steps0,
+        state.wall_s_before,
+        state.progress,
+    );
     let stop_reason = loop {
         cell.sim.record_contacts = cell.strain + settings.sample_every_strain * 1e-9 >= state.next;
         cell.step()?;
+        tracker.step(cell, obs)?;
         if state.start.is_some() {
             state.max_overlap = state.max_overlap.max(cell.sim.stats.max_overlap_ratio);
         }
         if cell.sim.record_contacts {
-            if let Some(reason) = state.sample_now(cell, settings, &mut on_sample)? {
+            if let Some(reason) = state.sample_now(cell, settings, &mut tracker, obs)? {
                 break reason;
             }
         }

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
+use crate::shear::observe::RunObserver;
 use crate::shear::run::{run_from, Control, RunSettings, RunState, Summary};
 
 #[derive(Clone, Copy, Debug)]
@@ -68,6 +69,18 @@ pub fn target_void_ratio(
     t: &TargetSettings,
     on_trial: impl FnMut(&Trial),
 ) -> Result<TargetResult> {
+    target_observed(cell, run, t, on_trial, &mut ())
+}
+
+/// [`target_void_ratio`] with an observer of every trial's run
+/// ([`crate::shear::run::run_observed`]).
+pub fn target_observed(
+    cell: &mut ShearCell,
+    run: &RunSettings,
+    t: &TargetSettings,
+    on_trial: impl FnMut(&Trial),
+    obs: &mut dyn RunObserver,
+) -> Result<TargetResult> {
     let result = target_from(
         cell,
         run,
@@ -76,6 +89,7 @@ pub fn target_void_ratio(
         None,
         |_, _, _, _| Ok(Control::Continue),
         on_trial,
+        obs,
     )?;
     Ok(result.expect("the hook never stops the search"))
 }
@@ -83,8 +97,9 @@ pub fn target_void_ratio(
 /// Continue a search from `search` and, if a trial was under way, its settings and state
 /// (a checkpoint's). `after_step` sees the cell, the search, the trial's settings and
 /// state after each step (a checkpoint is written there); when it returns
-/// [`Control::Stop`] the search stops and returns `None`.
-#[allow(clippy::type_complexity)]
+/// [`Control::Stop`] the search stops and returns `None`. `obs` observes every trial's
+/// run ([`run_from`]).
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn target_from(
     cell: &mut ShearCell,
     run: &RunSettings,
@@ -93,6 +108,7 @@ pub fn target_from(
     mut trial: Option<TrialState>,
     mut after_step: impl FnMut(&ShearCell, &Search, &RunSettings, &mut RunState) -> Result<Control>,
     mut on_trial: impl FnMut(&Trial),
+    obs: &mut dyn RunObserver,
 ) -> Result<Option<TargetResult>> {
     if !(t.void_ratio.is_finite() && t.void_ratio > 0.0) {
         return Err(Error::invalid(
@@ -122,7 +138,7 @@ pub fn target_from(
             &settings,
             &mut state,
             |c, s| after_step(c, search, &settings, s),
-            |_, _| {},
+            &mut *obs,
         )?;
         if summary.stop_reason == "interrupted" {
             return Ok(None);
