@@ -3,10 +3,13 @@
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod collect;
 mod collide;
 mod export;
 mod paper;
+mod progress;
 mod run;
+mod sweep;
 mod target;
 
 #[derive(Parser)]
@@ -34,6 +37,10 @@ enum Command {
     Paper(paper::Args),
     /// Write a prepared state as a LAMMPS data file (the same particles for both engines).
     Export(export::Args),
+    /// List, run one point of, or run all points of a profile's [sweep] (Slurm arrays, GNU parallel).
+    Sweep(sweep::Args),
+    /// Merge a sweep folder's finished points into sweep.csv and sweep.json.
+    Collect(collect::Args),
 }
 
 /// Say so when more threads are asked for than the machine has cores: they only share
@@ -53,11 +60,21 @@ pub fn at(place: String) {
     *WHERE.lock().unwrap_or_else(|e| e.into_inner()) = place;
 }
 
-/// On SIGINT or SIGTERM: say where the command stopped, and exit 130. Result files are
-/// written atomically and a run's set is complete only with its manifest.json, so nothing
-/// half-written is left to be mistaken for a result.
+/// Where the command is now (see [`at`]).
+pub fn place() -> String {
+    WHERE.lock().map(|w| w.clone()).unwrap_or_default()
+}
+
+/// On SIGINT or SIGTERM: a command that checkpoints (`run`, `paper`) is asked to stop
+/// after its current step, to write its checkpoint and say where it stopped (exit 130);
+/// any other, or on a second signal, say where the command stopped and exit 130. Result
+/// files are written atomically and a run's set is complete only with its manifest.json,
+/// so nothing half-written is left to be mistaken for a result.
 fn on_interrupt() {
-    let place = WHERE.lock().map(|w| w.clone()).unwrap_or_default();
+    if bagnold::shear::checkpoint::request_stop() {
+        return;
+    }
+    let place = place();
     eprintln!(
         "bagnold: interrupted{}; the results of the interrupted run were not written (a \
          result folder is complete only with its manifest.json)",
@@ -82,5 +99,7 @@ pub fn run() -> bagnold::Result<()> {
         Command::Target(a) => target::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Export(a) => export::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Collect(a) => collect::run(a),
     }
 }

@@ -4,9 +4,14 @@ use std::path::PathBuf;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::shear::run::{run_to_steady, timeseries_csv};
+use bagnold::shear::checkpoint::{self, Checkpointer};
+use bagnold::shear::observe::RunObserver;
+use bagnold::shear::profile::Profile;
+use bagnold::shear::run::{run_from, timeseries_csv, RunState};
+use bagnold::shear::snapshot::{Series, Snapshots};
 use bagnold::shear::threads::run_in;
-use indicatif::{ProgressBar, ProgressStyle};
+
+use super::progress::{ProgressArgs, Reporter};
 
 /// An energy closure beyond this (relative to the work in) is reported: the production
 /// profiles close to a few 1e-3 (docs/validation.md).
@@ -15,7 +20,8 @@ const CLOSURE_WARN: f64 = 0.05;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The run profile (TOML), e.g. profiles/table2-a.toml.
-    profile: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    profile: Option<PathBuf>,
     /// Output folder (default: out/<profile name>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -27,67 +33,128 @@ pub struct Args {
     /// run executes in a pool of this size.
     #[arg(long)]
     threads: Option<usize>,
+    /// Continue the run whose output folder is DIR from its checkpoint (DIR/checkpoint.bagnold),
+    /// with the profile stored in it; the results are those of a run never interrupted.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["profile", "out", "set"])]
+    resume: Option<PathBuf>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
+/// What a run's checkpoint holds besides the cell, the run's state and its snapshot series.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RunContext {
+    name: String,
+    /// The resolved profile, as `profile.toml` holds it.
+    profile_toml: String,
+}
+
+/// The checkpoint's payload kind for a `bagnold run`.
+const KIND: &str = "run";
+
 pub fn run(a: Args) -> bagnold::Result<()> {
-    let profile = bagnold::shear::profile::load(&a.profile, &a.set)?;
-    let name = profile.name.clone().unwrap_or_else(|| {
-        a.profile
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "run".into())
-    });
-    let folder = bagnold::shear::profile::folder_name(&name);
-    let out = a.out.unwrap_or_else(|| PathBuf::from("out").join(folder));
-    let settings = profile.run_settings();
-    let mut results = ResultSet::open(&out)?;
-    let mut cell = ShearCell::new(&profile.cell_spec())?;
-    let bar = if profile.output.progress {
-        ProgressBar::new(1000)
-    } else {
-        ProgressBar::hidden()
+    let (profile, name, out, mut cell, mut state, series) = match &a.resume {
+        Some(dir) => resumed(dir)?,
+        None => fresh(&a)?,
     };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% eta {eta} {msg}")
-            .expect("static template")
-            .progress_chars("=> "),
+    let settings = profile.run_settings();
+    let reporter = Reporter::new(&name, &a.progress, profile.output.progress)?;
+    let mut results = ResultSet::open(&out)?;
+    // Withdraw an old manifest and a killed writer's temporaries before the first
+    // checkpoint lands in the folder.
+    results.start()?;
+    let context = RunContext {
+        name: name.clone(),
+        profile_toml: profile.to_toml_string(),
+    };
+    let mut checkpoints = Checkpointer::new(
+        out.join(checkpoint::FILE),
+        KIND,
+        (&profile.checkpoint).into(),
     );
-    bar.set_prefix(name.clone());
     super::warn_threads(a.threads);
     let particles = cell.sim.particles.len();
     super::at(format!(
-        "{name}: strain 0 of at most {:.1}",
-        settings.max_strain
+        "{name}: strain {:.2} of at most {:.1}",
+        cell.strain, settings.max_strain
     ));
-    let (summary, samples) = run_in(a.threads, particles, || {
-        run_to_steady(&mut cell, &settings, |s, p| {
-            super::at(format!(
-                "{name}: strain {:.2} of at most {:.1} ({})",
-                s.strain,
-                p.max_strain,
-                if p.steady { "steady" } else { "transient" }
-            ));
-            bar.set_position((1000.0 * p.strain / p.max_strain).min(1000.0) as u64);
-            bar.set_message(format!(
-                "strain {:.2} {} e {:.3} γ̇ {:.3}/s  rel.err γ̇ {:.1e} e {:.1e}",
-                s.strain,
-                if p.steady { "steady" } else { "transient" },
-                p.void_ratio,
-                p.shear_rate_per_s,
-                p.rel_err_shear_rate,
-                p.rel_err_void_ratio
-            ));
-        })
-    })?;
-    bar.finish_and_clear();
+    // Snapshots: the first now, then as the run goes, the last at its end; a resumed run
+    // goes on with the series its checkpoint holds.
+    let mut snaps = match (series, profile.snapshots()) {
+        (Some(series), _) => Some(Snapshots::resume(&mut results, series)?),
+        (None, Some(every)) => Some(Snapshots::start(&mut results, every, &cell)?),
+        (None, None) => None,
+    };
+    let watch = checkpoint::watch();
+    let ran = run_in(a.threads, particles, || {
+        run_from(
+            &mut cell,
+            &settings,
+            &mut state,
+            |c, s| {
+                // The snapshot first: the checkpoint then holds the series with it.
+                if let Some(snaps) = snaps.as_mut() {
+                    snaps.after_step(c)?;
+                }
+                let series = snaps.as_ref().map(Snapshots::state);
+                checkpoints.after_step(&(&context, series), c, s)
+            },
+            &mut &reporter,
+        )
+    });
+    drop(watch);
+    reporter.finish();
+    let summary = match ran {
+        // Resumed, the checkpoint would run into the same instability: it goes, so that
+        // the folder does not block a new run (see `fresh`).
+        Err(e @ bagnold::Error::Unstable(_)) => {
+            checkpoint::remove(checkpoints.path())?;
+            return Err(e);
+        }
+        other => other?,
+    };
+    let interrupted = summary.stop_reason == "interrupted";
+    // An interrupted run's series stops at its last due snapshot (the checkpoint's); a
+    // finished one ends with the final state.
+    let snapshots = match snaps {
+        Some(snaps) if interrupted => snaps.series().len(),
+        Some(snaps) => {
+            let n = snaps.series().len();
+            snaps.finish(&cell)?;
+            n
+        }
+        None => 0,
+    };
+    let samples = &state.samples;
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| bagnold::Error::Io(format!("summary: {e}")))?;
     results.write("summary.json", json.as_bytes())?;
     if profile.output.timeseries {
-        results.write("timeseries.csv", timeseries_csv(&samples).as_bytes())?;
+        results.write("timeseries.csv", timeseries_csv(samples).as_bytes())?;
     }
     results.write("profile.toml", profile.to_toml_string().as_bytes())?;
+    if interrupted {
+        // The set stays without its manifest: incomplete, to be continued.
+        let snapshots = match snapshots {
+            0 => String::new(),
+            n => format!(
+                ", {n} snapshot{} (in {})",
+                if n == 1 { "" } else { "s" },
+                out.join(bagnold::shear::snapshot::COLLECTION).display()
+            ),
+        };
+        return Err(bagnold::Error::Interrupted(format!(
+            "{}; checkpoint {}, the partial summary{snapshots} written, no manifest.json \
+             (incomplete); continue with `bagnold run --resume {}`",
+            super::place(),
+            checkpoints.path().display(),
+            out.display()
+        )));
+    }
     results.finish()?;
+    // A finished run needs no checkpoint (killed before this line, a resume finishes
+    // again from it, to the same results).
+    checkpoint::remove(checkpoints.path())?;
     println!(
         "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
          (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \
@@ -133,4 +200,76 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         )));
     }
     Ok(())
+}
+
+/// What a run starts from: its profile, name, folder, cell and state, and the snapshot
+/// series so far (a resumed run's).
+type Start = (
+    Profile,
+    String,
+    PathBuf,
+    ShearCell,
+    RunState,
+    Option<Series>,
+);
+
+/// A new run of the profile: refused if its folder holds an unfinished run's checkpoint.
+fn fresh(a: &Args) -> bagnold::Result<Start> {
+    let path = a
+        .profile
+        .as_ref()
+        .expect("clap requires PROFILE without --resume");
+    let profile = bagnold::shear::profile::load(path, &a.set)?;
+    let name = profile.name.clone().unwrap_or_else(|| {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into())
+    });
+    let folder = bagnold::shear::profile::folder_name(&name);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(folder));
+    let ckpt = out.join(checkpoint::FILE);
+    if ckpt.exists() {
+        return Err(bagnold::Error::Config(format!(
+            "{} holds the checkpoint of an unfinished run ({}): continue it with `bagnold run \
+             --resume {}`, or remove the file to start afresh",
+            out.display(),
+            ckpt.display(),
+            out.display()
+        )));
+    }
+    let cell = ShearCell::new(&profile.cell_spec())?;
+    let state = RunState::new(&cell, &profile.run_settings());
+    Ok((profile, name, out, cell, state, None))
+}
+
+/// The run whose checkpoint is in `dir`, as it was when the checkpoint was written.
+fn resumed(dir: &std::path::Path) -> bagnold::Result<Start> {
+    let path = dir.join(checkpoint::FILE);
+    if !path.exists() {
+        let done = dir.join(bagnold::io::MANIFEST).exists();
+        return Err(bagnold::Error::Io(format!(
+            "--resume {}: no checkpoint {} to continue from{}",
+            dir.display(),
+            path.display(),
+            if done {
+                " (the run there is complete: its manifest.json is written)"
+            } else {
+                ""
+            }
+        )));
+    }
+    let p: checkpoint::Payload<(RunContext, Option<Series>)> = checkpoint::read_run(&path, KIND)?;
+    let (context, series) = p.context;
+    let profile = bagnold::shear::profile::parse(&context.profile_toml, &[])?;
+    Ok((
+        profile,
+        context.name,
+        dir.to_path_buf(),
+        p.cell,
+        p.state,
+        series,
+    ))
 }

@@ -273,7 +273,16 @@ impl Default for MeasureSpec {
 #[serde(default, deny_unknown_fields)]
 pub struct OutputSpec {
     pub timeseries: bool,
+    /// Show progress while running (false: as `--quiet`).
     pub progress: bool,
+    /// A VTK snapshot (`snapshots/step-NNNNNNNNN.vtp`, listed in `snapshots.pvd`) every
+    /// this much nominal strain; off when unset. With `snapshots_every_steps` too, a
+    /// snapshot whenever either comes due.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshots_every_strain: Option<f64>,
+    /// A snapshot every this many steps; off when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshots_every_steps: Option<u64>,
 }
 
 impl Default for OutputSpec {
@@ -281,6 +290,30 @@ impl Default for OutputSpec {
         Self {
             timeseries: true,
             progress: true,
+            snapshots_every_strain: None,
+            snapshots_every_steps: None,
+        }
+    }
+}
+
+/// When a run writes its checkpoint (`checkpoint.bagnold` in its output folder,
+/// [`crate::shear::checkpoint`]): every `every_steps` steps, every `every_minutes` of wall
+/// time, whichever comes first; 0 switches that trigger off, and both 0 switch periodic
+/// checkpoints off (SIGINT and SIGTERM still write one).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CheckpointSpec {
+    pub every_steps: u64,
+    pub every_minutes: f64,
+}
+
+impl Default for CheckpointSpec {
+    /// Every 10 minutes: a lost run costs at most that, and a checkpoint of the 100 000
+    /// particle cell (tens of MB) every 10 minutes costs nothing measurable.
+    fn default() -> Self {
+        Self {
+            every_steps: 0,
+            every_minutes: 10.0,
         }
     }
 }
