@@ -8,8 +8,8 @@ fn kernel(c: &mut Criterion) {
     let mut g = c.benchmark_group("contact_kernel");
     for name in ["seed-dense", "seed-collisional"] {
         let mut cell = prepare(name).expect("scene");
-        g.throughput(Throughput::Elements(cell.sim.particles.len() as u64));
-        g.bench_function(name, |b| b.iter(|| cell.sim.recompute_forces()));
+        g.throughput(Throughput::Elements(cell.sim().particles().len() as u64));
+        g.bench_function(name, |b| b.iter(|| cell.sim_mut().recompute_forces()));
     }
     g.finish();
 }

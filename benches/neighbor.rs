@@ -11,16 +11,16 @@ fn build(c: &mut Criterion) {
     g.sample_size(10);
     for name in ["seed-collisional", "tiled-100k"] {
         let cell = prepare(name).expect("scene");
-        let p = &cell.sim.particles;
-        let mut nl = NeighborList::new(cell.sim.config.skin);
+        let p = &cell.sim().particles();
+        let mut nl = NeighborList::new(cell.sim().config().skin);
         g.throughput(Throughput::Elements(p.len() as u64));
         g.bench_function(name, |b| {
             b.iter(|| {
                 nl.build::<SimdReal>(
-                    &p.hot.pos,
-                    &p.cold.radius,
-                    &p.cold.kind,
-                    &cell.sim.domain,
+                    &p.hot().pos,
+                    &p.cold().radius,
+                    &p.cold().kind,
+                    &cell.sim().domain(),
                     usize::MAX,
                 )
                 .expect("build")

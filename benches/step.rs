@@ -13,7 +13,7 @@ fn steps(c: &mut Criterion) {
         ("tiled-100k", 5),
     ] {
         let mut cell = prepare(name).expect("scene");
-        let n = cell.sim.particles.len() as u64;
+        let n = cell.sim().particles().len() as u64;
         g.throughput(Throughput::Elements(n * n_steps));
         g.bench_function(name, |b| b.iter(|| cell.run(n_steps).expect("step")));
     }

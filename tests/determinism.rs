@@ -23,11 +23,14 @@ fn final_hash(start: &ShearCell, steps: u64, threads: usize, parallel_min: usize
         .unwrap();
     pool.install(|| {
         let mut cell = start.clone();
-        cell.sim.config.parallel_min = parallel_min;
-        let builds = cell.sim.nlist.builds;
+        cell.set_parallel_min(parallel_min);
+        let builds = cell.sim().neighbor_builds();
         cell.run(steps).unwrap();
-        assert!(cell.sim.stats.contacts > 0);
-        assert!(cell.sim.nlist.builds > builds, "the run rebuilds its list");
+        assert!(cell.sim().stats().contacts > 0);
+        assert!(
+            cell.sim().neighbor_builds() > builds,
+            "the run rebuilds its list"
+        );
         state_hash(&cell)
     })
 }

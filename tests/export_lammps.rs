@@ -82,46 +82,46 @@ fn parse(text: &str) -> Data {
 
 fn check(cell: &ShearCell, text: &str) {
     let data = parse(text);
-    let p = &cell.sim.particles;
+    let p = &cell.sim().particles();
     assert_eq!(data.atoms, p.len());
     assert_eq!(data.by_id.len(), p.len());
     assert_eq!(data.types, 3);
-    assert_eq!(data.bounds[0], [0.0, cell.lx]);
-    assert_eq!(data.bounds[1], [0.0, cell.ly]);
+    assert_eq!(data.bounds[0], [0.0, cell.lx()]);
+    assert_eq!(data.bounds[1], [0.0, cell.ly()]);
     let mut per_type = [0usize; 4];
     for i in 0..p.len() {
-        let a = &data.by_id[&(p.cold.id[i] + 1)];
-        let want = match p.cold.group[i] {
+        let a = &data.by_id[&(p.cold().id[i] + 1)];
+        let want = match p.cold().group[i] {
             FLOW => 1,
             BOTTOM => 2,
             TOP => 3,
             g => panic!("group {g}"),
         };
-        assert_eq!(a.kind, want, "type of id {}", p.cold.id[i]);
+        assert_eq!(a.kind, want, "type of id {}", p.cold().id[i]);
         per_type[a.kind as usize] += 1;
-        assert_eq!(a.diameter.to_bits(), (2.0 * p.cold.radius[i]).to_bits());
+        assert_eq!(a.diameter.to_bits(), (2.0 * p.cold().radius[i]).to_bits());
         let bits = |v: [f64; 3]| v.map(f64::to_bits);
         assert_eq!(
             bits(a.pos),
-            bits(p.hot.pos.get(i)),
+            bits(p.hot().pos.get(i)),
             "position of id {}",
-            p.cold.id[i]
+            p.cold().id[i]
         );
-        assert_eq!(a.vel[..3], p.hot.vel.get(i)[..]);
-        assert_eq!(a.vel[3..], p.hot.omega.get(i)[..]);
+        assert_eq!(a.vel[..3], p.hot().vel.get(i)[..]);
+        assert_eq!(a.vel[3..], p.hot().omega.get(i)[..]);
         let lammps_mass = std::f64::consts::PI / 6.0 * a.diameter.powi(3) * a.density;
-        let m = p.cold.mass[i];
+        let m = p.cold().mass[i];
         assert!(
             ((lammps_mass - m) / m).abs() <= 4.0 * f64::EPSILON,
             "mass of id {}: {lammps_mass} against {m}",
-            p.cold.id[i]
+            p.cold().id[i]
         );
         for k in 0..3 {
             let [lo, hi] = data.bounds[k];
             assert!(
                 lo <= a.pos[k] && a.pos[k] <= hi,
                 "id {} outside the box",
-                p.cold.id[i]
+                p.cold().id[i]
             );
         }
     }
@@ -134,8 +134,10 @@ fn a_running_cell_reads_back_as_the_same_particles() {
     let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0)).unwrap();
     // Moving, spinning and reordered by the Morton sort: ids no longer follow indices.
     cell.run(400).unwrap();
-    cell.sim.rebuild().unwrap();
-    assert!((0..cell.sim.particles.len()).any(|i| cell.sim.particles.cold.id[i] != i as u32));
+    cell.sim_mut().rebuild().unwrap();
+    assert!(
+        (0..cell.sim().particles().len()).any(|i| cell.sim().particles().cold().id[i] != i as u32)
+    );
     let text = lammps_data(&cell, "test").unwrap();
     check(&cell, &text);
 }

@@ -31,9 +31,9 @@ fn time_step_too_large_is_an_error_naming_dt() {
     let msg = err.to_string();
     assert!(matches!(err, Error::Unstable(_)), "{msg}");
     assert!(msg.contains("dt = "), "{msg}");
-    let h = &cell.sim.particles.hot;
+    let h = &cell.sim().particles().hot();
     assert!(
-        h.pos.x.iter().chain(&h.pos.z).all(|x| x.is_finite()),
+        h.pos.x().iter().chain(h.pos.z()).all(|x| x.is_finite()),
         "non-finite positions escaped"
     );
 }

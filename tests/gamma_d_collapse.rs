@@ -36,14 +36,14 @@ fn runs_are_self_similar_in_d() {
     for target in [0.25, 0.5] {
         let mut rows = Vec::new();
         for c in cells.iter_mut() {
-            while c.strain < target {
+            while c.strain() < target {
                 c.step().unwrap();
             }
-            c.sim.record_contacts = true;
+            c.set_record_contacts(true);
             c.step().unwrap();
-            c.sim.record_contacts = false;
+            c.set_record_contacts(false);
             let s = sample(c, &SpherePlacement::default().resolve(c)).unwrap();
-            let d = c.spec.d_m;
+            let d = c.spec().d_m;
             rows.push([s.void_ratio, s.shear_rate_per_s * d, c.height() / d]);
         }
         for r in &rows[1..] {

@@ -263,7 +263,7 @@ fn run(path: Path, perturb: Perturb) -> Simulation {
             if s == REBUILD_AT {
                 sim.rebuild().unwrap();
             }
-            sim.record_contacts = s == STEPS;
+            sim.set_record_contacts(s == STEPS);
             sim.step().unwrap();
         }
         sim
@@ -290,14 +290,14 @@ struct Row {
 
 /// Forces, torques and term scales by particle id, from the last force pass.
 fn rows(sim: &Simulation) -> Vec<Row> {
-    let (h, c) = (&sim.particles.hot, &sim.particles.cold);
-    let n = sim.particles.len();
+    let (h, c) = (&sim.particles().hot(), &sim.particles().cold());
+    let n = sim.particles().len();
     assert!(
-        !sim.contacts.is_empty(),
+        !sim.contacts().is_empty(),
         "the last pass records its contacts"
     );
     let (mut fs, mut ts) = (vec![0.0; n], vec![0.0; n]);
-    for rec in &sim.contacts {
+    for rec in sim.contacts() {
         let i = rec.i as usize;
         let fm = norm(rec.force);
         // Torque arms: contact point − centre (for j via the branch x_i − x_j).
@@ -351,17 +351,17 @@ struct Coverage {
 }
 
 fn coverage(sim: &Simulation) -> Coverage {
-    let (h, c) = (&sim.particles.hot, &sim.particles.cold);
+    let (h, c) = (&sim.particles().hot(), &sim.particles().cold());
     let table = sim.pair_table();
     let mut cov = Coverage::default();
     let (pairs, states) = sim.contact_history();
     for (s, &k) in pairs.iter().enumerate() {
         let (i, j) = (
-            sim.nlist.i[k as usize] as usize,
-            sim.nlist.j[k as usize] as usize,
+            sim.neighbor_list().i[k as usize] as usize,
+            sim.neighbor_list().j[k as usize] as usize,
         );
         // The law's own arithmetic for the elastic normal force (paper Eq. 1a, 2a).
-        let d = sim.domain.min_image(sub(h.pos.get(i), h.pos.get(j)));
+        let d = sim.domain().min_image(sub(h.pos.get(i), h.pos.get(j)));
         let rsum = c.radius[i] + c.radius[j];
         let overlap = rsum - dot(d, d).sqrt();
         assert!(overlap > 0.0, "a contact in the history touches");
@@ -389,9 +389,9 @@ fn coverage(sim: &Simulation) -> Coverage {
         let (a, b) = (c.material[i], c.material[j]);
         cov.material_pairs.insert((a.min(b), a.max(b)));
     }
-    let n = sim.particles.len();
-    for rec in sim.contacts.iter().filter(|r| r.j as usize >= n) {
-        let w = &sim.walls[(u32::MAX - rec.j) as usize];
+    let n = sim.particles().len();
+    for rec in sim.contacts().iter().filter(|r| r.j as usize >= n) {
+        let w = &sim.walls()[(u32::MAX - rec.j) as usize];
         let i = rec.i as usize;
         let r = c.radius[i];
         let overlap = r - dot(sub(h.pos.get(i), w.point), w.normal);
@@ -405,7 +405,7 @@ fn coverage(sim: &Simulation) -> Coverage {
         cov.material_pairs.insert((c.material[i], w.material));
     }
     let mut per = vec![0usize; n];
-    for rec in &sim.contacts {
+    for rec in sim.contacts() {
         per[rec.i as usize] += 1;
         if (rec.j as usize) < n {
             per[rec.j as usize] += 1;
@@ -429,8 +429,8 @@ fn header(sim: &Simulation, cov: &Coverage) -> String {
         format!(
             "Scene: {} particles ({} free, {kin} kinematic platform), radii {RADII:?} m, \
              materials 0 polystyrene / 1 stiff, rigid wall (material 2) z = 0 moving {WALL_VEL:?} m/s,",
-            sim.particles.len(),
-            sim.particles.len() - kin,
+            sim.particles().len(),
+            sim.particles().len() - kin,
         ),
         format!(
             "  friction, damping, rotation, gravity on; dt {DT:e} s, {STEPS} steps, forced \
@@ -551,7 +551,7 @@ fn forces_match_the_golden_file_on_every_path() {
     ] {
         let sim = run(path, Perturb::None);
         if path == Path::Relabelled {
-            let ids = &sim.particles.cold.id;
+            let ids = &sim.particles().cold().id;
             assert!(ids.windows(2).any(|w| w[0] > w[1]), "relabelled order");
         }
         let (bad, worst) = compare(&golden, &rows(&sim));
@@ -572,14 +572,14 @@ fn the_scene_covers_every_part_of_the_law() {
     let sim = run(Path::Default, Perturb::None);
     let cov = coverage(&sim);
     eprintln!("{cov:?}");
-    assert!(sim.config.rotation && sim.config.parts.friction && sim.config.parts.damping);
+    assert!(sim.config().rotation && sim.config().parts.friction && sim.config().parts.damping);
     assert!(cov.radii >= 4, "{} radii", cov.radii);
     assert_eq!(
         cov.pair + cov.wall,
-        sim.contacts.len(),
+        sim.contacts().len(),
         "history and records agree"
     );
-    assert_eq!(sim.contacts.len(), sim.stats.contacts);
+    assert_eq!(sim.contacts().len(), sim.stats().contacts);
     assert!(cov.multi_contact >= 5, "{cov:?}");
     assert!(cov.pair >= 40, "{} pair contacts", cov.pair);
     assert!(cov.sliding >= 5 && cov.sticking >= 5, "{cov:?}");
@@ -600,17 +600,17 @@ fn the_scene_covers_every_part_of_the_law() {
     assert!(a.beta != b.beta && m.beta != a.beta && m.beta != b.beta);
     assert!(a.e_star != b.e_star && m.e_star != a.e_star && m.e_star != b.e_star);
     // Both dashpots dissipated, in the last pass and over the run; friction slipped.
-    assert!(sim.stats.damping_power_n > 0.0 && sim.stats.damping_power_t > 0.0);
-    assert!(sim.ledger.damping_normal > 0.0 && sim.ledger.damping_tangential > 0.0);
-    assert!(sim.ledger.friction_slip > 0.0);
+    assert!(sim.stats().damping_power_n > 0.0 && sim.stats().damping_power_t > 0.0);
+    assert!(sim.ledger().damping_normal > 0.0 && sim.ledger().damping_tangential > 0.0);
+    assert!(sim.ledger().friction_slip > 0.0);
     // The forced rebuild reordered the particles (the file is by id for that reason).
-    let ids = &sim.particles.cold.id;
+    let ids = &sim.particles().cold().id;
     assert!(
         ids.windows(2).any(|w| w[0] > w[1]),
         "Morton order is not the id order"
     );
-    assert!(sim.nlist.builds >= 2);
-    assert!(sim.stats.max_overlap_ratio < 0.06);
+    assert!(sim.neighbor_builds() >= 2);
+    assert!(sim.stats().max_overlap_ratio < 0.06);
 }
 
 #[test]

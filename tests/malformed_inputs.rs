@@ -286,12 +286,12 @@ fn override_spec() -> impl Strategy<Value = String> {
 
 /// Positions and velocities of every particle are finite.
 fn all_finite(cell: &ShearCell) -> bool {
-    let p = &cell.sim.particles;
-    p.hot
+    let p = &cell.sim().particles();
+    p.hot()
         .pos
         .cols()
         .iter()
-        .chain(p.hot.vel.cols().iter())
+        .chain(p.hot().vel.cols().iter())
         .all(|col| col.iter().all(|v| v.is_finite()))
 }
 

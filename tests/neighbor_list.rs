@@ -24,15 +24,15 @@ use bagnold::engine::store::{Kind, ParticleInit, Particles};
 
 fn brute_force(p: &Particles, dom: &Domain, skin: f64) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();
-    let h = &p.hot;
+    let h = &p.hot();
     for i in 0..p.len() {
         for j in i + 1..p.len() {
             let d = dom.min_image([
-                h.pos.x[j] - h.pos.x[i],
-                h.pos.y[j] - h.pos.y[i],
-                h.pos.z[j] - h.pos.z[i],
+                h.pos.x()[j] - h.pos.x()[i],
+                h.pos.y()[j] - h.pos.y()[i],
+                h.pos.z()[j] - h.pos.z()[i],
             ]);
-            let cut = p.cold.radius[i] + p.cold.radius[j] + skin;
+            let cut = p.cold().radius[i] + p.cold().radius[j] + skin;
             if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                 out.insert((i as u32, j as u32));
             }
@@ -52,11 +52,17 @@ fn verlet_list_equals_brute_force() {
         for skin in [0.0, 0.006, 0.02] {
             let mut p = random_packing(1500, l, seed);
             let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
-            let order = morton_order(&p.hot.pos, &p.cold.radius, &dom, skin).unwrap();
+            let order = morton_order(&p.hot().pos, &p.cold().radius, &dom, skin).unwrap();
             p.permute(&order);
             let mut nl = NeighborList::new(skin);
-            nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-                .unwrap();
+            nl.build::<SimdReal>(
+                &p.hot().pos,
+                &p.cold().radius,
+                &p.cold().kind,
+                &dom,
+                usize::MAX,
+            )
+            .unwrap();
             let got: BTreeSet<(u32, u32)> =
                 nl.i.iter()
                     .zip(&nl.j)
@@ -78,8 +84,14 @@ fn two_cell_periodic_box_equals_brute_force() {
     let p = random_packing(120, l, 7);
     let dom = Domain::new([0.0; 3], [l; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(skin);
-    nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-        .unwrap();
+    nl.build::<SimdReal>(
+        &p.hot().pos,
+        &p.cold().radius,
+        &p.cold().kind,
+        &dom,
+        usize::MAX,
+    )
+    .unwrap();
     let got: BTreeSet<(u32, u32)> =
         nl.i.iter()
             .zip(&nl.j)
@@ -95,7 +107,13 @@ fn too_small_periodic_box_is_refused() {
     let dom = Domain::new([0.0; 3], [0.05; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(0.006);
     let err = nl
-        .build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
+        .build::<SimdReal>(
+            &p.hot().pos,
+            &p.cold().radius,
+            &p.cold().kind,
+            &dom,
+            usize::MAX,
+        )
         .unwrap_err();
     assert!(
         err.to_string().contains("twice the interaction range"),
@@ -161,7 +179,7 @@ fn history_survives_rebuild_and_reorder_bitwise() {
         if ha != [0.0; 3] {
             in_contact_steps += 1;
             if in_contact_steps == 40 {
-                let order = rng.permutation(b.particles.len());
+                let order = rng.permutation(b.particles().len());
                 b.apply_order(&order);
                 b.rebuild().unwrap();
                 reordered = true;
@@ -172,5 +190,5 @@ fn history_survives_rebuild_and_reorder_bitwise() {
     assert!(reordered && in_contact_steps > 60, "{in_contact_steps}");
     // The contact slid (the issue asks for a sliding contact).
     let ia = a.index_of(0).unwrap();
-    assert!(a.particles.hot.omega.get(ia) != [0.0, 5.0, 0.0]);
+    assert!(a.particles().hot().omega.get(ia) != [0.0, 5.0, 0.0]);
 }

@@ -73,7 +73,7 @@ fn particles_exceed_both_platforms() {
         "2 × 9 × 9 platform",
     );
     let (_, cell) = builds(&["cell.particles=163".into()]);
-    assert_eq!(cell.sim.particles.len(), 163);
+    assert_eq!(cell.sim().particles().len(), 163);
     // round(10.5) = 11 (half away from zero, as the builder rounds): 2 × 11 × 9 = 198.
     let wide = |n: usize| vec!["cell.lx_d=10.5".to_string(), format!("cell.particles={n}")];
     let err = with(&wide(198))
@@ -81,7 +81,7 @@ fn particles_exceed_both_platforms() {
         .to_string();
     assert!(err.contains("a count in [199, "), "{err}");
     let (_, cell) = builds(&wide(199));
-    assert_eq!(cell.sim.particles.len(), 199);
+    assert_eq!(cell.sim().particles().len(), 199);
 }
 
 #[test]
@@ -124,10 +124,10 @@ fn height_is_a_lower_bound_above_the_platform_clearance() {
     refused("cell.height_d=2.26", "cell.height_d", "2.26", "> 2 ×");
     // Just above the clearance the cell builds, its lid at the packing's height.
     let (p, cell) = builds(&["cell.height_d=2.2600001".into()]);
-    assert!(cell.lid_z > p.cell.height_d * p.particles.d_m);
+    assert!(cell.lid_z() > p.cell.height_d * p.particles.d_m);
     // Above the packing's height, height_d is where the lid starts.
     let (p, cell) = builds(&["cell.height_d=40".into()]);
-    assert_eq!(cell.lid_z, p.cell.height_d * p.particles.d_m);
+    assert_eq!(cell.lid_z(), p.cell.height_d * p.particles.d_m);
 }
 
 #[test]
@@ -289,5 +289,5 @@ fn heights_packings_and_speeds_the_builder_cannot_use_are_refused() {
         ">= 1e-6",
     );
     let (_, cell) = builds(&["drive.shear_velocity_m_per_s=1e-6".to_string()]);
-    assert!(cell.sim.config.dt.is_finite() && cell.sim.config.dt > 0.0);
+    assert!(cell.sim().config().dt.is_finite() && cell.sim().config().dt > 0.0);
 }

@@ -17,16 +17,16 @@ use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 /// Mean lid stress over the next `strain`, and the same mean predicted from the lid's
 /// momentum and position change, σ + (M Δw + c Δz)/(A T).
 fn window_mean(cell: &mut ShearCell, strain: f64) -> (f64, f64) {
-    let (i0, t0) = (cell.lid_stress_integral, cell.sim.time);
-    let (z0, w0) = (cell.lid_z, cell.lid_velocity);
+    let (i0, t0) = (cell.lid_stress_integral(), cell.sim().time());
+    let (z0, w0) = (cell.lid_z(), cell.lid_velocity());
     cell.run_strain(strain).unwrap();
-    let t = cell.sim.time - t0;
-    let boundary = (cell.lid_mass * (cell.lid_velocity - w0)
-        + cell.lid_damping * (cell.lid_z - z0))
+    let t = cell.sim().time() - t0;
+    let boundary = (cell.lid_mass() * (cell.lid_velocity() - w0)
+        + cell.lid_damping() * (cell.lid_z() - z0))
         / (cell.area() * t);
     (
-        (cell.lid_stress_integral - i0) / t,
-        cell.target_sigma_pa + boundary,
+        (cell.lid_stress_integral() - i0) / t,
+        cell.sigma_n_pa() + boundary,
     )
 }
 

@@ -24,22 +24,22 @@ fn static_packing_contact_stress_equals_lid_stress() {
     spec.steps_per_contact = 30.0;
     let mut cell = ShearCell::new(&spec).unwrap();
     // Hold the bottom platform still: a pure compression.
-    for i in 0..cell.sim.particles.len() {
-        if cell.sim.particles.cold.group[i] == BOTTOM {
-            cell.sim.particles.hot.vel.set(i, [0.0; 3]);
+    for i in 0..cell.sim().particles().len() {
+        if cell.sim().particles().cold().group[i] == BOTTOM {
+            cell.sim_mut().set_velocity(i, [0.0; 3]).unwrap();
         }
     }
     let mut settled = false;
     let mut quiet = 0;
     for _ in 0..1000 {
         cell.run(500).unwrap();
-        let ke = cell.sim.particles.kinetic_energy();
+        let ke = cell.sim().particles().kinetic_energy();
         // Static: the kinetic pressure 2KE/(3V) is below 1e-5 of the target (rattlers
         // in their cages keep some kinetic energy without a contact to lose it to) and
         // the lid stress within 0.2 % of it, for ten checks (5000 steps) in a row.
         let volume = cell.area() * cell.height();
         if 2.0 * ke / (3.0 * volume) < 1e-5 * spec.sigma_n_pa
-            && (cell.lid_stress_pa / spec.sigma_n_pa - 1.0).abs() < 0.002
+            && (cell.lid_stress_pa() / spec.sigma_n_pa - 1.0).abs() < 0.002
         {
             quiet += 1;
         } else {
@@ -53,19 +53,19 @@ fn static_packing_contact_stress_equals_lid_stress() {
     assert!(
         settled,
         "packing did not settle: lid {} Pa, h {} d, ke/elastic {}",
-        cell.lid_stress_pa,
+        cell.lid_stress_pa(),
         cell.height() / spec.d_m,
-        cell.sim.particles.kinetic_energy() / cell.sim.stats.elastic_energy
+        cell.sim().particles().kinetic_energy() / cell.sim().stats().elastic_energy
     );
-    cell.sim.record_contacts = true;
+    cell.set_record_contacts(true);
     cell.step().unwrap();
     let base = SpherePlacement::default().resolve(&cell);
-    let (lid, mut szz) = (cell.lid_stress_pa, 0.0);
+    let (lid, mut szz) = (cell.lid_stress_pa(), 0.0);
     for ix in 0..3 {
         for iy in 0..3 {
             let mut sphere = base;
-            sphere.center[0] += ix as f64 * cell.lx / 3.0;
-            sphere.center[1] += iy as f64 * cell.ly / 3.0;
+            sphere.center[0] += ix as f64 * cell.lx() / 3.0;
+            sphere.center[1] += iy as f64 * cell.ly() / 3.0;
             let s = sample(&cell, &sphere).unwrap();
             szz += s.stress_contact_pa[2][2] / 9.0;
         }

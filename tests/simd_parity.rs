@@ -38,20 +38,40 @@ fn touching_lists_are_identical() {
         let p = random_packing(n, l, seed);
         let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
         let mut nl = NeighborList::new(0.006);
-        nl.build::<f64>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-            .unwrap();
+        nl.build::<f64>(
+            &p.hot().pos,
+            &p.cold().radius,
+            &p.cold().kind,
+            &dom,
+            usize::MAX,
+        )
+        .unwrap();
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        filter::<f64>(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut a);
-        filter::<SimdReal>(&nl, &p.hot.pos, &p.cold.radius, &dom, usize::MAX, &mut b);
+        filter::<f64>(
+            &nl,
+            &p.hot().pos,
+            &p.cold().radius,
+            &dom,
+            usize::MAX,
+            &mut a,
+        );
+        filter::<SimdReal>(
+            &nl,
+            &p.hot().pos,
+            &p.cold().radius,
+            &dom,
+            usize::MAX,
+            &mut b,
+        );
         assert!(!a.is_empty());
         assert_eq!(a, b, "seed {seed}");
         // The parallel chunked path (chunks of 1024 pairs, tails inside each chunk).
-        filter::<SimdReal>(&nl, &p.hot.pos, &p.cold.radius, &dom, 1, &mut b);
+        filter::<SimdReal>(&nl, &p.hot().pos, &p.cold().radius, &dom, 1, &mut b);
         assert_eq!(a, b, "seed {seed}, parallel chunks");
         // The neighbour build's candidate test in lanes, serial and in parallel ranges.
         for (parallel_min, simd) in [(usize::MAX, true), (1, true), (1, false)] {
             let mut other = NeighborList::new(0.006);
-            let (pos, r, kind) = (&p.hot.pos, &p.cold.radius, &p.cold.kind);
+            let (pos, r, kind) = (&p.hot().pos, &p.cold().radius, &p.cold().kind);
             if simd {
                 other.build::<SimdReal>(pos, r, kind, &dom, parallel_min)
             } else {
@@ -118,7 +138,10 @@ fn force_pass_matches_scalar_bitwise() {
     let mut rng = Rng::new(11);
     let n = p.len();
     let material: Vec<u16> = (0..n).map(|i| (i % 3 == 0) as u16).collect();
-    for col in [&mut p.hot.vel, &mut p.hot.omega] {
+    for col in {
+        let h = p.hot_mut();
+        [&mut h.vel, &mut h.omega]
+    } {
         for c in col.cols_mut() {
             for x in c.iter_mut() {
                 *x = rng.range(-5.0, 5.0);
@@ -133,13 +156,19 @@ fn force_pass_matches_scalar_bitwise() {
     let table = PairTable::new(&[Material::seed_polystyrene(), soft]).unwrap();
     let dom = Domain::new([0.0; 3], [l; 3], [true, true, false]).unwrap();
     let mut nl = NeighborList::new(0.006);
-    nl.build::<f64>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-        .unwrap();
+    nl.build::<f64>(
+        &p.hot().pos,
+        &p.cold().radius,
+        &p.cold().kind,
+        &dom,
+        usize::MAX,
+    )
+    .unwrap();
     let mut touching = Vec::new();
     filter::<f64>(
         &nl,
-        &p.hot.pos,
-        &p.cold.radius,
+        &p.hot().pos,
+        &p.cold().radius,
         &dom,
         usize::MAX,
         &mut touching,
@@ -169,11 +198,11 @@ fn force_pass_matches_scalar_bitwise() {
     for rotation in [true, false] {
         for parallel_min in [usize::MAX, 1] {
             let view = PairView {
-                pos: &p.hot.pos,
-                vel: &p.hot.vel,
-                omega: &p.hot.omega,
-                radius: &p.cold.radius,
-                mass: &p.cold.mass,
+                pos: &p.hot().pos,
+                vel: &p.hot().vel,
+                omega: &p.hot().omega,
+                radius: &p.cold().radius,
+                mass: &p.cold().mass,
                 material: &material,
                 table: &table,
                 domain: dom,
@@ -213,14 +242,14 @@ fn whole_runs_match_scalar_bitwise() {
         let start = bagnold::shear::bench::prepare(scene).unwrap();
         let run = |simd: bool| {
             let mut cell = start.clone();
-            cell.sim.config.simd = simd;
+            cell.set_simd(simd);
             cell.run(600).unwrap();
             assert!(
-                cell.sim.stats.contacts > 100,
+                cell.sim().stats().contacts > 100,
                 "{scene}: a contact-rich state"
             );
             assert!(
-                cell.sim.nlist.builds > start.sim.nlist.builds,
+                cell.sim().neighbor_builds() > start.sim().neighbor_builds(),
                 "{scene}: rebuilds"
             );
             state_hash(&cell)

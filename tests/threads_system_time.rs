@@ -39,7 +39,7 @@ fn glass_bead_cell() -> ShearCell {
     // The fresh packing is loose (≈ 1.3 listed pairs per particle, below the 4 096 items
     // from which a pass runs in parallel); a lower threshold makes the passes parallel at
     // once, as they are in the compacted cell.
-    cell.sim.config.parallel_min = 1024;
+    cell.set_parallel_min(1024);
     cell.run(500).unwrap();
     cell
 }

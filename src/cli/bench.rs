@@ -34,8 +34,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     for name in scenes {
         let r = pool.install(|| -> bagnold::Result<_> {
             let mut cell = prepare(&name)?;
-            cell.sim.config.simd = !a.scalar;
-            let steps = a.steps.unwrap_or(if cell.sim.particles.len() > 10_000 {
+            cell.set_simd(!a.scalar);
+            let steps = a.steps.unwrap_or(if cell.sim().particles().len() > 10_000 {
                 1000
             } else {
                 20_000

@@ -45,16 +45,16 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         "bagnold {} state of {}: {} particles, d = {} m, time {:e} s, strain {}",
         env!("CARGO_PKG_VERSION"),
         a.source,
-        cell.sim.particles.len(),
-        cell.spec.d_m,
-        cell.sim.time,
-        cell.strain
+        cell.sim().particles().len(),
+        cell.spec().d_m,
+        cell.sim().time(),
+        cell.strain()
     );
     write_atomic(&a.lammps_data, lammps_data(&cell, &title)?.as_bytes())?;
     println!(
         "{}: {} particles -> {}",
         a.source,
-        cell.sim.particles.len(),
+        cell.sim().particles().len(),
         a.lammps_data.display()
     );
     Ok(())

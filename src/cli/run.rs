@@ -54,7 +54,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     );
     bar.set_prefix(name.clone());
     super::warn_threads(a.threads);
-    let particles = cell.sim.particles.len();
+    let particles = cell.sim().particles().len();
     super::at(format!(
         "{name}: strain 0 of at most {:.1}",
         settings.max_strain

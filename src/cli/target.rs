@@ -51,7 +51,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         retrial: None,
     };
     super::warn_threads(a.threads);
-    let particles = cell.sim.particles.len();
+    let particles = cell.sim().particles().len();
     let r = run_in(a.threads, particles, || {
         target_void_ratio(&mut cell, &profile.run_settings(), &t, |tr| {
             super::at(format!(

@@ -54,6 +54,22 @@ impl HistoryCols {
         self.ks.push(s.ks);
     }
 
+    /// Keep the first `n` entries.
+    pub fn truncate(&mut self, n: usize) {
+        for col in self.shear.cols_vec_mut() {
+            col.truncate(n);
+        }
+        self.ks.truncate(n);
+    }
+
+    /// Grow (with zero entries) or cut to `n` entries.
+    pub fn resize(&mut self, n: usize) {
+        for col in self.shear.cols_vec_mut() {
+            col.resize(n, 0.0);
+        }
+        self.ks.resize(n, 0.0);
+    }
+
     /// New index k takes old entry `order[k]`.
     pub fn permute(&mut self, order: &[usize]) {
         let old = self.clone();
@@ -82,6 +98,23 @@ pub struct SavedHistory {
 }
 
 impl PairHistory {
+    /// Follow a list that lost pairs: `map[k]` is old pair k's new index (`u32::MAX`:
+    /// gone); the kept pairs stay in order (see `NeighborList::retain_below`).
+    pub fn remap_pairs(&mut self, map: &[u32]) {
+        if self.pairs.is_empty() {
+            return;
+        }
+        let old = std::mem::take(self);
+        for (c, &k) in old.pairs.iter().enumerate() {
+            let to = map[k as usize];
+            if to != u32::MAX {
+                self.pairs.push(to);
+                self.states.push(old.states.get(c));
+            }
+        }
+        self.states.push(ShearState::default());
+    }
+
     /// The state of pair `k` (zero if it has none).
     pub fn get(&self, k: u32) -> ShearState {
         match self.pairs.binary_search(&k) {

@@ -12,15 +12,18 @@
 
 use crate::engine::real::dot;
 
-/// Three columns, one per Cartesian component.
+/// Three columns, one per Cartesian component, of equal length.
+///
+/// Read through [`Particles`] as slices: `x()`, `y()`, `z()`, or as bytes.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Vec3Cols {
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    pub z: Vec<f64>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) y: Vec<f64>,
+    pub(crate) z: Vec<f64>,
 }
 
 impl Vec3Cols {
+    /// `n` zero vectors.
     pub fn zeros(n: usize) -> Self {
         Self {
             x: vec![0.0; n],
@@ -29,19 +32,38 @@ impl Vec3Cols {
         }
     }
 
+    /// Entries per column.
     pub fn len(&self) -> usize {
         self.x.len()
     }
 
+    /// No entries.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }
 
+    /// The x column.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The y column.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The z column.
+    pub fn z(&self) -> &[f64] {
+        &self.z
+    }
+
+    /// Entry `i` as a vector.
     #[inline]
     pub fn get(&self, i: usize) -> [f64; 3] {
         [self.x[i], self.y[i], self.z[i]]
     }
 
+    /// Set entry `i`.
     #[inline]
     pub fn set(&mut self, i: usize, v: [f64; 3]) {
         self.x[i] = v[0];
@@ -49,6 +71,7 @@ impl Vec3Cols {
         self.z[i] = v[2];
     }
 
+    /// Add `v` to entry `i`.
     #[inline]
     pub fn add(&mut self, i: usize, v: [f64; 3]) {
         self.x[i] += v[0];
@@ -56,16 +79,23 @@ impl Vec3Cols {
         self.z[i] += v[2];
     }
 
+    /// Append an entry.
     pub fn push(&mut self, v: [f64; 3]) {
         self.x.push(v[0]);
         self.y.push(v[1]);
         self.z.push(v[2]);
     }
 
+    /// Set every component of every entry to `v`.
     pub fn fill(&mut self, v: f64) {
         self.x.fill(v);
         self.y.fill(v);
         self.z.fill(v);
+    }
+
+    /// The three column vectors, to resize together.
+    pub(crate) fn cols_vec_mut(&mut self) -> [&mut Vec<f64>; 3] {
+        [&mut self.x, &mut self.y, &mut self.z]
     }
 
     /// The three columns as mutable slices at once.
@@ -73,13 +103,14 @@ impl Vec3Cols {
         [&mut self.x, &mut self.y, &mut self.z]
     }
 
+    /// The three columns as slices at once.
     pub fn cols(&self) -> [&[f64]; 3] {
         [&self.x, &self.y, &self.z]
     }
 }
 
 /// How a particle moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, bytemuck::NoUninit)]
 #[repr(u8)]
 pub enum Kind {
     /// Integrated from the forces on it.
@@ -92,26 +123,37 @@ pub enum Kind {
 /// Per-particle data the step loop touches every step.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Hot {
+    /// Position (m).
     pub pos: Vec3Cols,
+    /// Velocity (m/s).
     pub vel: Vec3Cols,
+    /// Angular velocity (rad/s).
     pub omega: Vec3Cols,
     /// Velocity and spin predicted at the end of the step, v(t+dt/2) + F(t) dt/(2m), for
     /// the velocity-dependent forces (the integrator writes them).
     pub vel_pred: Vec3Cols,
+    /// Angular velocity predicted like `vel_pred`.
     pub omega_pred: Vec3Cols,
+    /// Force of the last force pass (N).
     pub force: Vec3Cols,
+    /// Torque of the last force pass (N m).
     pub torque: Vec3Cols,
 }
 
 /// Per-particle data that changes rarely.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Cold {
+    /// Radius (m).
     pub radius: Vec<f64>,
+    /// Mass (kg).
     pub mass: Vec<f64>,
+    /// 1 / mass for free particles, 0 for kinematic ones.
     pub inv_mass: Vec<f64>,
     /// Moment of inertia of a solid sphere, (2/5) m r².
     pub inertia: Vec<f64>,
+    /// 1 / inertia for free particles, 0 for kinematic ones.
     pub inv_inertia: Vec<f64>,
+    /// How each particle moves.
     pub kind: Vec<Kind>,
     /// Index into the simulation's material table.
     pub material: Vec<u16>,
@@ -121,40 +163,189 @@ pub struct Cold {
     pub id: Vec<u32>,
 }
 
-/// The particle store. Indices are positions in the current order; `cold.id` is stable.
+/// The particle store. Indices are positions in the current order (a simulation
+/// reorders its particles at each neighbour rebuild); [`Particles::ids`] are stable.
+///
+/// Every column is a slice (`&[f64]`, one per component), borrowed without a copy;
+/// [`Particles::column_bytes`] views one as bytes.
+///
+/// ```
+/// use bagnold::{Kind, ParticleInit, Particles};
+///
+/// let mut p = Particles::new();
+/// p.push(ParticleInit {
+///     pos: [0.0, 0.0, 0.1],
+///     vel: [1.0, 0.0, 0.0],
+///     omega: [0.0; 3],
+///     radius: 0.005,
+///     density: 1050.0,
+///     kind: Kind::Free,
+///     material: 0,
+///     group: 0,
+/// });
+/// assert_eq!(p.velocities().x(), &[1.0]);
+/// assert_eq!(Particles::column_bytes(p.radii()).len(), 8);
+/// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
-    pub hot: Hot,
-    pub cold: Cold,
+    pub(crate) hot: Hot,
+    pub(crate) cold: Cold,
 }
 
 /// What is needed to add one particle.
 #[derive(Clone, Copy, Debug)]
 pub struct ParticleInit {
+    /// Position (m).
     pub pos: [f64; 3],
+    /// Velocity (m/s).
     pub vel: [f64; 3],
+    /// Angular velocity (rad/s).
     pub omega: [f64; 3],
+    /// Radius (m).
     pub radius: f64,
+    /// Density (kg/m³); with the radius it gives the mass of a solid sphere.
     pub density: f64,
+    /// Free (integrated) or kinematic (moved at its velocity).
     pub kind: Kind,
+    /// Index into the simulation's material table.
     pub material: u16,
+    /// A label the scene gives (the shear cell's: [`crate::group`]).
     pub group: u16,
 }
 
 impl Particles {
+    /// An empty store.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Number of particles.
     pub fn len(&self) -> usize {
         self.cold.radius.len()
     }
 
+    /// No particles.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
-    /// Append a particle; its id is its index at insertion.
+    /// Positions (m).
+    pub fn positions(&self) -> &Vec3Cols {
+        &self.hot.pos
+    }
+
+    /// Velocities (m/s).
+    pub fn velocities(&self) -> &Vec3Cols {
+        &self.hot.vel
+    }
+
+    /// Angular velocities (rad/s).
+    pub fn angular_velocities(&self) -> &Vec3Cols {
+        &self.hot.omega
+    }
+
+    /// Forces of the last force pass (N).
+    pub fn forces(&self) -> &Vec3Cols {
+        &self.hot.force
+    }
+
+    /// Torques of the last force pass (N m).
+    pub fn torques(&self) -> &Vec3Cols {
+        &self.hot.torque
+    }
+
+    /// Radii (m).
+    pub fn radii(&self) -> &[f64] {
+        &self.cold.radius
+    }
+
+    /// Masses (kg).
+    pub fn masses(&self) -> &[f64] {
+        &self.cold.mass
+    }
+
+    /// Moments of inertia (kg m²).
+    pub fn inertias(&self) -> &[f64] {
+        &self.cold.inertia
+    }
+
+    /// How each particle moves.
+    pub fn kinds(&self) -> &[Kind] {
+        &self.cold.kind
+    }
+
+    /// The kinds as bytes (0 free, 1 kinematic), without a copy.
+    pub fn kinds_u8(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.cold.kind)
+    }
+
+    /// Material indices.
+    pub fn material_indices(&self) -> &[u16] {
+        &self.cold.material
+    }
+
+    /// Group labels (the shear cell's: [`crate::group`]).
+    pub fn groups(&self) -> &[u16] {
+        &self.cold.group
+    }
+
+    /// Stable ids: they survive reorders and removals.
+    pub fn ids(&self) -> &[u32] {
+        &self.cold.id
+    }
+
+    /// The per-particle data the step touches every step (internal; for tests).
+    #[doc(hidden)]
+    pub fn hot(&self) -> &Hot {
+        &self.hot
+    }
+
+    /// The hot columns, mutable (internal; for tests of the passes on a bare store).
+    #[doc(hidden)]
+    pub fn hot_mut(&mut self) -> &mut Hot {
+        &mut self.hot
+    }
+
+    /// The per-particle data that changes rarely (internal; for tests).
+    #[doc(hidden)]
+    pub fn cold(&self) -> &Cold {
+        &self.cold
+    }
+
+    /// Keep the first `n` particles.
+    pub(crate) fn truncate(&mut self, n: usize) {
+        let h = &mut self.hot;
+        for v in [
+            &mut h.pos,
+            &mut h.vel,
+            &mut h.omega,
+            &mut h.vel_pred,
+            &mut h.omega_pred,
+            &mut h.force,
+            &mut h.torque,
+        ] {
+            for col in v.cols_vec_mut() {
+                col.truncate(n);
+            }
+        }
+        let c = &mut self.cold;
+        for col in [
+            &mut c.radius,
+            &mut c.mass,
+            &mut c.inv_mass,
+            &mut c.inertia,
+            &mut c.inv_inertia,
+        ] {
+            col.truncate(n);
+        }
+        c.kind.truncate(n);
+        c.material.truncate(n);
+        c.group.truncate(n);
+        c.id.truncate(n);
+    }
+
+    /// Append a particle; its id is its index at insertion (a store built by pushes has
+    /// ids `0..len`). Returns its index.
     pub fn push(&mut self, p: ParticleInit) -> usize {
         let i = self.len();
         let r = p.radius;
@@ -184,6 +375,13 @@ impl Particles {
     /// Reorder every column so that new index `k` holds old particle `order[k]` (the
     /// columns in parallel for large stores; the result is the same).
     pub fn permute(&mut self, order: &[usize]) {
+        self.permute_in(order, false);
+    }
+
+    /// [`Particles::permute`]; `pinned` keeps every column at its address (the reordered
+    /// values copied back instead of the buffers swapped: one copy more per column), for
+    /// views a foreign runtime holds across steps. The values are the same either way.
+    pub(crate) fn permute_in(&mut self, order: &[usize], pinned: bool) {
         assert_eq!(order.len(), self.len(), "permutation length");
         let h = &mut self.hot;
         let c = &mut self.cold;
@@ -211,7 +409,11 @@ impl Particles {
         let permuted = |scratch: &mut Vec<f64>, col: &mut &mut Vec<f64>| {
             scratch.clear();
             scratch.extend(order.iter().map(|&o| col[o]));
-            std::mem::swap(*col, scratch);
+            if pinned {
+                col.copy_from_slice(scratch);
+            } else {
+                std::mem::swap(*col, scratch);
+            }
         };
         if order.len() >= PERMUTE_PARALLEL_MIN {
             use rayon::prelude::*;
@@ -220,17 +422,26 @@ impl Particles {
             let mut scratch = Vec::new();
             cols.iter_mut().for_each(|c| permuted(&mut scratch, c));
         }
-        c.kind = order.iter().map(|&o| c.kind[o]).collect();
-        c.material = order.iter().map(|&o| c.material[o]).collect();
-        c.group = order.iter().map(|&o| c.group[o]).collect();
-        c.id = order.iter().map(|&o| c.id[o]).collect();
+        fn reorder<T: Copy>(col: &mut Vec<T>, order: &[usize], pinned: bool) {
+            let new: Vec<T> = order.iter().map(|&o| col[o]).collect();
+            if pinned {
+                col.copy_from_slice(&new);
+            } else {
+                *col = new;
+            }
+        }
+        reorder(&mut c.kind, order, pinned);
+        reorder(&mut c.material, order, pinned);
+        reorder(&mut c.group, order, pinned);
+        reorder(&mut c.id, order, pinned);
     }
 
-    /// Position column bytes, for zero-copy export (`bytemuck`).
+    /// A column's bytes, for zero-copy export (`bytemuck`): native-endian `f64`s.
     pub fn column_bytes(col: &[f64]) -> &[u8] {
         bytemuck::cast_slice(col)
     }
 
+    /// Kinetic energy, translation and rotation, of every particle (J).
     pub fn kinetic_energy(&self) -> f64 {
         let (h, c) = (&self.hot, &self.cold);
         let mut e = 0.0;

@@ -159,6 +159,81 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
     })
 }
 
+/// The cell now: its state and the default measurement sphere's sample
+/// ([`ShearCell::snapshot`]); what the C ABI and the Python module hand out as a summary.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Snapshot {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Nominal shear strain ∫ V/h dt.
+    pub strain: f64,
+    /// Particles, platforms included.
+    pub particles: usize,
+    /// Mean diameter d (m).
+    pub d_m: f64,
+    /// Platform-to-platform height h (m).
+    pub height_m: f64,
+    /// The normal stress the servo holds (Pa).
+    pub sigma_n_target_pa: f64,
+    /// The shear velocity V (m/s).
+    pub shear_velocity_m_per_s: f64,
+    /// Normal stress the lid felt in the last step (Pa).
+    pub lid_stress_pa: f64,
+    /// Void ratio e in the sphere.
+    pub void_ratio: f64,
+    /// Solid fraction in the sphere.
+    pub solid_fraction: f64,
+    /// Shear rate γ̇ = ∂u/∂z in the sphere (1/s).
+    pub shear_rate_per_s: f64,
+    /// γ̇ d (m/s), the paper's collapsed rate.
+    pub gamma_dot_d_m_per_s: f64,
+    /// σzz in the sphere, contact plus kinetic (Pa).
+    pub sigma_n_pa: f64,
+    /// |σxz| in the sphere, contact plus kinetic (Pa).
+    pub tau_pa: f64,
+    /// Particles touching the sphere.
+    pub particles_in_sphere: usize,
+}
+
+impl ShearCell {
+    /// The measurement sphere's results now, between steps. Its stress needs the contacts
+    /// of the last force pass: if that pass did not record them
+    /// ([`ShearCell::set_record_contacts`]), a pass of the current state records them and
+    /// the run is left bitwise as it was (its contact forces then read the velocities after
+    /// the step's last half kick, not before it: a difference of that kick's damping).
+    pub fn measure(&mut self, placement: &SpherePlacement) -> Result<Sample> {
+        self.sim.ensure_contacts()?;
+        let sphere = placement.resolve(self);
+        sample(self, &sphere)
+    }
+
+    /// The cell's state and the default measurement sphere's sample now (see
+    /// [`ShearCell::measure`]).
+    pub fn snapshot(&mut self) -> Result<Snapshot> {
+        let s = self.measure(&SpherePlacement::default())?;
+        Ok(Snapshot {
+            time_s: self.sim.time,
+            steps: self.sim.steps,
+            strain: self.strain,
+            particles: self.sim.particles.len(),
+            d_m: self.spec.d_m,
+            height_m: self.height(),
+            sigma_n_target_pa: self.target_sigma_pa,
+            shear_velocity_m_per_s: self.spec.shear_velocity_m_per_s,
+            lid_stress_pa: self.lid_stress_pa,
+            void_ratio: s.void_ratio,
+            solid_fraction: s.solid_fraction,
+            shear_rate_per_s: s.shear_rate_per_s,
+            gamma_dot_d_m_per_s: s.shear_rate_per_s * self.spec.d_m,
+            sigma_n_pa: s.sigma_n_pa,
+            tau_pa: s.tau_pa,
+            particles_in_sphere: s.particles_in_sphere,
+        })
+    }
+}
+
 /// Fraction of the segment from x_i − l to x_i (positions relative to the sphere centre)
 /// that lies inside a sphere of radius `r` at the origin.
 fn segment_fraction_in_sphere(xi: [f64; 3], l: [f64; 3], r: f64) -> f64 {

@@ -32,8 +32,8 @@ pub fn random_packing(n: usize, l: f64, seed: u64) -> Particles {
 #[allow(dead_code)]
 pub fn state_hash(cell: &ShearCell) -> u64 {
     let mut hs = DefaultHasher::new();
-    let sim = &cell.sim;
-    let h = &sim.particles.hot;
+    let sim = &cell.sim();
+    let h = &sim.particles().hot();
     for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
         for c in col.cols() {
             for v in c {
@@ -50,14 +50,14 @@ pub fn state_hash(cell: &ShearCell) -> u64 {
             hs.write_u64(v.to_bits());
         }
     }
-    let l = &sim.ledger;
+    let l = &sim.ledger();
     for v in [
         l.work_in,
         l.damping_normal,
         l.damping_tangential,
         l.friction_slip,
         l.mindlin_stiffness,
-        sim.stats.elastic_energy,
+        sim.stats().elastic_energy,
     ] {
         hs.write_u64(v.to_bits());
     }

@@ -51,6 +51,30 @@ impl NeighborList {
         self.i.is_empty()
     }
 
+    /// Drop the pairs with a particle at index `n` or above (particles cut off the end of
+    /// the store); the others keep their order. Returns each old pair's new index
+    /// (`u32::MAX` for a dropped pair).
+    pub fn retain_below(&mut self, n: usize) -> Vec<u32> {
+        let n = n as u32;
+        let mut map = vec![u32::MAX; self.len()];
+        let mut kept = 0;
+        for k in 0..self.len() {
+            let (i, j) = (self.i[k], self.j[k]);
+            if i < n && j < n {
+                self.i[kept] = i;
+                self.j[kept] = j;
+                map[k] = kept as u32;
+                kept += 1;
+            }
+        }
+        self.i.truncate(kept);
+        self.j.truncate(kept);
+        for col in self.ref_pos.cols_vec_mut() {
+            col.truncate((n as usize).min(col.len()));
+        }
+        map
+    }
+
     /// Follow a reorder of the particles (new index k holds old `order[k]`): pair indices
     /// and reference positions are relabelled, so the list and any data aligned with its
     /// pairs stay valid without a rebuild.

@@ -34,7 +34,7 @@ use crate::engine::integrator;
 use crate::engine::kernel::PairForces;
 use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::engine::real::{dot, scale, Real, SimdReal};
-use crate::engine::store::{Kind, Particles};
+use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
 
 /// Run `$body` with the lane type `$L` the configuration selects: the one place the
@@ -51,43 +51,93 @@ macro_rules! with_lanes {
     };
 }
 
+/// A DEM simulation: the particle store, the box, materials, walls, the neighbour list,
+/// the contact history and the run-wide configuration, advanced by [`Simulation::step`].
+///
+/// The state is read through methods (the columns as slices: [`Simulation::particles`]);
+/// it changes only through methods that keep the neighbour list, the contact history and
+/// the forces consistent with it ([`Simulation::remove_particles`],
+/// [`Simulation::add_particles`], [`Simulation::set_velocity`]).
+///
+/// ```
+/// use bagnold::{Domain, Kind, Material, ParticleInit, Particles, SimConfig, Simulation};
+///
+/// // Two polystyrene spheres of 1 cm approaching each other.
+/// let mut p = Particles::new();
+/// for (x, v) in [(0.0, 1.0), (0.0101, -1.0)] {
+///     p.push(ParticleInit {
+///         pos: [x, 0.0, 0.0],
+///         vel: [v, 0.0, 0.0],
+///         omega: [0.0; 3],
+///         radius: 0.005,
+///         density: 1050.0,
+///         kind: Kind::Free,
+///         material: 0,
+///         group: 0,
+///     });
+/// }
+/// let config = SimConfig::new(1e-7, 0.001);
+/// let mut sim =
+///     Simulation::new(p, Domain::open(), vec![Material::seed_polystyrene()], vec![], config)?;
+/// sim.run(1000)?;
+/// // They have touched and pushed each other apart.
+/// assert!(sim.particles().velocities().x()[0] < 1.0);
+/// # Ok::<(), bagnold::Error>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Simulation {
-    pub particles: Particles,
-    pub domain: Domain,
-    pub materials: Vec<Material>,
+    pub(crate) particles: Particles,
+    pub(crate) domain: Domain,
+    pub(crate) materials: Vec<Material>,
     table: PairTable,
-    pub walls: Vec<Wall>,
+    pub(crate) walls: Vec<Wall>,
     /// Contact history per wall, per particle (current order).
     wall_hist: Vec<HistoryCols>,
-    pub nlist: NeighborList,
+    /// The wall histories the last force pass read (see `hist_prev`).
+    wall_hist_prev: Vec<HistoryCols>,
+    pub(crate) nlist: NeighborList,
     /// Contact history of the neighbour pairs that touched in the last force pass.
     hist: PairHistory,
+    /// The history the last force pass read (aligned with the current list): a force pass
+    /// of the current state from it gives the last pass's forces and histories again, so
+    /// edits between steps (particles added or removed, a velocity set, contacts recorded
+    /// for a measurement) recompute the forces without advancing the history twice.
+    hist_prev: PairHistory,
     /// Scratch of the force passes: the touching pairs, where each finds its history in
     /// `hist.states`, and the law's results.
     touching: Vec<u32>,
     hist_src: Vec<u32>,
     pair_out: PairForces,
-    pub config: SimConfig,
-    pub time: f64,
-    pub steps: u64,
-    pub ledger: EnergyLedger,
-    pub stats: StepStats,
-    pub times: StageTimes,
+    pub(crate) config: SimConfig,
+    pub(crate) time: f64,
+    pub(crate) steps: u64,
+    pub(crate) ledger: EnergyLedger,
+    pub(crate) stats: StepStats,
+    pub(crate) times: StageTimes,
     /// Total force each wall exerts on the particles, from the last force pass.
-    pub wall_force: Vec<[f64; 3]>,
+    pub(crate) wall_force: Vec<[f64; 3]>,
     /// The flow the scene imposes, used only to rebuild the neighbour list less often.
-    pub reference_flow: Option<HorizontalFlow>,
+    pub(crate) reference_flow: Option<HorizontalFlow>,
     built_at: f64,
     /// Indices of the kinematic particles (refreshed at every reorder).
     kinematic: Vec<u32>,
     /// When set, the force pass fills `contacts`.
-    pub record_contacts: bool,
-    pub contacts: Vec<ContactRecord>,
+    pub(crate) record_contacts: bool,
+    pub(crate) contacts: Vec<ContactRecord>,
+    /// The forces are those of the current state (false after an edit until the next
+    /// force pass).
     forces_valid: bool,
+    /// The last force pass recorded its contacts (in `contacts`).
+    contacts_recorded: bool,
+    /// Keep the columns at their addresses across reorders (see `set_pinned_columns`).
+    pinned_columns: bool,
 }
 
 impl Simulation {
+    /// A simulation of `particles` in `domain`, with `materials` (indexed by each particle's
+    /// and wall's `material`), rigid `walls` and `config`; builds the neighbour list and
+    /// computes the forces of the initial state. Errors name the bad value: a material out
+    /// of range, a particle of a rigid material, a time step or skin that is not positive.
     pub fn new(
         particles: Particles,
         domain: Domain,
@@ -154,8 +204,10 @@ impl Simulation {
             table,
             walls,
             wall_hist: vec![HistoryCols::zeros(n); nw],
+            wall_hist_prev: vec![HistoryCols::zeros(n); nw],
             nlist: NeighborList::new(config.skin),
             hist: PairHistory::default(),
+            hist_prev: PairHistory::default(),
             touching: Vec::new(),
             hist_src: Vec::new(),
             pair_out: PairForces::default(),
@@ -172,6 +224,8 @@ impl Simulation {
             record_contacts: false,
             contacts: Vec::new(),
             forces_valid: false,
+            contacts_recorded: false,
+            pinned_columns: false,
         };
         sim.refresh_kinematic();
         with_lanes!(sim.config.simd, L => sim.prepare::<L>())?;
@@ -179,6 +233,8 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// The pair coefficients of every pair of materials.
+    #[doc(hidden)]
     pub fn pair_table(&self) -> &PairTable {
         &self.table
     }
@@ -219,12 +275,31 @@ impl Simulation {
         Ok(())
     }
 
+    /// Recompute the forces after an edit, from the history the last force pass read
+    /// (see `hist_prev`); `rebuild` when the particle set changed.
+    fn refresh<L: Real>(&mut self, rebuild: bool) -> Result<()> {
+        if rebuild {
+            self.rebuild_with::<L>()?;
+        }
+        self.compute_forces::<L>();
+        self.check_overlap()?;
+        self.forces_valid = true;
+        Ok(())
+    }
+
     /// Force a neighbour rebuild (and reorder) now, keeping contact history.
     pub fn rebuild(&mut self) -> Result<()> {
-        with_lanes!(self.config.simd, L => self.rebuild_with::<L>())
+        with_lanes!(self.config.simd, L => self.rebuild_keeping::<L>(true))
     }
 
     fn rebuild_with<L: Real>(&mut self) -> Result<()> {
+        self.rebuild_keeping::<L>(false)
+    }
+
+    /// The rebuild; `keep_prev` also carries the history the last pass read onto the new
+    /// list (between steps, where it is aligned with the old list and an edit may need it;
+    /// inside a step it is stale and the next pass replaces it).
+    fn rebuild_keeping<L: Real>(&mut self, keep_prev: bool) -> Result<()> {
         // Wrap positions into the periodic box.
         let dom = self.domain;
         for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
@@ -245,6 +320,7 @@ impl Simulation {
             self.apply_order(&order);
         }
         let saved = self.hist.save(&self.nlist, self.particles.len());
+        let saved_prev = keep_prev.then(|| self.hist_prev.save(&self.nlist, self.particles.len()));
         let p = &self.particles;
         self.nlist.build::<L>(
             &p.hot.pos,
@@ -255,13 +331,17 @@ impl Simulation {
         )?;
         self.built_at = self.time;
         self.hist.restore(&self.nlist, &saved);
+        if let Some(saved) = saved_prev {
+            self.hist_prev.restore(&self.nlist, &saved);
+        }
         Ok(())
     }
 
-    /// Permute particles (and their wall histories) so new index k holds old `order[k]`.
+    /// Permute particles (and their wall histories, the neighbour list and the contact
+    /// history with them) so new index k holds old `order[k]`.
     pub fn apply_order(&mut self, order: &[usize]) {
-        self.particles.permute(order);
-        for h in &mut self.wall_hist {
+        self.particles.permute_in(order, self.pinned_columns);
+        for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
             h.permute(order);
         }
         self.nlist.relabel(order);
@@ -282,7 +362,7 @@ impl Simulation {
 
     fn step_with<L: Real>(&mut self) -> Result<()> {
         if !self.forces_valid {
-            self.prepare::<L>()?;
+            self.refresh::<L>(false)?;
         }
         let dt = self.config.dt;
         let t0 = Instant::now();
@@ -380,6 +460,7 @@ impl Simulation {
         // The pair scatter sets (not adds) forces and torques; walls and gravity add.
         self.stats = StepStats::default();
         self.contacts.clear();
+        self.contacts_recorded = self.record_contacts;
         let parts = self.config.parts;
         self.times.scatter_s += t0.elapsed().as_secs_f64();
         match (parts.friction, parts.damping) {
@@ -428,6 +509,7 @@ impl Simulation {
     /// The contact history as the next force pass reads it: the neighbour pairs
     /// (indices into `nlist`, ascending) that touched in the last pass, and their states
     /// (entry `c` for pair `c`, the shear force on `nlist.i`; one zero entry follows).
+    #[doc(hidden)]
     pub fn contact_history(&self) -> (&[u32], &HistoryCols) {
         (&self.hist.pairs, &self.hist.states)
     }
@@ -440,6 +522,337 @@ impl Simulation {
     /// Index of the particle with stable id `id` in the current order.
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.cold.id.iter().position(|&x| x == id)
+    }
+
+    /// The particle store: every column as a slice, in the current order (indices change
+    /// at each neighbour rebuild's reorder; [`Particles::ids`] are stable).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// The box.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    /// The material table (a particle's or wall's `material` indexes it).
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// The rigid walls, at their current positions.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Total force each wall exerted on the particles in the last force pass (N).
+    pub fn wall_force_totals(&self) -> &[[f64; 3]] {
+        &self.wall_force
+    }
+
+    /// The run-wide configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The energy ledger: work put in and energy dissipated since the start.
+    pub fn ledger(&self) -> &EnergyLedger {
+        &self.ledger
+    }
+
+    /// Sums over the contacts of the last force pass.
+    pub fn stats(&self) -> &StepStats {
+        &self.stats
+    }
+
+    /// Wall time spent in each stage of the step since the start.
+    pub fn stage_times(&self) -> &StageTimes {
+        &self.times
+    }
+
+    /// Neighbour list builds since the start.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.nlist.builds
+    }
+
+    /// Pairs in the neighbour list.
+    pub fn neighbor_pairs(&self) -> usize {
+        self.nlist.len()
+    }
+
+    /// The neighbour list (internal; for tests).
+    #[doc(hidden)]
+    pub fn neighbor_list(&self) -> &NeighborList {
+        &self.nlist
+    }
+
+    /// The flow a scene imposes, if any (used only to rebuild the list less often).
+    pub fn reference_flow(&self) -> Option<&HorizontalFlow> {
+        self.reference_flow.as_ref()
+    }
+
+    /// Set the flow the scene imposes: the neighbour list is rebuilt for the particles'
+    /// departures from it only (the results do not depend on it beyond rounding).
+    pub fn set_reference_flow(&mut self, flow: Option<HorizontalFlow>) {
+        self.reference_flow = flow;
+    }
+
+    /// Whether each force pass records its contacts ([`Simulation::contacts`]).
+    pub fn record_contacts(&self) -> bool {
+        self.record_contacts
+    }
+
+    /// Record the contacts of the following force passes (the measurement sphere's stress
+    /// needs them); off by default, as it costs a store per contact.
+    pub fn set_record_contacts(&mut self, on: bool) {
+        self.record_contacts = on;
+    }
+
+    /// The contacts of the last force pass, if it recorded them.
+    pub fn contacts(&self) -> &[ContactRecord] {
+        &self.contacts
+    }
+
+    /// Keep every particle column at its address across steps (true), so that a view of a
+    /// column held by another runtime (a NumPy array, a C pointer) stays valid and shows
+    /// the current values; a neighbour rebuild's reorder then copies each column back
+    /// instead of swapping buffers (one copy of the store per rebuild). The results are
+    /// bitwise the same. Adding or removing particles still moves the columns.
+    pub fn set_pinned_columns(&mut self, on: bool) {
+        self.pinned_columns = on;
+    }
+
+    /// Use the SIMD kernels (true) or the scalar reference (false); the results are
+    /// bitwise the same.
+    pub fn set_simd(&mut self, on: bool) {
+        self.config.simd = on;
+    }
+
+    /// Passes over at least this many items run in parallel on the caller's rayon pool
+    /// (the results are bitwise the same on any thread count).
+    pub fn set_parallel_min(&mut self, items: usize) {
+        self.config.parallel_min = items;
+    }
+
+    /// Set the velocity (m/s) of the particle at `index` between steps. The forces are
+    /// recomputed from the contact history the last force pass read (so the history does
+    /// not advance twice) at the next step or [`Simulation::refresh_forces`]; the energy
+    /// ledger books the change of kinetic energy as an edit, not as work.
+    pub fn set_velocity(&mut self, index: usize, v: [f64; 3]) -> Result<()> {
+        let n = self.particles.len();
+        if index >= n {
+            return Err(Error::invalid(
+                "particle index",
+                index,
+                &format!("an index below the {n} particles"),
+            ));
+        }
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(Error::invalid(
+                "velocity",
+                format!("{v:?}"),
+                "finite components (m/s)",
+            ));
+        }
+        if self.particles.cold.kind[index] == Kind::Free {
+            let (old, m) = (
+                self.particles.hot.vel.get(index),
+                self.particles.cold.mass[index],
+            );
+            self.ledger.initial_energy += 0.5 * m * (dot(v, v) - dot(old, old));
+        }
+        self.rewind();
+        let h = &mut self.particles.hot;
+        h.vel.set(index, v);
+        h.vel_pred.set(index, v);
+        Ok(())
+    }
+
+    /// Recompute the forces now if an edit ([`Simulation::set_velocity`]) left them stale;
+    /// otherwise nothing.
+    pub fn refresh_forces(&mut self) -> Result<()> {
+        if self.forces_valid {
+            return Ok(());
+        }
+        with_lanes!(self.config.simd, L => self.refresh::<L>(false))
+    }
+
+    /// The contacts of the current state, recorded without changing the run: if the last
+    /// force pass did not record them, a pass from the history it read fills them and the
+    /// forces, torques, histories and sums are then put back as they were (bitwise). Such
+    /// a pass reads the current velocities, half a kick after the ones the step's pass
+    /// read, so its contact forces differ from that pass's by the damping of that kick.
+    pub(crate) fn ensure_contacts(&mut self) -> Result<()> {
+        if self.contacts_recorded {
+            return Ok(());
+        }
+        let h = &self.particles.hot;
+        let kept = (
+            h.force.clone(),
+            h.torque.clone(),
+            self.hist.clone(),
+            self.hist_prev.clone(),
+            self.wall_hist.clone(),
+            self.wall_hist_prev.clone(),
+            self.stats,
+            self.wall_force.clone(),
+            self.forces_valid,
+        );
+        self.rewind();
+        let record = std::mem::replace(&mut self.record_contacts, true);
+        let out = with_lanes!(self.config.simd, L => self.refresh::<L>(false));
+        self.record_contacts = record;
+        let h = &mut self.particles.hot;
+        (h.force, h.torque) = (kept.0, kept.1);
+        (self.hist, self.hist_prev) = (kept.2, kept.3);
+        (self.wall_hist, self.wall_hist_prev) = (kept.4, kept.5);
+        (self.stats, self.wall_force, self.forces_valid) = (kept.6, kept.7, kept.8);
+        out
+    }
+
+    /// Put back the history the last force pass read, so that the next pass recomputes
+    /// that pass instead of advancing the history again.
+    fn rewind(&mut self) {
+        if self.forces_valid {
+            if self.config.parts.friction {
+                std::mem::swap(&mut self.hist, &mut self.hist_prev);
+                std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_prev);
+            }
+            self.forces_valid = false;
+        }
+    }
+
+    /// Remove the particles with stable ids `ids` between steps. The neighbour list is
+    /// rebuilt, the contact history of every remaining pair is kept (pairs with a removed
+    /// particle lose theirs), and the forces are recomputed from the history the last
+    /// force pass read, without the removed particles: before the first step this is
+    /// bitwise the scene built without them; later the recomputed pass reads the
+    /// velocities after the step's last half kick (the step's pass read them before it).
+    /// The energy ledger books the energy removed as an edit, not as dissipation.
+    pub fn remove_particles(&mut self, ids: &[u32]) -> Result<()> {
+        if ids.is_empty() {
+            return Ok(());
+        }
+        let mut want = ids.to_vec();
+        want.sort_unstable();
+        if let Some(w) = want.windows(2).find(|w| w[0] == w[1]) {
+            return Err(Error::invalid("particle id", w[0], "each id once"));
+        }
+        let n = self.particles.len();
+        let gone: Vec<bool> = (0..n)
+            .map(|i| want.binary_search(&self.particles.cold.id[i]).is_ok())
+            .collect();
+        let found = gone.iter().filter(|&&g| g).count();
+        if found != want.len() {
+            let missing = want
+                .iter()
+                .find(|id| !self.particles.cold.id.contains(id))
+                .copied()
+                .unwrap_or_default();
+            return Err(Error::invalid(
+                "particle id",
+                missing,
+                "the id of a particle in the simulation",
+            ));
+        }
+        let e0 = self.system_energy();
+        self.rewind();
+        // Removed particles last, the others in their order, then cut off.
+        let order: Vec<usize> = (0..n)
+            .filter(|&i| !gone[i])
+            .chain((0..n).filter(|&i| gone[i]))
+            .collect();
+        self.apply_order(&order);
+        let keep = n - found;
+        self.particles.truncate(keep);
+        for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
+            h.truncate(keep);
+        }
+        let map = self.nlist.retain_below(keep);
+        self.hist.remap_pairs(&map);
+        self.hist_prev.remap_pairs(&map);
+        self.refresh_kinematic();
+        with_lanes!(self.config.simd, L => self.refresh::<L>(true))?;
+        self.ledger.initial_energy += self.system_energy() - e0;
+        Ok(())
+    }
+
+    /// Add particles between steps; returns their stable ids (new, above every id in
+    /// use). The neighbour list is rebuilt with every contact history kept, and the forces
+    /// recomputed from the history the last force pass read, with these particles (their
+    /// contacts start without history), as [`Simulation::remove_particles`] does. The energy ledger books the energy added
+    /// as an edit, not as work. A particle placed deep inside another fails the overlap
+    /// check (an error, with the particles added).
+    pub fn add_particles(&mut self, inits: &[ParticleInit]) -> Result<Vec<u32>> {
+        let nmat = self.materials.len();
+        for (k, p) in inits.iter().enumerate() {
+            let m = p.material as usize;
+            if m >= nmat || self.materials[m].rigid {
+                return Err(Error::invalid(
+                    format!("particles[{k}].material"),
+                    p.material,
+                    "the index of a non-rigid material in the table",
+                ));
+            }
+            if !(p.radius.is_finite() && p.radius > 0.0) {
+                return Err(Error::invalid(
+                    format!("particles[{k}].radius"),
+                    p.radius,
+                    "a finite radius > 0 m",
+                ));
+            }
+            if !(p.density.is_finite() && p.density > 0.0) {
+                return Err(Error::invalid(
+                    format!("particles[{k}].density"),
+                    p.density,
+                    "a finite density > 0 kg/m^3",
+                ));
+            }
+            if !p
+                .pos
+                .iter()
+                .chain(&p.vel)
+                .chain(&p.omega)
+                .all(|x| x.is_finite())
+            {
+                return Err(Error::invalid(
+                    format!("particles[{k}]"),
+                    format!("pos {:?} vel {:?} omega {:?}", p.pos, p.vel, p.omega),
+                    "finite position, velocity and spin",
+                ));
+            }
+        }
+        if inits.is_empty() {
+            return Ok(Vec::new());
+        }
+        let e0 = self.system_energy();
+        self.rewind();
+        let mut next = self.particles.cold.id.iter().max().map_or(0, |&m| m + 1);
+        let mut ids = Vec::with_capacity(inits.len());
+        for p in inits {
+            let i = self.particles.push(*p);
+            self.particles.cold.id[i] = next;
+            ids.push(next);
+            next += 1;
+        }
+        let n = self.particles.len();
+        for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
+            h.resize(n);
+        }
+        self.refresh_kinematic();
+        with_lanes!(self.config.simd, L => self.refresh::<L>(true))?;
+        self.ledger.initial_energy += self.system_energy() - e0;
+        Ok(ids)
     }
 }
 

@@ -16,6 +16,7 @@ impl Simulation {
             particles,
             nlist,
             hist,
+            hist_prev,
             touching,
             hist_src,
             pair_out,
@@ -83,7 +84,9 @@ impl Simulation {
         let mut bookkeeping = || {
             if FRICTION {
                 // This step's histories replace last step's: pairs that stopped touching
-                // lose theirs.
+                // lose theirs. The ones this pass read are kept aside (an edit between
+                // steps recomputes this pass from them), their buffers reused.
+                std::mem::swap(hist, hist_prev);
                 out.collect_history(&mut hist.states);
                 hist.pairs.clear();
                 hist.pairs.extend_from_slice(touching);

@@ -20,6 +20,10 @@ impl Simulation {
     pub(super) fn wall_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
         let dt = self.config.dt;
         let rotation = self.config.rotation;
+        if FRICTION {
+            // The histories this pass reads are kept aside (as the pairs' are).
+            std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_prev);
+        }
         let (h, c) = (&mut self.particles.hot, &self.particles.cold);
         let (vel, omega) = if self.config.predict_velocity {
             (&h.vel_pred, &h.omega_pred)
@@ -28,6 +32,7 @@ impl Simulation {
         };
         for (wk, w) in self.walls.iter().enumerate() {
             let mut total = [0.0; 3];
+            let prev = &self.wall_hist_prev[wk];
             let hist = &mut self.wall_hist[wk];
             let n = w.normal;
             for i in 0..c.radius.len() {
@@ -55,7 +60,7 @@ impl Simulation {
                     dt,
                 };
                 let coeffs = self.table.get(c.material[i], w.material);
-                let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, hist.get(i));
+                let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, prev.get(i));
                 if FRICTION {
                     hist.set(i, out.history);
                 }

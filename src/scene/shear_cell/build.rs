@@ -12,8 +12,31 @@ use crate::engine::rng::Rng;
 use crate::engine::sim::{SimConfig, Simulation};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
+use crate::shear::profile::{self, Profile};
+use std::path::Path;
 
 impl ShearCell {
+    /// The cell a resolved profile describes (its run settings: [`Profile::run_settings`]).
+    pub fn from_profile(profile: &Profile) -> Result<Self> {
+        Self::new(&profile.cell_spec())
+    }
+
+    /// The cell of the TOML profile at `path`, with `key.path=value` overrides; errors name
+    /// the file, the key, the value and what is allowed.
+    pub fn from_profile_path(path: &Path, overrides: &[String]) -> Result<Self> {
+        let profile = profile::load(path, overrides)?;
+        Self::from_profile(&profile)
+    }
+
+    /// The cell of a TOML profile's text, with `key.path=value` overrides.
+    pub fn from_profile_str(text: &str, overrides: &[String]) -> Result<Self> {
+        let profile = profile::parse(text, overrides)?;
+        Self::from_profile(&profile)
+    }
+
+    /// Build the cell `spec` describes: both platforms, the flow as a random packing with
+    /// a linear velocity profile, the time step from the Hertz contact time at the impact
+    /// speed. Errors name the spec field at fault.
     pub fn new(spec: &ShearCellSpec) -> Result<Self> {
         let s = spec;
         s.material.validate("material")?;

@@ -28,42 +28,112 @@ pub mod spec;
 pub use spec::ShearCellSpec;
 
 use crate::engine::sim::Simulation;
-use crate::error::Result;
+use crate::engine::store::{Kind, ParticleInit};
+use crate::error::{Error, Result};
 
+/// The flow particles' group.
 pub const FLOW: u16 = 0;
+/// The bottom platform's group (kinematic, moving at −V in x).
 pub const BOTTOM: u16 = 1;
+/// The top platform's group (the lid: kinematic, moved in z by the servo).
 pub const TOP: u16 = 2;
 
 /// The running cell: the simulation plus the platforms' state and the servo.
+///
+/// ```
+/// use bagnold::{ShearCell, ShearCellSpec};
+///
+/// // The paper's 912-particle cell of 4 cm beads at 950 Pa and V = 3 m/s.
+/// let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0))?;
+/// cell.run(20)?;
+/// assert_eq!(cell.sim().particles().positions().x().len(), 912);
+/// cell.set_sigma_n(1900.0)?;
+/// cell.run(20)?;
+/// assert!(cell.strain() > 0.0);
+/// # Ok::<(), bagnold::Error>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct ShearCell {
-    pub sim: Simulation,
-    pub spec: ShearCellSpec,
-    pub lx: f64,
-    pub ly: f64,
+    pub(crate) sim: Simulation,
+    pub(crate) spec: ShearCellSpec,
+    pub(crate) lx: f64,
+    pub(crate) ly: f64,
     /// z of the bottom and top platform centre planes.
-    pub bottom_z: f64,
-    pub lid_z: f64,
-    pub lid_velocity: f64,
+    pub(crate) bottom_z: f64,
+    pub(crate) lid_z: f64,
+    pub(crate) lid_velocity: f64,
     /// Lid mass (kg), damping (N s/m) and speed limit (m/s).
-    pub lid_mass: f64,
-    pub lid_damping: f64,
-    pub servo_w_max: f64,
+    pub(crate) lid_mass: f64,
+    pub(crate) lid_damping: f64,
+    pub(crate) servo_w_max: f64,
     /// Stress the lid felt in the last step (Pa), vertical force over area.
-    pub lid_stress_pa: f64,
+    pub(crate) lid_stress_pa: f64,
     /// Accumulated nominal shear strain ∫ V/h dt.
-    pub strain: f64,
-    pub target_sigma_pa: f64,
+    pub(crate) strain: f64,
+    pub(crate) target_sigma_pa: f64,
     /// ∫ σ_lid dt since the start (Pa s): its differences give exact time averages of the
     /// stress the lid felt, every step counted.
-    pub lid_stress_integral: f64,
+    pub(crate) lid_stress_integral: f64,
     /// Scratch: indices of the lid's particles in the current order, refreshed each step.
     lid: Vec<u32>,
 }
 
 impl ShearCell {
+    /// The simulation inside: particles and their columns, time, steps, ledger.
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The simulation, mutable (internal; for tests: the cell's drive and servo assume
+    /// its platforms are left alone).
+    #[doc(hidden)]
+    pub fn sim_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+
+    /// What the cell was built from, with the current V and the σn it was built with.
+    pub fn spec(&self) -> &ShearCellSpec {
+        &self.spec
+    }
+
+    /// Box length in x (m).
+    pub fn lx(&self) -> f64 {
+        self.lx
+    }
+
+    /// Box length in y (m).
+    pub fn ly(&self) -> f64 {
+        self.ly
+    }
+
+    /// Horizontal area Lx Ly (m²).
     pub fn area(&self) -> f64 {
         self.lx * self.ly
+    }
+
+    /// z of the bottom platform's centre plane (m).
+    pub fn bottom_z(&self) -> f64 {
+        self.bottom_z
+    }
+
+    /// z of the lid's centre plane (m).
+    pub fn lid_z(&self) -> f64 {
+        self.lid_z
+    }
+
+    /// The lid's vertical speed (m/s), set by the servo.
+    pub fn lid_velocity(&self) -> f64 {
+        self.lid_velocity
+    }
+
+    /// The lid's mass (kg).
+    pub fn lid_mass(&self) -> f64 {
+        self.lid_mass
+    }
+
+    /// The servo's drag on the lid (N s/m).
+    pub fn lid_damping(&self) -> f64 {
+        self.lid_damping
     }
 
     /// Platform-to-platform distance (centre planes).
@@ -71,8 +141,110 @@ impl ShearCell {
         self.lid_z - self.bottom_z
     }
 
+    /// Normal stress the lid felt in the last step (Pa): its vertical force over the area.
+    pub fn lid_stress_pa(&self) -> f64 {
+        self.lid_stress_pa
+    }
+
+    /// ∫ σ_lid dt since the start (Pa s).
+    pub fn lid_stress_integral(&self) -> f64 {
+        self.lid_stress_integral
+    }
+
+    /// Nominal shear strain ∫ V/h dt since the start.
+    pub fn strain(&self) -> f64 {
+        self.strain
+    }
+
+    /// The normal stress the servo holds (Pa).
+    pub fn sigma_n_pa(&self) -> f64 {
+        self.target_sigma_pa
+    }
+
+    /// The shear velocity V of the bottom platform (m/s).
+    pub fn shear_velocity_m_per_s(&self) -> f64 {
+        self.spec.shear_velocity_m_per_s
+    }
+
+    /// Change the normal stress σn the servo holds, between steps (the paper's stress
+    /// control; see [`ShearCell::set_target_stress`]).
+    pub fn set_sigma_n(&mut self, sigma_n_pa: f64) -> Result<()> {
+        self.set_target_stress(sigma_n_pa)
+    }
+
+    /// Record the contacts of the following steps (a measurement needs the last step's).
+    pub fn set_record_contacts(&mut self, on: bool) {
+        self.sim.set_record_contacts(on);
+    }
+
+    /// Keep the particle columns at their addresses across steps (see
+    /// [`Simulation::set_pinned_columns`]).
+    pub fn set_pinned_columns(&mut self, on: bool) {
+        self.sim.set_pinned_columns(on);
+    }
+
+    /// Use the SIMD kernels or the scalar reference (bitwise the same results).
+    pub fn set_simd(&mut self, on: bool) {
+        self.sim.set_simd(on);
+    }
+
+    /// Passes over at least this many items run in parallel (bitwise the same results).
+    pub fn set_parallel_min(&mut self, items: usize) {
+        self.sim.set_parallel_min(items);
+    }
+
+    /// Remove flow particles by stable id between steps (see
+    /// [`Simulation::remove_particles`]); a platform particle is refused.
+    pub fn remove_particles(&mut self, ids: &[u32]) -> Result<()> {
+        let c = &self.sim.particles.cold;
+        if let Some(i) = (0..c.id.len()).find(|&i| c.group[i] != FLOW && ids.contains(&c.id[i])) {
+            return Err(Error::invalid(
+                "particle id",
+                c.id[i],
+                "the id of a flow particle (the platforms stay whole)",
+            ));
+        }
+        self.sim.remove_particles(ids)?;
+        self.spec.particles = self.sim.particles.len();
+        Ok(())
+    }
+
+    /// Add free flow particles between steps (see [`Simulation::add_particles`]): each
+    /// must be of [`Kind::Free`](crate::Kind::Free), group [`FLOW`], material 0, inside the
+    /// gap between the platforms. Returns their ids.
+    pub fn add_particles(&mut self, inits: &[ParticleInit]) -> Result<Vec<u32>> {
+        for (k, p) in inits.iter().enumerate() {
+            if p.kind != Kind::Free || p.group != FLOW || p.material != 0 {
+                return Err(Error::invalid(
+                    format!("particles[{k}]"),
+                    format!(
+                        "kind {:?}, group {}, material {}",
+                        p.kind, p.group, p.material
+                    ),
+                    "a free flow particle: kind Free, group 0, material 0",
+                ));
+            }
+            if !(p.pos[2] > self.bottom_z && p.pos[2] < self.lid_z) {
+                return Err(Error::invalid(
+                    format!("particles[{k}].pos[2]"),
+                    p.pos[2],
+                    &format!(
+                        "a height between the platforms, ({}, {}) m",
+                        self.bottom_z, self.lid_z
+                    ),
+                ));
+            }
+        }
+        let ids = self.sim.add_particles(inits)?;
+        self.spec.particles = self.sim.particles.len();
+        Ok(ids)
+    }
+
     /// Run until the nominal strain has grown by `strain`.
     pub fn run_strain(&mut self, strain: f64) -> Result<()> {
+        if !(strain.is_finite() && strain >= 0.0) {
+            return Err(Error::invalid("strain", strain, "a finite strain >= 0"));
+        }
         let end = self.strain + strain;
         while self.strain < end {
             self.step()?;
@@ -80,6 +252,7 @@ impl ShearCell {
         Ok(())
     }
 
+    /// Advance `steps` steps.
     pub fn run(&mut self, steps: u64) -> Result<()> {
         for _ in 0..steps {
             self.step()?;

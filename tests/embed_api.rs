@@ -1,0 +1,217 @@
+//! The embedding API's edits between steps keep the neighbour list, the contact history and
+//! the forces right.
+//!
+//! Contract (all bitwise, no tolerance: an edit recomputes the last force pass from the
+//! history that pass read, and every pair's law result depends only on that pair, so
+//! where the pair order is the same the sums are the same bits; the Morton sort is stable
+//! and the list is rebuilt after an edit, so a scene built with or without a particle
+//! lists the other particles' pairs in the same order):
+//! - removing a particle gives the forces, torques and histories of a scene built without
+//!   it, and the same run for 200 steps after;
+//! - adding a particle gives those of a scene built with it;
+//! - removing a particle mid-run keeps every other pair's stored shear force and drops the
+//!   removed particle's; the kept ones are recomputed from the history the last pass read
+//!   but with the velocities after the step's last half kick (the pass read them before
+//!   it), so they agree with the last pass's to [`TOL_MID_RUN`] of their magnitude, not
+//!   bitwise;
+//! - a measurement between steps (the last pass recomputed with its contacts recorded)
+//!   leaves the run bitwise as it was.
+//!
+//! Scenes: the seed cell (912 particles) after 300 steps, so that the flow touches and
+//! moves; each test takes well under a second in release.
+
+mod common;
+
+use bagnold::{Domain, Kind, ParticleInit, Particles, ShearCell, ShearCellSpec, Simulation};
+
+/// Relative agreement of a kept history after a mid-run removal with the last pass's: the
+/// stored force changes by ks·vt·dt a step, a few per cent of itself (50 steps a contact);
+/// the half kick changes vt by F dt / 2m, a small part of vt, so the difference is a small
+/// part of a small part (observed: 2.4e-17, rounding); 1e-9 is far below any physics.
+const TOL_MID_RUN: f64 = 1e-9;
+
+/// The seed cell after 300 steps.
+fn running_cell() -> ShearCell {
+    let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0)).unwrap();
+    cell.run(300).unwrap();
+    cell
+}
+
+/// The cell's particles as they are now, in their current order.
+fn inits(cell: &ShearCell) -> Vec<ParticleInit> {
+    let p = cell.sim().particles();
+    (0..p.len())
+        .map(|i| ParticleInit {
+            pos: p.positions().get(i),
+            vel: p.velocities().get(i),
+            omega: p.angular_velocities().get(i),
+            radius: p.radii()[i],
+            density: cell.spec().material.density_kg_m3,
+            kind: p.kinds()[i],
+            material: p.material_indices()[i],
+            group: p.groups()[i],
+        })
+        .collect()
+}
+
+/// A fresh simulation of `inits` in the cell's box, materials and configuration.
+fn sim_of(cell: &ShearCell, inits: &[ParticleInit]) -> Simulation {
+    let mut p = Particles::new();
+    for &i in inits {
+        p.push(i);
+    }
+    let s = cell.sim();
+    let dom: Domain = *s.domain();
+    let mut sim = Simulation::new(p, dom, s.materials().to_vec(), vec![], *s.config()).unwrap();
+    sim.set_reference_flow(s.reference_flow().copied());
+    sim
+}
+
+/// Forces, torques, positions and velocities by id, as bits.
+fn by_id(sim: &Simulation) -> Vec<(u32, Vec<u64>)> {
+    let p = sim.particles();
+    let mut rows: Vec<(u32, Vec<u64>)> = (0..p.len())
+        .map(|i| {
+            let mut v = Vec::new();
+            for col in [
+                p.forces(),
+                p.torques(),
+                p.positions(),
+                p.velocities(),
+                p.angular_velocities(),
+            ] {
+                v.extend(col.get(i).map(f64::to_bits));
+            }
+            (p.ids()[i], v)
+        })
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows
+}
+
+/// A flow particle with the most contacts (by its index in the cell's current order).
+fn busy_flow_particle(cell: &ShearCell) -> usize {
+    let sim = cell.sim();
+    let nl = sim.neighbor_list();
+    let p = sim.particles();
+    let mut touching = vec![0usize; p.len()];
+    for k in 0..nl.len() {
+        let (i, j) = (nl.i[k] as usize, nl.j[k] as usize);
+        let (a, b) = (p.ids()[i], p.ids()[j]);
+        if sim.shear_history(a, b).is_some_and(|s| s != [0.0; 3]) {
+            touching[i] += 1;
+            touching[j] += 1;
+        }
+    }
+    (0..p.len())
+        .filter(|&i| p.groups()[i] == bagnold::group::FLOW && p.kinds()[i] == Kind::Free)
+        .max_by_key(|&i| touching[i])
+        .unwrap()
+}
+
+#[test]
+fn removing_a_particle_matches_a_scene_built_without_it() {
+    let cell = running_cell();
+    let all = inits(&cell);
+    let k = busy_flow_particle(&cell);
+    let mut rest = all.clone();
+    rest.remove(k);
+    // A built with every particle, then k removed (ids are push order: k's id is k);
+    // B built without k, so its ids above k are one lower.
+    let mut a = sim_of(&cell, &all);
+    let mut b = sim_of(&cell, &rest);
+    let n_contacts = a.stats().contacts;
+    a.remove_particles(&[k as u32]).unwrap();
+    assert!(a.stats().contacts < n_contacts, "k touched something");
+    assert_eq!(a.particles().len(), b.particles().len());
+    let relabel = |rows: Vec<(u32, Vec<u64>)>| -> Vec<(u32, Vec<u64>)> {
+        rows.into_iter()
+            .map(|(id, v)| (if id > k as u32 { id - 1 } else { id }, v))
+            .collect()
+    };
+    assert_eq!(relabel(by_id(&a)), by_id(&b), "right after the removal");
+    assert_eq!(a.stats().contacts, b.stats().contacts);
+    a.run(200).unwrap();
+    b.run(200).unwrap();
+    assert_eq!(relabel(by_id(&a)), by_id(&b), "200 steps later");
+}
+
+#[test]
+fn adding_a_particle_matches_a_scene_built_with_it() {
+    let cell = running_cell();
+    let all = inits(&cell);
+    let k = busy_flow_particle(&cell);
+    // The busy particle last, so that its id is the next one in both scenes.
+    let mut order = all.clone();
+    let moved = order.remove(k);
+    order.push(moved);
+    let mut a = sim_of(&cell, &order[..order.len() - 1]);
+    let b = sim_of(&cell, &order);
+    let ids = a.add_particles(&[moved]).unwrap();
+    assert_eq!(ids, vec![(order.len() - 1) as u32]);
+    assert_eq!(by_id(&a), by_id(&b));
+    assert_eq!(a.stats().contacts, b.stats().contacts);
+}
+
+#[test]
+fn removing_mid_run_keeps_the_other_histories() {
+    let mut cell = running_cell();
+    let k = busy_flow_particle(&cell);
+    let gone = cell.sim().particles().ids()[k];
+    let histories = |cell: &ShearCell| {
+        let sim = cell.sim();
+        let (nl, ids) = (sim.neighbor_list(), sim.particles().ids());
+        let mut h: Vec<((u32, u32), [u64; 3])> = (0..nl.len())
+            .map(|q| {
+                let (a, b) = (ids[nl.i[q] as usize], ids[nl.j[q] as usize]);
+                let (a, b) = (a.min(b), a.max(b));
+                ((a, b), sim.shear_history(a, b).unwrap().map(f64::to_bits))
+            })
+            .filter(|(_, s)| s.iter().any(|&x| f64::from_bits(x) != 0.0))
+            .collect();
+        h.sort();
+        h
+    };
+    let before = histories(&cell);
+    cell.remove_particles(&[gone]).unwrap();
+    let after = histories(&cell);
+    let kept: Vec<_> = before
+        .iter()
+        .filter(|((a, b), _)| *a != gone && *b != gone)
+        .cloned()
+        .collect();
+    assert!(
+        kept.len() < before.len(),
+        "the removed particle had contacts"
+    );
+    let pairs = |h: &[((u32, u32), [u64; 3])]| h.iter().map(|e| e.0).collect::<Vec<_>>();
+    assert_eq!(pairs(&after), pairs(&kept), "the same pairs keep a history");
+    let mut worst = 0.0f64;
+    for ((_, a), (_, b)) in after.iter().zip(&kept) {
+        let (a, b) = (a.map(f64::from_bits), b.map(f64::from_bits));
+        let norm = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let diff = (0..3).map(|d| (a[d] - b[d]).powi(2)).sum::<f64>().sqrt();
+        worst = worst.max(diff / norm);
+    }
+    eprintln!("largest relative change of a kept history: {worst:e}");
+    assert!(worst < TOL_MID_RUN, "{worst:e}");
+    assert!(cell.sim().particles().ids().iter().all(|&id| id != gone));
+    // A platform particle is refused, by name.
+    let plat = cell.sim().particles().groups().iter().position(|&g| g != 0);
+    let plat_id = cell.sim().particles().ids()[plat.unwrap()];
+    let err = cell.remove_particles(&[plat_id]).unwrap_err().to_string();
+    assert!(err.contains("flow particle"), "{err}");
+    cell.run(100).unwrap();
+}
+
+#[test]
+fn measuring_between_steps_leaves_the_run_as_it_was() {
+    let mut a = running_cell();
+    let mut b = a.clone();
+    let s = a.measure(&Default::default()).unwrap();
+    assert!(s.void_ratio.is_finite() && s.particles_in_sphere > 0);
+    assert_eq!(common::state_hash(&a), common::state_hash(&b));
+    a.run(100).unwrap();
+    b.run(100).unwrap();
+    assert_eq!(common::state_hash(&a), common::state_hash(&b));
+}
