@@ -58,12 +58,12 @@ impl NeighborList {
         let n = n as u32;
         let mut map = vec![u32::MAX; self.len()];
         let mut kept = 0;
-        for k in 0..self.len() {
+        for (k, to) in map.iter_mut().enumerate() {
             let (i, j) = (self.i[k], self.j[k]);
             if i < n && j < n {
                 self.i[kept] = i;
                 self.j[kept] = j;
-                map[k] = kept as u32;
+                *to = kept as u32;
                 kept += 1;
             }
         }

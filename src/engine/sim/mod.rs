@@ -837,13 +837,12 @@ impl Simulation {
         }
         let e0 = self.system_energy();
         self.rewind();
-        let mut next = self.particles.cold.id.iter().max().map_or(0, |&m| m + 1);
+        let first = self.particles.cold.id.iter().max().map_or(0, |&m| m + 1);
         let mut ids = Vec::with_capacity(inits.len());
-        for p in inits {
+        for (id, p) in (first..).zip(inits) {
             let i = self.particles.push(*p);
-            self.particles.cold.id[i] = next;
-            ids.push(next);
-            next += 1;
+            self.particles.cold.id[i] = id;
+            ids.push(id);
         }
         let n = self.particles.len();
         for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
