@@ -13,8 +13,11 @@ pub enum Error {
     /// A value outside its allowed range.
     #[error("invalid {field} = {value}: allowed {allowed}")]
     Invalid {
+        /// The field, option or key.
         field: String,
+        /// The value given.
         value: String,
+        /// What is allowed.
         allowed: String,
     },
     /// An inconsistent configuration.
@@ -33,12 +36,15 @@ pub enum Error {
     /// A structured error of another part of the crate, with what was being done.
     #[error("{context}: {source}")]
     Caused {
+        /// What was being done.
         context: &'static str,
+        /// The structured error, kept whole.
         source: Box<dyn std::error::Error + Send + Sync + 'static>,
     },
 }
 
 impl Error {
+    /// A value outside its allowed range.
     pub fn invalid(field: impl Into<String>, value: impl fmt::Display, allowed: &str) -> Self {
         Error::Invalid {
             field: field.into(),
@@ -89,6 +95,7 @@ impl From<std::io::Error> for Error {
     }
 }
 
+/// bagnold's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
 #[cfg(test)]

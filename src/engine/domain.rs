@@ -4,9 +4,13 @@ use crate::engine::real::{Real, V3};
 use crate::error::{Error, Result};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// The simulation box: bounds per axis, each periodic or open.
 pub struct Domain {
+    /// Lower corner (m).
     pub lo: [f64; 3],
+    /// Upper corner (m); for an open axis not a bound.
     pub hi: [f64; 3],
+    /// Which axes are periodic.
     pub periodic: [bool; 3],
     /// hi − lo and its inverse on periodic axes (0 on open ones), precomputed: the
     /// minimum image runs for every candidate pair every step.
@@ -15,6 +19,7 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// A box from `lo` to `hi`, periodic along the axes `periodic` marks (a periodic axis needs hi > lo).
     pub fn new(lo: [f64; 3], hi: [f64; 3], periodic: [bool; 3]) -> Result<Self> {
         for k in 0..3 {
             let len = hi[k] - lo[k];
@@ -55,6 +60,7 @@ impl Domain {
     }
 
     #[inline]
+    /// Length of axis `k` (m).
     pub fn length(&self, k: usize) -> f64 {
         self.hi[k] - self.lo[k]
     }

@@ -15,7 +15,9 @@ use crate::scene::shear_cell::ShearCell;
 /// Centre and radius of the measurement sphere (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasurementSphere {
+    /// Centre (m).
     pub center: [f64; 3],
+    /// Radius (m).
     pub radius: f64,
 }
 
@@ -24,11 +26,14 @@ pub struct MeasurementSphere {
 /// of its own periodic images.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SpherePlacement {
+    /// Centre in units of d (None: the cell centre at mid-height).
     pub center_d: Option<[f64; 3]>,
+    /// Radius in units of d (None: as large as stays clear).
     pub radius_d: Option<f64>,
 }
 
 impl SpherePlacement {
+    /// The sphere in the cell as it is now.
     pub fn resolve(&self, cell: &ShearCell) -> MeasurementSphere {
         let d = cell.spec.d_m;
         let rmax = 0.5 * cell.spec.dmax_ratio * d;
@@ -56,19 +61,29 @@ impl SpherePlacement {
 /// One measurement. Stresses are compression positive (Pa), `stress[i][j]` = σ_ij.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Sample {
+    /// Simulated time (s).
     pub time_s: f64,
+    /// Nominal strain.
     pub strain: f64,
+    /// Stress the lid felt (Pa).
     pub lid_stress_pa: f64,
+    /// Void ratio e.
     pub void_ratio: f64,
+    /// Solid fraction.
     pub solid_fraction: f64,
+    /// Contact stress tensor (Pa).
     pub stress_contact_pa: [[f64; 3]; 3],
+    /// Kinetic stress tensor (Pa).
     pub stress_kinetic_pa: [[f64; 3]; 3],
+    /// Velocity gradient ∂u_i/∂x_j (1/s).
     pub grad_per_s: [[f64; 3]; 3],
+    /// Shear rate ∂u_x/∂z (1/s).
     pub shear_rate_per_s: f64,
     /// σzz, contact + kinetic.
     pub sigma_n_pa: f64,
     /// |σxz|, contact + kinetic.
     pub tau_pa: f64,
+    /// Particles touching the sphere.
     pub particles_in_sphere: usize,
 }
 

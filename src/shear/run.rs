@@ -27,13 +27,21 @@ use crate::scene::shear_cell::ShearCell;
 pub const MIN_WINDOW_STRAIN: f64 = 2.0;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// How a run samples and when it stops (a profile's `[measure]`).
 pub struct RunSettings {
+    /// Strain between samples.
     pub sample_every_strain: f64,
+    /// Strain before the steady window may start.
     pub min_strain: f64,
+    /// Batches of the batch-means averages.
     pub batches: usize,
+    /// Relative standard error of γ̇ to stop at.
     pub tol_shear_rate_rel: f64,
+    /// Relative standard error of e to stop at.
     pub tol_void_ratio_rel: f64,
+    /// Strain to stop at regardless.
     pub max_strain: f64,
+    /// Where the measurement sphere is.
     pub sphere: SpherePlacement,
 }
 
@@ -54,60 +62,99 @@ impl Default for RunSettings {
 /// What a run reports (`summary.json`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
+    /// Mean σzz in the sphere (Pa).
     pub sigma_n_pa: f64,
+    /// Its standard error (Pa).
     pub sigma_n_pa_stderr: f64,
+    /// The σn the servo held (Pa).
     pub sigma_n_target_pa: f64,
+    /// Mean sampled lid stress (Pa).
     pub lid_stress_pa: f64,
+    /// Its standard error (Pa).
     pub lid_stress_pa_stderr: f64,
     /// Exact time average of the lid stress over the window, every step counted (the
     /// samples above are instantaneous and spiky in collisional flow). Without gravity the
     /// mean vertical stress is the same at every height (momentum balance), so this is
     /// the steady σn with no sampling noise beyond the window's finite length.
     pub lid_stress_time_avg_pa: f64,
+    /// Mean |σxz| (Pa).
     pub tau_pa: f64,
+    /// Its standard error (Pa).
     pub tau_pa_stderr: f64,
+    /// τ / σn.
     pub stress_ratio: f64,
+    /// Mean void ratio e.
     pub void_ratio: f64,
+    /// Its standard error.
     pub void_ratio_stderr: f64,
+    /// Mean solid fraction.
     pub solid_fraction: f64,
+    /// Mean shear rate γ̇ (1/s).
     pub shear_rate_per_s: f64,
+    /// Its standard error (1/s).
     pub shear_rate_per_s_stderr: f64,
+    /// γ̇ d (m/s).
     pub gamma_dot_d_m_per_s: f64,
+    /// Inertial number I = γ̇ d / √(σn/ρ).
     pub inertial_number: f64,
+    /// Kinetic part of σzz over σzz.
     pub kinetic_stress_fraction: f64,
     /// Largest overlap over the smaller radius seen in the steady window (Hertz theory
     /// assumes it small; the run stops at the profile's `time.max_overlap_ratio`).
     pub max_overlap_ratio: f64,
+    /// Mean diameter d (m).
     pub d_m: f64,
+    /// Shear velocity V (m/s).
     pub shear_velocity_m_per_s: f64,
+    /// Particles, platforms included.
     pub particles: usize,
+    /// Steps taken in all.
     pub steps: u64,
+    /// Time step (s).
     pub dt_s: f64,
+    /// Nominal strain at the end.
     pub strain: f64,
+    /// Strain where the steady window starts.
     pub steady_from_strain: f64,
+    /// Samples in the window.
     pub samples_averaged: usize,
+    /// The window passed the trend test.
     pub steady: bool,
+    /// "converged" or "max_strain".
     pub stop_reason: String,
+    /// Energy balance residual over the work put in, over the window.
     pub energy_closure_rel: f64,
+    /// Work put in over the window (J).
     pub energy_work_in_j: f64,
+    /// Dissipated by damping (J).
     pub energy_dissipated_damping_j: f64,
+    /// Dissipated by friction (J).
     pub energy_dissipated_friction_j: f64,
     /// Energy created by the shear stiffness changing under stored forces (Eq. 1b's
     /// incremental law is not conservative).
     pub energy_mindlin_stiffness_j: f64,
+    /// Wall time of the run (s).
     pub wall_s: f64,
+    /// Throughput (particle-steps per second).
     pub particle_steps_per_s: f64,
 }
 
 /// Progress shown while running.
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
+    /// Nominal strain now.
     pub strain: f64,
+    /// Strain to stop at regardless.
     pub max_strain: f64,
+    /// The window is steady so far.
     pub steady: bool,
+    /// Relative standard error of γ̇ so far.
     pub rel_err_shear_rate: f64,
+    /// Relative standard error of e so far.
     pub rel_err_void_ratio: f64,
+    /// The last sample's void ratio.
     pub void_ratio: f64,
+    /// The last sample's shear rate (1/s).
     pub shear_rate_per_s: f64,
 }
 

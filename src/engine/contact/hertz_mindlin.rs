@@ -62,7 +62,9 @@ pub struct ContactOutput<R: Real = f64> {
 /// is specialised once, outside the loop, and an unused part costs nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LawParts {
+    /// Coulomb friction and the tangential spring (paper Eq. 1b, 3).
     pub friction: bool,
+    /// Viscous damping (paper Eq. 2).
     pub damping: bool,
 }
 

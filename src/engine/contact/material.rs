@@ -28,7 +28,10 @@ pub enum Damping {
     Restitution,
     /// β = −ln ε / √(π² + ln² ε), the linear-spring formula printed as the paper's Eq. 3c,
     /// with the stiffness k named here.
-    SeedFormula { stiffness: DampingStiffness },
+    SeedFormula {
+        /// Which stiffness the formula uses.
+        stiffness: DampingStiffness,
+    },
 }
 
 impl Damping {
@@ -57,11 +60,17 @@ impl Damping {
 /// A material. The seed paper's Table 1 is [`Material::seed_polystyrene`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// Young's modulus E (Pa).
     pub young_pa: f64,
+    /// Poisson's ratio ν.
     pub poisson: f64,
+    /// Density (kg/m³).
     pub density_kg_m3: f64,
+    /// Friction coefficient μ.
     pub friction: f64,
+    /// Coefficient of restitution the damping is set for.
     pub restitution: f64,
+    /// How the damping coefficient follows from the restitution.
     pub damping: Damping,
     /// A rigid body (a wall): infinite modulus in the effective-moduli sums.
     pub rigid: bool,
@@ -86,6 +95,7 @@ impl Material {
         Self { rigid: true, ..*m }
     }
 
+    /// Shear modulus G = E / (2 (1 + ν)) (Pa).
     pub fn shear_modulus_pa(&self) -> f64 {
         self.young_pa / (2.0 * (1.0 + self.poisson))
     }
@@ -123,13 +133,21 @@ impl Material {
 ///   `gamma_n` = 2β√(s E*), Ct = `gamma_t` √m* (R*δ)^{1/4} with `gamma_t` = 2β√(8 G*).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairCoeffs {
+    /// Effective Young modulus E* (Pa).
     pub e_star: f64,
+    /// Effective shear modulus G* (Pa).
     pub g_star: f64,
+    /// Hertz stiffness prefactor.
     pub k_hertz: f64,
+    /// Mindlin tangential stiffness prefactor.
     pub kt_coef: f64,
+    /// Friction coefficient of the pair.
     pub mu: f64,
+    /// Damping ratio β.
     pub beta: f64,
+    /// Normal damping prefactor.
     pub gamma_n: f64,
+    /// Tangential damping prefactor.
     pub gamma_t: f64,
 }
 
@@ -193,6 +211,7 @@ pub struct PairTable {
 }
 
 impl PairTable {
+    /// The coefficients of every pair of `materials`.
     pub fn new(materials: &[Material]) -> Result<Self> {
         let n = materials.len();
         let mut coeffs = Vec::with_capacity(n * n);
@@ -218,10 +237,12 @@ impl PairTable {
             .expect("rigid-rigid pair")
     }
 
+    /// Number of materials.
     pub fn len(&self) -> usize {
         self.n
     }
 
+    /// No materials.
     pub fn is_empty(&self) -> bool {
         self.n == 0
     }

@@ -14,8 +14,11 @@ use crate::engine::store::Vec3Cols;
 /// never which pairs it holds (see [`NeighborList::needs_rebuild`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HorizontalFlow {
+    /// Horizontal velocity (x, y) at height `z0` (m/s).
     pub u0: [f64; 2],
+    /// Reference height (m).
     pub z0: f64,
+    /// d(u_x, u_y)/dz (1/s).
     pub gradient: [f64; 2],
 }
 

@@ -5,15 +5,19 @@ use crate::engine::contact::hertz_mindlin::LawParts;
 /// Run-wide choices, fixed for a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
+    /// Time step (s).
     pub dt: f64,
     /// Verlet skin (m).
     pub skin: f64,
+    /// Integrate rotations (spin, torque).
     pub rotation: bool,
     /// Evaluate velocity-dependent forces with the predicted end-of-step velocity
     /// (see [`crate::engine::integrator`]); off (the default, measured better): the
     /// half-step velocity, as LAMMPS.
     pub predict_velocity: bool,
+    /// Which parts of the contact law are on.
     pub parts: LawParts,
+    /// Gravity (m/s²), if any.
     pub gravity: Option<[f64; 3]>,
     /// Reorder particles by Morton code at every neighbour rebuild.
     pub morton_reorder: bool,
@@ -33,6 +37,7 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
+    /// Defaults with time step `dt` (s) and neighbour skin `skin` (m).
     pub fn new(dt: f64, skin: f64) -> Self {
         Self {
             dt,

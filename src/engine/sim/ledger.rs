@@ -8,8 +8,11 @@ use crate::engine::kernel::{lane, lane3, PairForces};
 pub struct EnergyLedger {
     /// Work done on the free particles by kinematic particles, walls and gravity.
     pub work_in: f64,
+    /// Energy dissipated by normal damping (J).
     pub damping_normal: f64,
+    /// Energy dissipated by tangential damping (J).
     pub damping_tangential: f64,
+    /// Energy dissipated by frictional slip (J).
     pub friction_slip: f64,
     /// Energy created in the shear springs by ks changing under a stored force (the
     /// incremental Mindlin law is not conservative; see `ContactOutput`).
@@ -19,6 +22,7 @@ pub struct EnergyLedger {
 }
 
 impl EnergyLedger {
+    /// All dissipated energy (J).
     pub fn dissipated(&self) -> f64 {
         self.damping_normal + self.damping_tangential + self.friction_slip
     }
@@ -39,22 +43,34 @@ impl EnergyLedger {
 /// `branch` = x_i − x_j (minimum image). For a wall contact `j` is `u32::MAX - wall`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactRecord {
+    /// Index of the first particle.
     pub i: u32,
+    /// Index of the second particle (`u32::MAX - k` for wall k).
     pub j: u32,
+    /// Force on `i` (N).
     pub force: [f64; 3],
+    /// Contact point (m).
     pub point: [f64; 3],
+    /// Branch vector x_i − x_j (minimum image) (m).
     pub branch: [f64; 3],
 }
 
 /// Per-step observations of the force pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStats {
+    /// Touching contacts.
     pub contacts: usize,
+    /// Largest overlap over the smaller radius.
     pub max_overlap_ratio: f64,
+    /// Elastic energy stored in the contacts (J).
     pub elastic_energy: f64,
+    /// Power of normal damping (W).
     pub damping_power_n: f64,
+    /// Power of tangential damping (W).
     pub damping_power_t: f64,
+    /// Energy lost to slip this pass (J).
     pub slip_energy: f64,
+    /// Energy the Mindlin stiffness change created this pass (J).
     pub stiffness_energy: f64,
 }
 

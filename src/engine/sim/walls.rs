@@ -9,9 +9,13 @@ use crate::engine::real::{add, cross, dot, scale, sub};
 /// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall {
+    /// A point on the wall (m).
     pub point: [f64; 3],
+    /// Unit normal into the particles' half-space.
     pub normal: [f64; 3],
+    /// Wall velocity (m/s).
     pub velocity: [f64; 3],
+    /// Index into the material table.
     pub material: u16,
 }
 

@@ -210,7 +210,7 @@ impl ShearCell {
     }
 
     /// Add free flow particles between steps (see [`Simulation::add_particles`]): each
-    /// must be of [`Kind::Free`](crate::Kind::Free), group [`FLOW`], material 0, inside the
+    /// must be of [`Kind::Free`], group [`FLOW`], material 0, inside the
     /// gap between the platforms. Returns their ids.
     pub fn add_particles(&mut self, inits: &[ParticleInit]) -> Result<Vec<u32>> {
         for (k, p) in inits.iter().enumerate() {

@@ -6,14 +6,21 @@ use crate::engine::contact::material::Material;
 /// Everything that defines a shear cell run's physics (a profile maps onto this).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShearCellSpec {
+    /// The particles' material.
     pub material: Material,
+    /// Mean diameter d (m).
     pub d_m: f64,
+    /// Smallest diameter over d.
     pub dmin_ratio: f64,
+    /// Largest diameter over d.
     pub dmax_ratio: f64,
     /// Diameters uniform by mass (true) or by number (false).
     pub by_mass: bool,
+    /// Random seed of the packing.
     pub seed: u64,
+    /// Box length in x, in d.
     pub lx_d: f64,
+    /// Box length in y, in d.
     pub ly_d: f64,
     /// Nominal platform-to-platform height (the start is looser; the servo closes it).
     pub height_d: f64,
@@ -21,15 +28,22 @@ pub struct ShearCellSpec {
     pub particles: usize,
     /// Jitter the platform lattice in the plane.
     pub random_platform: bool,
+    /// Solid fraction of the initial packing.
     pub initial_solid_fraction: f64,
+    /// Normal stress σn the servo holds (Pa).
     pub sigma_n_pa: f64,
+    /// Shear velocity V of the bottom platform (m/s).
     pub shear_velocity_m_per_s: f64,
+    /// The lid's speed limit over V.
     pub servo_max_speed_ratio: f64,
+    /// Time steps per Hertz contact time.
     pub steps_per_contact: f64,
     /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
     /// speed the drive imposes.
     pub impact_speed_m_per_s: Option<f64>,
+    /// Neighbour skin, in d.
     pub skin_d: f64,
+    /// Largest overlap over the smaller radius before the run stops.
     pub max_overlap_ratio: f64,
 }
 

@@ -10,20 +10,31 @@ pub enum ProfileError {
     /// `path` is the file's when the profile was [`load`](super::load)ed.
     #[error("profile error: {}{message}", in_file(.path))]
     Syntax {
+        /// The file, if read from one.
         path: Option<PathBuf>,
+        /// What went wrong.
         message: String,
     },
 
     /// A `--set` override that cannot be applied as written.
     #[error("profile error: override `{spec}` {problem}; write key.path=value, e.g. drive.sigma_n_pa=25000")]
-    BadOverride { spec: String, problem: String },
+    BadOverride {
+        /// The override as given.
+        spec: String,
+        /// What is wrong with it.
+        problem: String,
+    },
 
     /// An override that would set a key inside a value that is not a table.
     #[error("profile error: cannot set `{key}` in override `{spec}`: `{parent}` holds {found}, not a table")]
     CannotSet {
+        /// The dotted key.
         key: String,
+        /// The table it is under.
         parent: String,
+        /// What was found.
         found: String,
+        /// The override as given.
         spec: String,
     },
 
@@ -33,8 +44,11 @@ pub enum ProfileError {
     #[error("profile error: unknown key `{key}`{}{}; allowed: {}", in_override(.set_by),
         did_you_mean(.suggestion), .allowed.join(", "))]
     UnknownKey {
+        /// The dotted key.
         key: String,
+        /// What is allowed.
         allowed: Vec<String>,
+        /// The nearest allowed key, if close.
         suggestion: Option<String>,
         /// The override that wrote the key, if one did.
         set_by: Option<String>,
@@ -42,15 +56,22 @@ pub enum ProfileError {
 
     /// A key with no default that neither the profile nor an override sets.
     #[error("profile error: missing required key `{key}`: {}", how_to_set(.key))]
-    MissingKey { key: String },
+    MissingKey {
+        /// The dotted key.
+        key: String,
+    },
 
     /// A section (or other table) written as a plain value; `allowed` are its keys.
     #[error("profile error: `{key}` must be a table ([{key}]), found {found}{}; its keys: {}",
         in_override(.set_by), .allowed.join(", "))]
     NotATable {
+        /// The dotted key.
         key: String,
+        /// What was found.
         found: String,
+        /// What is allowed.
         allowed: Vec<String>,
+        /// The override that set it, if one did.
         set_by: Option<String>,
     },
 
@@ -58,9 +79,13 @@ pub enum ProfileError {
     #[error("profile error: {key}: unknown value `{value}`{}; allowed: {}", in_override(.set_by),
         .allowed.join(", "))]
     UnknownValue {
+        /// The dotted key.
         key: String,
+        /// The value.
         value: String,
+        /// What is allowed.
         allowed: Vec<String>,
+        /// The override that set it, if one did.
         set_by: Option<String>,
     },
 
@@ -68,31 +93,46 @@ pub enum ProfileError {
     /// ("invalid type: string \"abc\""), `expected` what the key takes ("f64").
     #[error("profile error: {key}: {found}, expected {expected}{}", after(.set_by))]
     WrongValue {
+        /// The dotted key.
         key: String,
+        /// What was found.
         found: String,
+        /// What the key takes.
         expected: String,
+        /// The override that set it, if one did.
         set_by: Option<String>,
     },
 
     /// Anything else the reader refused at `key`.
     #[error("profile error: {key}: {message}{}", after(.set_by))]
     Unreadable {
+        /// The dotted key.
         key: String,
+        /// What went wrong.
         message: String,
+        /// The override that set it, if one did.
         set_by: Option<String>,
     },
 
     /// A value outside its allowed range.
     #[error("invalid {key} = {value}: allowed {allowed}")]
     Invalid {
+        /// The dotted key.
         key: String,
+        /// The value.
         value: String,
+        /// What is allowed.
         allowed: String,
     },
 
     /// The profile file could not be read.
     #[error("cannot read profile {}: {message}", .path.display())]
-    Io { path: PathBuf, message: String },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why it could not be read.
+        message: String,
+    },
 }
 
 fn in_file(path: &Option<PathBuf>) -> String {

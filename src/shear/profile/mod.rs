@@ -46,20 +46,29 @@ use toml::Table;
 #[serde(deny_unknown_fields)]
 pub struct Profile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// A label (the default output folder).
     pub name: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Free text.
     pub description: Option<String>,
     #[serde(default)]
+    /// `[material]`.
     pub material: MaterialSpec,
+    /// `[particles]`.
     pub particles: ParticleSpec,
     #[serde(default)]
+    /// `[cell]`.
     pub cell: CellSpec,
+    /// `[drive]`.
     pub drive: DriveSpec,
     #[serde(default)]
+    /// `[time]`.
     pub time: TimeSpec,
     #[serde(default)]
+    /// `[measure]`.
     pub measure: MeasureSpec,
     #[serde(default)]
+    /// `[output]`.
     pub output: OutputSpec,
 }
 

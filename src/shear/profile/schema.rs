@@ -8,8 +8,11 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "kebab-case")]
 pub enum DampingMode {
     #[default]
+    /// Damping set from the restitution.
     Restitution,
+    /// The seed paper's formula with the tangent stiffness.
     SeedFormulaTangent,
+    /// The seed paper's formula with the secant stiffness.
     SeedFormulaSecant,
 }
 
@@ -18,7 +21,9 @@ pub enum DampingMode {
 #[serde(rename_all = "kebab-case")]
 pub enum SizeDistribution {
     #[default]
+    /// Diameters uniform by number.
     Number,
+    /// Diameters uniform by mass.
     Mass,
 }
 
@@ -27,7 +32,9 @@ pub enum SizeDistribution {
 #[serde(rename_all = "kebab-case")]
 pub enum PlatformLayer {
     #[default]
+    /// A square lattice.
     Square,
+    /// A square lattice jittered in the plane.
     Random,
 }
 
@@ -35,11 +42,17 @@ pub enum PlatformLayer {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialSpec {
+    /// Young's modulus (Pa).
     pub young_pa: f64,
+    /// Poisson's ratio.
     pub poisson: f64,
+    /// Density (kg/m³).
     pub density_kg_m3: f64,
+    /// Friction coefficient.
     pub friction: f64,
+    /// Coefficient of restitution.
     pub restitution: f64,
+    /// How damping follows from the restitution.
     pub damping: DampingMode,
 }
 
@@ -65,10 +78,13 @@ pub struct ParticleSpec {
     /// Nominal diameter d (m); every `_d` length is in units of it.
     pub d_m: f64,
     #[serde(default = "default_dmin_ratio")]
+    /// Smallest diameter over d.
     pub dmin_ratio: f64,
     #[serde(default = "default_dmax_ratio")]
+    /// Largest diameter over d.
     pub dmax_ratio: f64,
     #[serde(default)]
+    /// Uniform by number or by mass.
     pub distribution: SizeDistribution,
     /// Any u64. TOML integers stop at i64::MAX, so a larger seed is written as a string of
     /// digits (`seed = "18446744073709551615"`), and written out that way (the `seed`
@@ -150,6 +166,7 @@ pub struct CellSpec {
     /// Periodic lengths; each at least 2 × (dmax_ratio + skin_d), the neighbour search's
     /// rule. A side carries round(length) platform particles on each platform.
     pub lx_d: f64,
+    /// Box length in y, in d.
     pub ly_d: f64,
     /// Lower bound of the initial platform-to-platform height: the lid starts at the larger
     /// of this and the height the flow's packing needs (at the default 0.35 solid fraction
@@ -159,6 +176,7 @@ pub struct CellSpec {
     /// Total particle count, platforms included: more than the 2 · round(lx_d) · round(ly_d)
     /// platform particles, and no more than the machine's memory holds (see `checks`).
     pub particles: usize,
+    /// The platforms' lattice.
     pub platform_layer: PlatformLayer,
     /// Solid fraction of the random sequential packing the flow starts from.
     pub initial_solid_fraction: f64,
@@ -239,6 +257,7 @@ pub struct MeasureSpec {
     /// Radius in units of d; `None`: the largest clear of both platforms.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sphere_radius_d: Option<f64>,
+    /// Strain between samples.
     pub sample_every_strain: f64,
     /// Shear strain before which samples are discarded as transient.
     pub min_strain: f64,
@@ -246,6 +265,7 @@ pub struct MeasureSpec {
     pub batches: usize,
     /// Stop once stderr/mean of the shear rate and of the void ratio are below these.
     pub tol_shear_rate_rel: f64,
+    /// Relative standard error of e to stop at.
     pub tol_void_ratio_rel: f64,
     /// Stop here, converged or not.
     pub max_strain: f64,
@@ -272,7 +292,9 @@ impl Default for MeasureSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct OutputSpec {
+    /// Write the time series CSV.
     pub timeseries: bool,
+    /// Show progress.
     pub progress: bool,
 }
 
