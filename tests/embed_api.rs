@@ -15,7 +15,9 @@
 //!   it), so they agree with the last pass's to [`TOL_MID_RUN`] of their magnitude, not
 //!   bitwise;
 //! - a measurement between steps (the last pass recomputed with its contacts recorded)
-//!   leaves the run bitwise as it was.
+//!   leaves the run bitwise as it was;
+//! - pinned columns (for views a foreign runtime holds) keep their addresses through
+//!   rebuilds and give the same run, bitwise.
 //!
 //! Scenes: the seed cell (912 particles) after 300 steps, so that the flow touches and
 //! moves; each test takes well under a second in release.
@@ -213,5 +215,26 @@ fn measuring_between_steps_leaves_the_run_as_it_was() {
     assert_eq!(common::state_hash(&a), common::state_hash(&b));
     a.run(100).unwrap();
     b.run(100).unwrap();
+    assert_eq!(common::state_hash(&a), common::state_hash(&b));
+}
+
+#[test]
+fn pinned_columns_keep_their_addresses_and_the_run() {
+    let mut a = running_cell();
+    let mut b = a.clone();
+    b.set_pinned_columns(true);
+    let addr = |c: &ShearCell| {
+        let p = c.sim().particles();
+        [p.positions().x().as_ptr() as usize, p.radii().as_ptr() as usize]
+    };
+    let before = addr(&b);
+    let builds = b.sim().neighbor_builds();
+    // Until the list has been rebuilt (and the particles reordered) twice.
+    while b.sim().neighbor_builds() < builds + 2 {
+        a.run(100).unwrap();
+        b.run(100).unwrap();
+        assert!(b.sim().steps() < 50_000, "the run rebuilds its list");
+    }
+    assert_eq!(addr(&b), before);
     assert_eq!(common::state_hash(&a), common::state_hash(&b));
 }
