@@ -225,7 +225,10 @@ fn pinned_columns_keep_their_addresses_and_the_run() {
     b.set_pinned_columns(true);
     let addr = |c: &ShearCell| {
         let p = c.sim().particles();
-        [p.positions().x().as_ptr() as usize, p.radii().as_ptr() as usize]
+        [
+            p.positions().x().as_ptr() as usize,
+            p.radii().as_ptr() as usize,
+        ]
     };
     let before = addr(&b);
     let builds = b.sim().neighbor_builds();
