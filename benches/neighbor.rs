@@ -20,7 +20,7 @@ fn build(c: &mut Criterion) {
                     &p.hot().pos,
                     &p.cold().radius,
                     &p.cold().kind,
-                    &cell.sim().domain(),
+                    cell.sim().domain(),
                     usize::MAX,
                 )
                 .expect("build")

@@ -90,9 +90,9 @@ fn frictional_damped_gas_conserves_linear_momentum() {
     let (p, dom) = periodic_gas(&GasSpec::seed(1000, 0.3, 5)).unwrap();
     let cfg = SimConfig::new(dt_for(&mat, 8.0, 50.0), 0.006);
     let mut sim = Simulation::new(p, dom, vec![mat], vec![], cfg).unwrap();
-    let (l0, _, scale) = momentum(&sim.particles());
+    let (l0, _, scale) = momentum(sim.particles());
     sim.run(20_000).unwrap();
-    let (l1, _, _) = momentum(&sim.particles());
+    let (l1, _, _) = momentum(sim.particles());
     for k in 0..3 {
         assert!(
             (l1[k] - l0[k]).abs() < 1e-12 * scale,
@@ -110,14 +110,14 @@ fn isolated_cluster_conserves_linear_and_angular_momentum() {
     let (p, _) = periodic_gas(&GasSpec::seed(500, 0.28, 9)).unwrap();
     let cfg = SimConfig::new(dt_for(&mat, 8.0, 50.0), 0.006);
     let mut sim = Simulation::new(p, Domain::open(), vec![mat], vec![], cfg).unwrap();
-    let (l0, a0, scale) = momentum(&sim.particles());
+    let (l0, a0, scale) = momentum(sim.particles());
     let mut contacts = 0;
     for _ in 0..100 {
         sim.run(100).unwrap();
         contacts += sim.stats().contacts;
     }
     assert!(contacts > 100, "{contacts}");
-    let (l1, a1, _) = momentum(&sim.particles());
+    let (l1, a1, _) = momentum(sim.particles());
     let size = 20.0 * 0.04;
     for k in 0..3 {
         assert!((l1[k] - l0[k]).abs() < 1e-12 * scale, "linear {k}");
