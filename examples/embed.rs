@@ -10,7 +10,7 @@ use bagnold::{ShearCell, SpherePlacement};
 fn main() -> bagnold::Result<()> {
     let profile = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/seed-dense.toml");
     let mut cell = ShearCell::from_profile_path(&profile, &[])?;
-    for (sigma_n_pa, strain) in [(950.0, 1.0), (1900.0, 1.0)] {
+    for (sigma_n_pa, strain) in [(950.0, 3.0), (1900.0, 3.0)] {
         cell.set_sigma_n(sigma_n_pa)?;
         cell.run_strain(strain)?;
         let s = cell.measure(&SpherePlacement::default())?;

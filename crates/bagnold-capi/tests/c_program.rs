@@ -19,10 +19,12 @@ fn c_program_runs_the_cell() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let libs = lib_dir();
     // `cargo test` builds the crate's lib for the tests only as an rlib: build the shared
-    // library itself, with the same profile into the same target folder.
+    // library itself, with the same profile into the same target folder (with the engine
+    // selected too, so that its features are those of `cargo test` at the root and its
+    // build is reused, not redone without them).
     let release = libs.file_name().is_some_and(|p| p == "release");
     let mut build = Command::new(env!("CARGO"));
-    build.args(["build", "-p", "bagnold-capi", "--lib"]);
+    build.args(["build", "--lib", "-p", "bagnold", "-p", "bagnold-capi"]);
     if release {
         build.arg("--release");
     }
