@@ -17,24 +17,25 @@ use bagnold::shear::bench::prepare;
 fn live_pairs_hold_every_touching_pair() {
     for name in ["seed-collisional", "seed-dense"] {
         let mut cell = prepare(name).unwrap();
-        let builds = cell.sim.nlist.builds;
+        let builds = cell.sim().neighbor_builds();
         let (mut skipped, mut tested, mut touching) = (0usize, 0usize, 0usize);
         for step in 0..2000 {
             cell.step().unwrap();
-            let sim = &cell.sim;
-            let (pos, radius) = (&sim.particles.hot.pos, &sim.particles.cold.radius);
-            let mut whole = sim.nlist.clone();
+            let sim = cell.sim();
+            let nlist = sim.neighbor_list();
+            let (pos, radius) = (&sim.particles().hot().pos, &sim.particles().cold().radius);
+            let mut whole = nlist.clone();
             whole.limit_to(f64::INFINITY);
             assert_eq!(whole.live(), whole.len());
             let (mut live, mut all) = (Vec::new(), Vec::new());
-            filter::<f64>(&sim.nlist, pos, radius, &sim.domain, usize::MAX, &mut live);
-            filter::<f64>(&whole, pos, radius, &sim.domain, usize::MAX, &mut all);
+            filter::<f64>(nlist, pos, radius, sim.domain(), usize::MAX, &mut live);
+            filter::<f64>(&whole, pos, radius, sim.domain(), usize::MAX, &mut all);
             assert_eq!(live, all, "{name}, step {step}");
-            skipped += whole.len() - sim.nlist.live();
-            tested += sim.nlist.live();
+            skipped += whole.len() - nlist.live();
+            tested += nlist.live();
             touching += all.len();
         }
-        let rebuilt = cell.sim.nlist.builds - builds;
+        let rebuilt = cell.sim().neighbor_builds() - builds;
         eprintln!(
             "{name}: {rebuilt} rebuilds; per step {:.0} pairs tested, {:.0} skipped, {:.0} touching",
             tested as f64 / 2000.0,

@@ -24,15 +24,15 @@ use bagnold::engine::store::{Kind, ParticleInit, Particles};
 
 fn brute_force(p: &Particles, dom: &Domain, skin: f64) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();
-    let h = &p.hot;
+    let h = &p.hot();
     for i in 0..p.len() {
         for j in i + 1..p.len() {
             let d = dom.min_image([
-                h.pos.x[j] - h.pos.x[i],
-                h.pos.y[j] - h.pos.y[i],
-                h.pos.z[j] - h.pos.z[i],
+                h.pos.x()[j] - h.pos.x()[i],
+                h.pos.y()[j] - h.pos.y()[i],
+                h.pos.z()[j] - h.pos.z()[i],
             ]);
-            let cut = p.cold.radius[i] + p.cold.radius[j] + skin;
+            let cut = p.cold().radius[i] + p.cold().radius[j] + skin;
             if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                 out.insert((i as u32, j as u32));
             }
@@ -54,11 +54,11 @@ fn verlet_list_equals_brute_force() {
             let mut p = random_packing(1500, l, seed);
             // A few kinematic particles: their pairs with each other are left out.
             for i in (0..p.len()).step_by(7) {
-                p.cold.kind[i] = Kind::Kinematic;
+                p.cold_mut().kind[i] = Kind::Kinematic;
             }
             let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
             let unsorted = p.clone();
-            let order = morton_order(&p.hot.pos, &p.cold.radius, &dom, skin).unwrap();
+            let order = morton_order(&p.hot().pos, &p.cold().radius, &dom, skin).unwrap();
             p.permute(&order);
             // Row order (the lanes load runs of particles) and any other order (the
             // general path): each list holds exactly the brute-force pairs.
@@ -81,8 +81,8 @@ fn verlet_list_equals_brute_force() {
                 let want: BTreeSet<(u32, u32)> = brute_force(p, &dom, skin)
                     .into_iter()
                     .filter(|&(a, b)| {
-                        p.cold.kind[a as usize] != Kind::Kinematic
-                            || p.cold.kind[b as usize] != Kind::Kinematic
+                        p.cold().kind[a as usize] != Kind::Kinematic
+                            || p.cold().kind[b as usize] != Kind::Kinematic
                     })
                     .collect();
                 assert!(!want.is_empty());
@@ -99,7 +99,7 @@ fn build<L: bagnold::engine::real::Real>(
     parallel_min: usize,
 ) -> NeighborList {
     let mut nl = NeighborList::new(skin);
-    nl.build::<L>(&p.hot.pos, &p.cold.radius, &p.cold.kind, dom, parallel_min)
+    nl.build::<L>(&p.hot().pos, &p.cold().radius, &p.cold().kind, dom, parallel_min)
         .unwrap();
     nl
 }
@@ -112,8 +112,14 @@ fn two_cell_periodic_box_equals_brute_force() {
     let p = random_packing(120, l, 7);
     let dom = Domain::new([0.0; 3], [l; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(skin);
-    nl.build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
-        .unwrap();
+    nl.build::<SimdReal>(
+        &p.hot().pos,
+        &p.cold().radius,
+        &p.cold().kind,
+        &dom,
+        usize::MAX,
+    )
+    .unwrap();
     let got: BTreeSet<(u32, u32)> =
         nl.i.iter()
             .zip(&nl.j)
@@ -129,7 +135,13 @@ fn too_small_periodic_box_is_refused() {
     let dom = Domain::new([0.0; 3], [0.05; 3], [true; 3]).unwrap();
     let mut nl = NeighborList::new(0.006);
     let err = nl
-        .build::<SimdReal>(&p.hot.pos, &p.cold.radius, &p.cold.kind, &dom, usize::MAX)
+        .build::<SimdReal>(
+            &p.hot().pos,
+            &p.cold().radius,
+            &p.cold().kind,
+            &dom,
+            usize::MAX,
+        )
         .unwrap_err();
     assert!(
         err.to_string().contains("twice the interaction range"),
@@ -195,7 +207,7 @@ fn history_survives_rebuild_and_reorder_bitwise() {
         if ha != [0.0; 3] {
             in_contact_steps += 1;
             if in_contact_steps == 40 {
-                let order = rng.permutation(b.particles.len());
+                let order = rng.permutation(b.particles().len());
                 b.apply_order(&order);
                 b.rebuild().unwrap();
                 reordered = true;
@@ -206,5 +218,5 @@ fn history_survives_rebuild_and_reorder_bitwise() {
     assert!(reordered && in_contact_steps > 60, "{in_contact_steps}");
     // The contact slid (the issue asks for a sliding contact).
     let ia = a.index_of(0).unwrap();
-    assert!(a.particles.hot.omega.get(ia) != [0.0, 5.0, 0.0]);
+    assert!(a.particles().hot().omega.get(ia) != [0.0, 5.0, 0.0]);
 }

@@ -64,17 +64,17 @@ struct State {
 }
 
 fn state(cell: &ShearCell) -> State {
-    let (h, c) = (&cell.sim.particles.hot, &cell.sim.particles.cold);
+    let (h, c) = (cell.sim().particles().hot(), cell.sim().particles().cold());
     let n = c.id.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by_key(|&i| c.id[i]);
-    let dom = &cell.sim.domain;
+    let dom = cell.sim().domain();
     let v3 = |col: &bagnold::engine::store::Vec3Cols| -> Vec<f64> {
         order.iter().flat_map(|&i| col.get(i)).collect()
     };
     State {
-        time_s: cell.sim.time,
-        strain: cell.strain,
+        time_s: cell.sim().time(),
+        strain: cell.strain(),
         points: order
             .iter()
             .flat_map(|&i| {
@@ -88,9 +88,9 @@ fn state(cell: &ShearCell) -> State {
         vel: v3(&h.vel),
         omega: v3(&h.omega),
         force: v3(&h.force),
-        lengths: [cell.lx, cell.ly, cell.lid_z - cell.bottom_z],
-        bottom_z: cell.bottom_z,
-        lid_z: cell.lid_z,
+        lengths: [cell.lx(), cell.ly(), cell.lid_z() - cell.bottom_z()],
+        bottom_z: cell.bottom_z(),
+        lid_z: cell.lid_z(),
     }
 }
 
@@ -103,8 +103,8 @@ struct Recorder {
 
 impl RunObserver for Recorder {
     fn after_step(&mut self, cell: &ShearCell) -> bagnold::Result<()> {
-        if (cell.sim.steps - self.start).is_multiple_of(EVERY_STEPS) {
-            self.states.insert(cell.sim.steps, state(cell));
+        if (cell.sim().steps() - self.start).is_multiple_of(EVERY_STEPS) {
+            self.states.insert(cell.sim().steps(), state(cell));
         }
         Ok(())
     }
@@ -260,14 +260,14 @@ fn snapshots_hold_the_state_and_the_collection_indexes_them() {
     let mut cell = ShearCell::new(&profile.cell_spec()).unwrap();
     let mut results = ResultSet::open(dir.path()).unwrap();
     let mut recorder = Recorder {
-        start: cell.sim.steps,
+        start: cell.sim().steps(),
         states: HashMap::new(),
     };
-    recorder.states.insert(cell.sim.steps, state(&cell));
+    recorder.states.insert(cell.sim().steps(), state(&cell));
     let mut snaps = Snapshots::start(&mut results, Every::steps(EVERY_STEPS), &cell).unwrap();
     let (summary, samples) =
         run_observed(&mut cell, &settings, &mut (&mut snaps, &mut recorder)).unwrap();
-    recorder.states.insert(cell.sim.steps, state(&cell));
+    recorder.states.insert(cell.sim().steps(), state(&cell));
     snaps.finish(&cell).unwrap();
     results.finish().unwrap();
 
@@ -283,7 +283,7 @@ fn snapshots_hold_the_state_and_the_collection_indexes_them() {
     assert_eq!(strip(&summary), strip(&plain_summary));
 
     // The collection: one data set per due step plus the start and the end, in order.
-    let steps = cell.sim.steps;
+    let steps = cell.sim().steps();
     let mut due: Vec<u64> = (recorder.start..=steps)
         .step_by(EVERY_STEPS as usize)
         .collect();
@@ -368,11 +368,11 @@ fn a_strain_interval_writes_one_snapshot_per_interval_crossed() {
     let profile = small();
     let dir = tempfile::tempdir().unwrap();
     let mut cell = ShearCell::new(&profile.cell_spec()).unwrap();
-    let start = cell.strain;
+    let start = cell.strain();
     let mut results = ResultSet::open(dir.path()).unwrap();
     let mut snaps = Snapshots::start(&mut results, Every::strain(0.1), &cell).unwrap();
     run_observed(&mut cell, &profile.run_settings(), &mut snaps).unwrap();
-    let end = cell.strain;
+    let end = cell.strain();
     let strains: Vec<f64> = snaps
         .series()
         .iter()

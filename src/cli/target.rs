@@ -57,7 +57,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         retrial: None,
     };
     super::warn_threads(a.threads);
-    let particles = cell.sim.particles.len();
+    let particles = cell.sim().particles().len();
     let max_trials = a.max_trials;
     reporter.set_prefix(format!("{name} trial 1/{max_trials}"));
     let mut done = 0;

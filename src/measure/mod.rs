@@ -15,7 +15,9 @@ use crate::scene::shear_cell::ShearCell;
 /// Centre and radius of the measurement sphere (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasurementSphere {
+    /// Centre (m).
     pub center: [f64; 3],
+    /// Radius (m).
     pub radius: f64,
 }
 
@@ -24,11 +26,14 @@ pub struct MeasurementSphere {
 /// of its own periodic images.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpherePlacement {
+    /// Centre in units of d (None: the cell centre at mid-height).
     pub center_d: Option<[f64; 3]>,
+    /// Radius in units of d (None: as large as stays clear).
     pub radius_d: Option<f64>,
 }
 
 impl SpherePlacement {
+    /// The sphere in the cell as it is now.
     pub fn resolve(&self, cell: &ShearCell) -> MeasurementSphere {
         let d = cell.spec.d_m;
         let rmax = 0.5 * cell.spec.dmax_ratio * d;
@@ -56,19 +61,29 @@ impl SpherePlacement {
 /// One measurement. Stresses are compression positive (Pa), `stress[i][j]` = σ_ij.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Sample {
+    /// Simulated time (s).
     pub time_s: f64,
+    /// Nominal strain.
     pub strain: f64,
+    /// Stress the lid felt (Pa).
     pub lid_stress_pa: f64,
+    /// Void ratio e.
     pub void_ratio: f64,
+    /// Solid fraction.
     pub solid_fraction: f64,
+    /// Contact stress tensor (Pa).
     pub stress_contact_pa: [[f64; 3]; 3],
+    /// Kinetic stress tensor (Pa).
     pub stress_kinetic_pa: [[f64; 3]; 3],
+    /// Velocity gradient ∂u_i/∂x_j (1/s).
     pub grad_per_s: [[f64; 3]; 3],
+    /// Shear rate ∂u_x/∂z (1/s).
     pub shear_rate_per_s: f64,
     /// σzz, contact + kinetic.
     pub sigma_n_pa: f64,
     /// |σxz|, contact + kinetic.
     pub tau_pa: f64,
+    /// Particles touching the sphere.
     pub particles_in_sphere: usize,
 }
 
@@ -157,6 +172,81 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
         tau_pa: (0.5 * (total(0, 2) + total(2, 0))).abs(),
         particles_in_sphere: pos.len(),
     })
+}
+
+/// The cell now: its state and the default measurement sphere's sample
+/// ([`ShearCell::snapshot`]); what the C ABI and the Python module hand out as a summary.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Snapshot {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Nominal shear strain ∫ V/h dt.
+    pub strain: f64,
+    /// Particles, platforms included.
+    pub particles: usize,
+    /// Mean diameter d (m).
+    pub d_m: f64,
+    /// Platform-to-platform height h (m).
+    pub height_m: f64,
+    /// The normal stress the servo holds (Pa).
+    pub sigma_n_target_pa: f64,
+    /// The shear velocity V (m/s).
+    pub shear_velocity_m_per_s: f64,
+    /// Normal stress the lid felt in the last step (Pa).
+    pub lid_stress_pa: f64,
+    /// Void ratio e in the sphere.
+    pub void_ratio: f64,
+    /// Solid fraction in the sphere.
+    pub solid_fraction: f64,
+    /// Shear rate γ̇ = ∂u/∂z in the sphere (1/s).
+    pub shear_rate_per_s: f64,
+    /// γ̇ d (m/s), the paper's collapsed rate.
+    pub gamma_dot_d_m_per_s: f64,
+    /// σzz in the sphere, contact plus kinetic (Pa).
+    pub sigma_n_pa: f64,
+    /// |σxz| in the sphere, contact plus kinetic (Pa).
+    pub tau_pa: f64,
+    /// Particles touching the sphere.
+    pub particles_in_sphere: usize,
+}
+
+impl ShearCell {
+    /// The measurement sphere's results now, between steps. Its stress needs the contacts
+    /// of the last force pass: if that pass did not record them
+    /// ([`ShearCell::set_record_contacts`]), a pass of the current state records them and
+    /// the run is left bitwise as it was (its contact forces then read the velocities after
+    /// the step's last half kick, not before it: a difference of that kick's damping).
+    pub fn measure(&mut self, placement: &SpherePlacement) -> Result<Sample> {
+        self.sim.ensure_contacts()?;
+        let sphere = placement.resolve(self);
+        sample(self, &sphere)
+    }
+
+    /// The cell's state and the default measurement sphere's sample now (see
+    /// [`ShearCell::measure`]).
+    pub fn snapshot(&mut self) -> Result<Snapshot> {
+        let s = self.measure(&SpherePlacement::default())?;
+        Ok(Snapshot {
+            time_s: self.sim.time,
+            steps: self.sim.steps,
+            strain: self.strain,
+            particles: self.sim.particles.len(),
+            d_m: self.spec.d_m,
+            height_m: self.height(),
+            sigma_n_target_pa: self.target_sigma_pa,
+            shear_velocity_m_per_s: self.spec.shear_velocity_m_per_s,
+            lid_stress_pa: self.lid_stress_pa,
+            void_ratio: s.void_ratio,
+            solid_fraction: s.solid_fraction,
+            shear_rate_per_s: s.shear_rate_per_s,
+            gamma_dot_d_m_per_s: s.shear_rate_per_s * self.spec.d_m,
+            sigma_n_pa: s.sigma_n_pa,
+            tau_pa: s.tau_pa,
+            particles_in_sphere: s.particles_in_sphere,
+        })
+    }
 }
 
 /// Fraction of the segment from x_i − l to x_i (positions relative to the sphere centre)
