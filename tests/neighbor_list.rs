@@ -99,8 +99,14 @@ fn build<L: bagnold::engine::real::Real>(
     parallel_min: usize,
 ) -> NeighborList {
     let mut nl = NeighborList::new(skin);
-    nl.build::<L>(&p.hot().pos, &p.cold().radius, &p.cold().kind, dom, parallel_min)
-        .unwrap();
+    nl.build::<L>(
+        &p.hot().pos,
+        &p.cold().radius,
+        &p.cold().kind,
+        dom,
+        parallel_min,
+    )
+    .unwrap();
     nl
 }
 

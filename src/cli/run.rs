@@ -76,7 +76,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let particles = cell.sim().particles().len();
     super::at(format!(
         "{name}: strain {:.2} of at most {:.1}",
-        cell.strain(), settings.max_strain
+        cell.strain(),
+        settings.max_strain
     ));
     // Snapshots: the first now, then as the run goes, the last at its end; a resumed run
     // goes on with the series its checkpoint holds.

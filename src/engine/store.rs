@@ -111,7 +111,15 @@ impl Vec3Cols {
 
 /// How a particle moves.
 #[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, bytemuck::NoUninit, serde::Serialize, serde::Deserialize,
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    bytemuck::NoUninit,
+    serde::Serialize,
+    serde::Deserialize,
 )]
 #[repr(u8)]
 pub enum Kind {
