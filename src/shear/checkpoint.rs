@@ -74,8 +74,9 @@ use crate::shear::run::{Control, RunState};
 /// The checkpoint file of a run, in its output folder.
 pub const FILE: &str = "checkpoint.bagnold";
 
-/// The format version; raised with any change of the header or of the serialized structs.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version; raised with any change of the header or of the serialized structs
+/// (2: `Simulation` keeps the contact histories its last force pass read).
+pub const FORMAT_VERSION: u32 = 2;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 
