@@ -1,5 +1,5 @@
-//! The neighbour build alone (Morton-ordered cells, half stencil) on the prepared seed
-//! collisional cell and its 100 000-particle tiling, in particles per second.
+//! The neighbour build alone, as the step runs it right after the rebuild's reorder, on the
+//! prepared seed collisional cell and its 100 000-particle tiling, in particles per second.
 
 use bagnold::engine::neighbor::NeighborList;
 use bagnold::engine::real::SimdReal;
@@ -10,7 +10,9 @@ fn build(c: &mut Criterion) {
     let mut g = c.benchmark_group("neighbor_build");
     g.sample_size(10);
     for name in ["seed-collisional", "tiled-100k"] {
-        let cell = prepare(name).expect("scene");
+        let mut cell = prepare(name).expect("scene");
+        // As the step builds: right after the rebuild's reorder (row order).
+        cell.sim.rebuild().expect("rebuild");
         let p = &cell.sim.particles;
         let mut nl = NeighborList::new(cell.sim.config.skin);
         g.throughput(Throughput::Elements(p.len() as u64));
