@@ -101,27 +101,7 @@ done
 say "one-node Slurm up on $host ($(nproc) CPUs, $mem MiB)"
 
 # 4. A 4-point sweep of a tiny cell, as an array, waited for.
-cat > "$work/sweep.toml" <<'TOML'
-name = "ci-slurm"
-[particles]
-d_m = 0.04
-[cell]
-lx_d = 4.0
-ly_d = 4.0
-height_d = 5.0
-particles = 120
-[drive]
-sigma_n_pa = 950.0
-shear_velocity_m_per_s = 2.6
-[measure]
-min_strain = 0.2
-max_strain = 0.6
-[output]
-progress = false
-[sweep]
-"drive.sigma_n_pa" = [950.0, 2000.0]
-"drive.shear_velocity_m_per_s" = [2.6, 4.0]
-TOML
+cp "$root/tests/data/tiny-sweep.toml" "$work/sweep.toml"
 cd "$work"
 # A killed earlier run may have left its array in slurmctld's saved state: cancel it.
 scancel --name=bagnold-ci-slurm 2>/dev/null || true

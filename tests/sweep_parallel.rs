@@ -12,26 +12,8 @@
 
 use std::process::Command;
 
-const PROFILE: &str = r#"name = "tiny-parallel"
-[particles]
-d_m = 0.04
-[cell]
-lx_d = 4.0
-ly_d = 4.0
-height_d = 5.0
-particles = 120
-[drive]
-sigma_n_pa = 950.0
-shear_velocity_m_per_s = 2.6
-[measure]
-min_strain = 0.2
-max_strain = 0.6
-[output]
-progress = false
-[sweep]
-"drive.sigma_n_pa" = [950.0, 2000.0]
-"drive.shear_velocity_m_per_s" = [2.6, 4.0]
-"#;
+/// A 4-point sweep of a tiny cell, shared with `scripts/ci-slurm.sh`.
+const PROFILE: &str = include_str!("data/tiny-sweep.toml");
 
 fn gnu_parallel() -> bool {
     Command::new("parallel")
