@@ -25,6 +25,9 @@
 //!   every float of the `Rebound` finite and 0 ≤ normal restitution ≤ 1.001.
 //! - `folder_names` (100 cases): `folder_name` of any string is a non-empty name of
 //!   `[A-Za-z0-9._-]` that does not start with a dot.
+//!
+//! The same at the command line, through the real binary's flags, is
+//! `tests/malformed_cli.rs`.
 
 use bagnold::engine::contact::material::{Damping, DampingStiffness, Material};
 use bagnold::scene::impact::{simulate, Impact};

@@ -26,6 +26,9 @@ fn check(ok: bool, key: &str, value: impl fmt::Display, allowed: &str) -> Result
 
 /// The tallest cell a profile may ask for (in d).
 const MAX_HEIGHT_D: f64 = 1e4;
+/// The smallest and the largest particle diameter (m).
+const MIN_D_M: f64 = 1e-9;
+const MAX_D_M: f64 = 1e3;
 /// The loosest initial packing.
 const MIN_SOLID_FRACTION: f64 = 0.01;
 /// The slowest shear or impact speed that sets the time step (m/s): tc at 1e-6 m/s is 16
@@ -72,7 +75,11 @@ impl Profile {
             ("material.density_kg_m3", m.density_kg_m3, Above(0.0), "density", "kg/m3"),
             ("material.friction", m.friction, AtLeast(0.0), "coefficient", ""),
             ("material.restitution", m.restitution, OpenClosed(0.0, 1.0), "coefficient", ""),
-            ("particles.d_m", p.d_m, Above(0.0), "diameter", "m"),
+            // Every length in metres is d times a length in d: at d = 5e-324 m the packing's
+            // grid index overflowed (a panic), from about 1e-100 m down and 1e100 m up the
+            // time step under- or overflowed (tests/malformed_cli.rs). 1 nm to 1 km holds
+            // every granular material with room to spare.
+            ("particles.d_m", p.d_m, Closed(MIN_D_M, MAX_D_M), "diameter", "m"),
             ("particles.dmin_ratio", p.dmin_ratio, Above(0.0), "ratio", ""),
             ("particles.dmax_ratio", p.dmax_ratio, Above(0.0), "ratio", ""),
             ("cell.lx_d", c.lx_d, Above(0.0), "length", "(in d)"),
