@@ -640,13 +640,10 @@ fn check(
             p.display()
         );
         let name = p.file_name().unwrap().to_string_lossy();
-        prop_assert!(
-            !name.starts_with(".bagnold-")
-                && !name.ends_with(".tmp")
-                && !(name.starts_with('.') && name.contains(".tmp")),
-            "temporary file {} left:\n{o}",
-            p.display()
-        );
+        let temporary = name.starts_with(".bagnold-")
+            || name.ends_with(".tmp")
+            || (name.starts_with('.') && name.contains(".tmp"));
+        prop_assert!(!temporary, "temporary file {} left:\n{o}", p.display());
         let Some(bytes) = bytes else { continue };
         let text = String::from_utf8_lossy(bytes);
         if name.ends_with(".json") {
