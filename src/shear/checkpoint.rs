@@ -466,9 +466,11 @@ mod tests {
             let e = err(&bad, "run");
             assert!(e.contains("corrupt"), "{at}: {e}");
         }
+        // Another format version than this build's (the version is 4 bytes LE at 8).
+        let other = FORMAT_VERSION + 1;
         let mut v2 = good.clone();
-        v2[8] = 2;
-        assert!(err(&v2, "run").contains("format version 2"));
+        v2[8..12].copy_from_slice(&other.to_le_bytes());
+        assert!(err(&v2, "run").contains(&format!("format version {other}")));
         assert!(err(&good, "paper-point").contains("a checkpoint of a run"));
         let foreign = encode_as("run", "0.0.0-other", &(1u32, vec![0.5f64])).unwrap();
         assert!(err(&foreign, "run").contains("written by bagnold 0.0.0-other"));
