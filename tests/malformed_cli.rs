@@ -32,8 +32,10 @@
 //! `--threads 1000`, `collide --steps-per-contact 1e6`) are not generated: they are
 //! requests honoured, not malformed input (see `slow`). A case that runs 30 s fails.
 
+mod common;
+use common::fixed_proptest as config;
 use proptest::prelude::*;
-use proptest::test_runner::{Config as ProptestConfig, RngSeed, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -63,15 +65,6 @@ progress = false
 
 /// A case that runs longer than this hangs.
 const TIMEOUT: Duration = Duration::from_secs(30);
-
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        rng_seed: RngSeed::Fixed(0x6261_676e_6f6c_6421),
-        ..ProptestConfig::default()
-    }
-}
 
 /// Hostile values for a flag or a key, written as a user would type them.
 const HOSTILE: &[&str] = &[

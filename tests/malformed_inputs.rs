@@ -33,8 +33,9 @@ use bagnold::engine::contact::material::{Damping, DampingStiffness, Material};
 use bagnold::scene::impact::{simulate, Impact};
 use bagnold::scene::shear_cell::ShearCell;
 use bagnold::shear::profile::{folder_name, parse};
+mod common;
+use common::fixed_proptest as config;
 use proptest::prelude::*;
-use proptest::test_runner::{Config as ProptestConfig, RngSeed};
 
 const SEED_DENSE: &str = include_str!("../profiles/seed-dense.toml");
 
@@ -59,15 +60,6 @@ const MIN_BUILT_SOLID_FRACTION: f64 = 1e-3;
 /// `time.impact_speed_m_per_s=1e-300` panics (index out of bounds, neighbour bins).
 /// Cells whose impact speed is below this are parsed but not built.
 const MIN_BUILT_IMPACT_SPEED: f64 = 1e-6;
-
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        rng_seed: RngSeed::Fixed(0x6261_676e_6f6c_6421),
-        ..ProptestConfig::default()
-    }
-}
 
 /// Every key the profile schema has.
 const REAL_KEYS: &[&str] = &[

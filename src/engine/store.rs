@@ -150,6 +150,22 @@ pub struct Hot {
     pub torque: Vec3Cols,
 }
 
+impl Hot {
+    /// Every hot column, each a particle-length `Vec3Cols`: what a reorder, an edit or a
+    /// truncation must move together.
+    pub(crate) fn columns_mut(&mut self) -> [&mut Vec3Cols; 7] {
+        [
+            &mut self.pos,
+            &mut self.vel,
+            &mut self.omega,
+            &mut self.vel_pred,
+            &mut self.omega_pred,
+            &mut self.force,
+            &mut self.torque,
+        ]
+    }
+}
+
 /// Per-particle data that changes rarely.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cold {
@@ -331,16 +347,7 @@ impl Particles {
 
     /// Keep the first `n` particles.
     pub(crate) fn truncate(&mut self, n: usize) {
-        let h = &mut self.hot;
-        for v in [
-            &mut h.pos,
-            &mut h.vel,
-            &mut h.omega,
-            &mut h.vel_pred,
-            &mut h.omega_pred,
-            &mut h.force,
-            &mut h.torque,
-        ] {
+        for v in self.hot.columns_mut() {
             for col in v.cols_vec_mut() {
                 col.truncate(n);
             }
@@ -400,18 +407,9 @@ impl Particles {
     /// views a foreign runtime holds across steps. The values are the same either way.
     pub(crate) fn permute_in(&mut self, order: &[usize], pinned: bool) {
         assert_eq!(order.len(), self.len(), "permutation length");
-        let h = &mut self.hot;
         let c = &mut self.cold;
         let mut cols: Vec<&mut Vec<f64>> = Vec::with_capacity(26);
-        for v in [
-            &mut h.pos,
-            &mut h.vel,
-            &mut h.omega,
-            &mut h.vel_pred,
-            &mut h.omega_pred,
-            &mut h.force,
-            &mut h.torque,
-        ] {
+        for v in self.hot.columns_mut() {
             cols.extend([&mut v.x, &mut v.y, &mut v.z]);
         }
         cols.extend([

@@ -63,3 +63,15 @@ pub fn state_hash(cell: &ShearCell) -> u64 {
     }
     hs.finish()
 }
+
+#[allow(dead_code)]
+/// The proptest configuration of the malformed-input tests: a fixed seed and no failure
+/// files, so every run sees the same cases.
+pub fn fixed_proptest(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6261_676e_6f6c_6421),
+        ..proptest::test_runner::Config::default()
+    }
+}

@@ -11,7 +11,7 @@ use crate::engine::store::Vec3Cols;
 
 /// An expected horizontal flow u(z) = u0 + g (z − z0) (x and y components only), e.g.
 /// the shear a cell's platforms impose. It changes only how often the list is rebuilt,
-/// never which pairs it holds (see [`NeighborList::needs_rebuild`]).
+/// never which pairs it holds (see [`NeighborList::outgrown`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HorizontalFlow {
     /// Horizontal velocity (x, y) at height `z0` (m/s).
@@ -49,29 +49,17 @@ pub struct Motion {
 }
 
 impl NeighborList {
-    /// True when a pair outside the list may have come into contact since the last build
-    /// (or the list was never built for these particles).
+    /// Whether motion `m` ([`Self::motion`]) may have brought a pair outside the list into
+    /// contact since the last build (a list never built for these particles has no motion
+    /// and always needs a build).
     ///
     /// Without a flow: when some particle has moved more than half the skin. With a
-    /// horizontal flow u(z) and `elapsed` time since the build, each particle's excess
+    /// horizontal flow u(z) and the time t since the build, each particle's excess
     /// displacement e = Δx − u(z_build) t is bounded by e_max; a pair not listed was at
     /// least rᵢ + rⱼ + skin apart, it can only touch while |Δz| < 2 r_max, so the flow
     /// moved it by at most |g| t (2 r_max + 2 e_max) relative to its partner, and it is
     /// safe while 2 e_max + |g| t (2 r_max + 2 e_max) < skin. In a sheared cell most of a
     /// particle's motion is the imposed flow, so this rebuilds several times less often.
-    pub fn needs_rebuild<L: Real>(
-        &self,
-        pos: &Vec3Cols,
-        domain: &Domain,
-        flow: Option<&HorizontalFlow>,
-        elapsed: f64,
-        parallel_min: usize,
-    ) -> bool {
-        self.motion::<L>(pos, domain, flow, elapsed, parallel_min)
-            .is_none_or(|m| self.outgrown(m))
-    }
-
-    /// Whether `m` is more motion than the list covers (see [`Self::needs_rebuild`]).
     pub fn outgrown(&self, m: Motion) -> bool {
         2.0 * m.excess + m.shear * (2.0 * self.rmax + 2.0 * m.excess) >= self.skin
     }

@@ -1,7 +1,7 @@
 //! Why a profile could not be turned into a run: every variant names the dotted key, the
 //! value where there is one, and what is allowed.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Why a profile could not be turned into a run.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -133,6 +133,23 @@ pub enum ProfileError {
         /// Why it could not be read.
         message: String,
     },
+}
+
+impl ProfileError {
+    /// A syntax error of text read from `path` names the file; any other error stays as it
+    /// is.
+    pub fn in_file(self, path: &Path) -> Self {
+        match self {
+            ProfileError::Syntax {
+                path: None,
+                message,
+            } => ProfileError::Syntax {
+                path: Some(path.to_path_buf()),
+                message,
+            },
+            other => other,
+        }
+    }
 }
 
 fn in_file(path: &Option<PathBuf>) -> String {

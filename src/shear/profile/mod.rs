@@ -158,18 +158,13 @@ pub fn parse(text: &str, overrides: &[String]) -> Result<Profile, ProfileError> 
 
 /// [`parse`] the file at `path`; a TOML syntax error names the file.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Profile, ProfileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ProfileError::Io {
+    parse(&read(path)?, overrides).map_err(|e| e.in_file(path))
+}
+
+/// The text of the profile file at `path`.
+pub fn read(path: &Path) -> Result<String, ProfileError> {
+    std::fs::read_to_string(path).map_err(|e| ProfileError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
-    })?;
-    parse(&text, overrides).map_err(|e| match e {
-        ProfileError::Syntax {
-            path: None,
-            message,
-        } => ProfileError::Syntax {
-            path: Some(path.to_path_buf()),
-            message,
-        },
-        other => other,
     })
 }

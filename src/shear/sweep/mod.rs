@@ -124,23 +124,9 @@ pub struct Sweep {
 /// Read the sweep the profile at `path` declares and resolve every point; a TOML syntax
 /// error names the file.
 pub fn load(path: &Path) -> Result<Sweep, SweepError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        SweepError::Profile(Box::new(ProfileError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        }))
-    })?;
+    let text = profile::read(path).map_err(|e| SweepError::Profile(Box::new(e)))?;
     parse(&text).map_err(|e| match e {
-        SweepError::Profile(inner) => SweepError::Profile(Box::new(match *inner {
-            ProfileError::Syntax {
-                path: None,
-                message,
-            } => ProfileError::Syntax {
-                path: Some(path.to_path_buf()),
-                message,
-            },
-            other => other,
-        })),
+        SweepError::Profile(inner) => SweepError::Profile(Box::new(inner.in_file(path))),
         other => other,
     })
 }
