@@ -52,6 +52,8 @@ pub mod paper;
 pub mod scene;
 #[doc(hidden)]
 pub mod shear;
+#[doc(hidden)]
+pub mod tradeoff;
 
 pub use engine::contact::material::{Damping, DampingStiffness, Material};
 pub use engine::contact::LawParts;

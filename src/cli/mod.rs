@@ -11,6 +11,7 @@ mod progress;
 mod run;
 mod sweep;
 mod target;
+mod tradeoff;
 
 #[derive(Parser)]
 #[command(
@@ -41,6 +42,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Merge a sweep folder's finished points into sweep.csv and sweep.json.
     Collect(collect::Args),
+    /// Speed against accuracy: sweep the resolution and the skin on the seed cell, chart
+    /// each setting's error against its cost, name the recommended setting.
+    Tradeoff(tradeoff::Args),
 }
 
 /// Say so when more threads are asked for than the machine has cores: they only share
@@ -101,5 +105,6 @@ pub fn run() -> bagnold::Result<()> {
         Command::Export(a) => export::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Collect(a) => collect::run(a),
+        Command::Tradeoff(a) => tradeoff::run(a),
     }
 }

@@ -14,17 +14,17 @@ use crate::io::ResultSet;
 const FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
 const SIZE: (u32, u32) = (900, 640);
 
-fn register_font() -> Result<()> {
+pub(crate) fn register_font() -> Result<()> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| Error::Io("the compiled-in chart font did not load".into()))
 }
 
-fn chart_err<E: std::fmt::Debug>(e: E) -> Error {
+pub(crate) fn chart_err<E: std::fmt::Debug>(e: E) -> Error {
     Error::Io(format!("chart drawing failed: {e:?}"))
 }
 
 /// A log axis range covering `v` with a margin (factor `pad` each side).
-fn log_range(v: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
+pub(crate) fn log_range(v: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
     let (lo, hi) = v
         .filter(|x| x.is_finite() && *x > 0.0)
         .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
@@ -35,7 +35,7 @@ fn log_range(v: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
 }
 
 /// A tick label without spurious decimals: 100000, 0.1, 2.5.
-fn tick(v: f64) -> String {
+pub(crate) fn tick(v: f64) -> String {
     if v >= 10.0 {
         format!("{v:.0}")
     } else {
@@ -44,7 +44,8 @@ fn tick(v: f64) -> String {
     }
 }
 
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type Drawn<DB> =
+    std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 
@@ -286,24 +287,42 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Figure) -> Drawn<
     }
 }
 
-/// Write `<name>.png` and `<name>.svg` into the set's folder, each atomically.
-fn both(set: &mut ResultSet, name: &str, f: &Figure) -> Result<()> {
+/// A chart that draws on any backend, so its PNG and SVG show the same thing.
+pub(crate) trait Chart {
+    /// Draw on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB>;
+}
+
+impl Chart for Figure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        draw(root, self)
+    }
+}
+
+/// Write `<name>.png` and `<name>.svg` of `size` pixels into the set's folder, each
+/// atomically.
+pub(crate) fn both(
+    set: &mut ResultSet,
+    name: &str,
+    size: (u32, u32),
+    f: &impl Chart,
+) -> Result<()> {
     set.start()?;
     let dir = set.dir().to_path_buf();
     // A temporary name the next result set clears if the drawing is killed.
     // (The encoder takes the format from the extension, so it ends in .png.)
     let tmp = dir.join(format!(".bagnold-{name}.tmp.png"));
     {
-        let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-        draw(&root, f).map_err(chart_err)?;
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        f.draw(&root).map_err(chart_err)?;
     }
     std::fs::rename(&tmp, dir.join(format!("{name}.png")))
         .map_err(|e| Error::Io(format!("{}: {e}", dir.join(name).display())))?;
     set.record(&format!("{name}.png"))?;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(&root, f).map_err(chart_err)?;
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        f.draw(&root).map_err(chart_err)?;
     }
     set.write(&format!("{name}.svg"), svg.as_bytes())
 }
@@ -311,8 +330,8 @@ fn both(set: &mut ResultSet, name: &str, f: &Figure) -> Result<()> {
 /// Draw Figures 3, 4 and 5 into the result set.
 pub fn draw_all(set: &mut ResultSet, results: &[PointResult], a: &Analysis) -> Result<()> {
     register_font()?;
-    both(set, "figure4", &Figure::Four(a))?;
-    both(set, "figure5", &Figure::Five(a))?;
-    both(set, "figure3", &Figure::Three(results))?;
+    both(set, "figure4", SIZE, &Figure::Four(a))?;
+    both(set, "figure5", SIZE, &Figure::Five(a))?;
+    both(set, "figure3", SIZE, &Figure::Three(results))?;
     Ok(())
 }
