@@ -2,7 +2,8 @@
 # A hash of whole runs, to show that a refactor leaves every bit where it was.
 # Runs the seed cell (both bench profiles' states from fresh packings, a short strain),
 # one wall impact and one sphere impact, and prints one sha256 per output with the
-# timing fields (wall_s, particle_steps_per_s) removed.
+# timing fields (wall_s, particle_steps_per_s) removed, and the run summary's `validity`
+# section (added after the hashes were first taken; it reports on the values, it is not one).
 # Usage: scripts/run-hash.sh [BINARY]   (default target/release/bagnold)
 set -euo pipefail
 bin=${1:-target/release/bagnold}
@@ -14,7 +15,7 @@ for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
     --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null 2>&1 \
     || [ $? = 4 ]  # stopped at max_strain: not converged, results written
-  echo "$p summary    $(strip "$tmp/$p/summary.json" | sha256sum | cut -c1-16)"
+  echo "$p summary    $(strip "$tmp/$p/summary.json" validity | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
 done
 for w in "" "--wall" "--angle-deg 40 --spin 30 --diameter2 0.03" "--wall --angle-deg 40"; do

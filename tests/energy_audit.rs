@@ -27,10 +27,11 @@ fn ledger_closes_over_a_steady_window() {
     };
     let (s, _) = run_to_steady(&mut cell, &settings, |_, _| {}).unwrap();
     assert!(s.energy_work_in_j > 0.0);
+    let closure = s.energy_closure_rel.expect("work went in");
     assert!(
-        s.energy_closure_rel.abs() < 1e-3,
+        closure.abs() < 1e-3,
         "closure {:.3e} of W = {:.3e} J (S = {:.3e} J)",
-        s.energy_closure_rel,
+        closure,
         s.energy_work_in_j,
         s.energy_mindlin_stiffness_j
     );

@@ -158,7 +158,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     checkpoint::remove(checkpoints.path())?;
     println!(
         "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
-         (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \
+         (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {}, \
          {:.1} s, {:.3e} particle-steps/s -> {}",
         summary.void_ratio,
         summary.void_ratio_stderr,
@@ -172,20 +172,25 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         summary.inertial_number,
         summary.stop_reason,
         summary.strain,
-        summary.energy_closure_rel,
+        summary
+            .energy_closure_rel
+            .map_or("undefined".into(), |c| format!("{c:.2e}")),
         summary.wall_s,
         summary.particle_steps_per_s,
         out.display()
     );
     // Over a steady window only: a window of a few samples has next to no work in, and
     // its closure relative to that work says nothing.
-    if summary.steady && summary.energy_closure_rel.abs() > CLOSURE_WARN {
+    let closure = summary.energy_closure_rel.unwrap_or(0.0);
+    if summary.steady && closure.abs() > CLOSURE_WARN {
         eprintln!(
-            "bagnold: warning: the energy ledger closes only to {:.2e} of the work in over the \
-             steady window (more than {CLOSURE_WARN:e}): the time step is too coarse for these \
-             contacts; raise time.steps_per_contact",
-            summary.energy_closure_rel
+            "bagnold: warning: the energy ledger closes only to {closure:.2e} of the work in \
+             over the steady window (more than {CLOSURE_WARN:e}): the time step is too coarse \
+             for these contacts; raise time.steps_per_contact"
         );
+    }
+    for w in &summary.validity.warnings {
+        eprintln!("bagnold: warning: not a measurement: {w}");
     }
     if summary.stop_reason != "converged" {
         return Err(bagnold::Error::NotConverged(format!(

@@ -255,7 +255,7 @@ pub fn markdown(
         let m = &r.summary;
         let _ = writeln!(
             w,
-            "| {} | {} | {:.3} | {:.1} | {:.1} | {} | {} | {:.3} | {:.1e} | {:.1} |",
+            "| {} | {} | {:.3} | {:.1} | {:.1} | {} | {} | {:.3} | {} | {:.1} |",
             r.id,
             r.origin,
             m.shear_velocity_m_per_s,
@@ -272,7 +272,8 @@ pub fn markdown(
                     .join("; ")
             },
             m.max_overlap_ratio,
-            m.energy_closure_rel,
+            m.energy_closure_rel
+                .map_or("undefined".into(), |c| format!("{c:.1e}")),
             r.wall_s
         );
     }

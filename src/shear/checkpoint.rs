@@ -75,8 +75,10 @@ use crate::shear::run::{Control, RunState};
 pub const FILE: &str = "checkpoint.bagnold";
 
 /// The format version; raised with any change of the header or of the serialized structs
-/// (2: `Simulation` keeps the contact histories its last force pass read).
-pub const FORMAT_VERSION: u32 = 2;
+/// (2: `Simulation` keeps the contact histories its last force pass read; 3: a run's
+/// `Summary`, which the paper's finished points keep, has its `validity` section and an
+/// optional energy closure).
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 
@@ -349,6 +351,7 @@ impl Checkpointer {
         cell: &ShearCell,
         state: &mut RunState,
     ) -> Result<()> {
+        cell.check_finite()?;
         state.bank_wall_time();
         let bytes = encode(
             self.kind,

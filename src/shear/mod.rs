@@ -14,6 +14,7 @@ pub mod run;
 pub mod snapshot;
 pub mod target;
 pub mod threads;
+pub mod validity;
 
 /// Sweeps: a profile's `[sweep]` lists of values, its points, their folders and the merge of
 /// their results (`bagnold sweep`, `bagnold collect`).

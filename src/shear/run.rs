@@ -24,6 +24,7 @@ use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
 pub use crate::shear::observe::Progress;
 use crate::shear::observe::{OnSample, RunObserver, Tracker, Window};
+use crate::shear::validity::{self, Evidence, Validity};
 
 /// The shortest steady window (in strain) a run may stop on: a window of a few tenths
 /// of strain can pass the trend test by chance while the lid is still settling.
@@ -125,8 +126,9 @@ pub struct Summary {
     pub steady: bool,
     /// "converged" or "max_strain".
     pub stop_reason: String,
-    /// Energy balance residual over the work put in, over the window.
-    pub energy_closure_rel: f64,
+    /// Energy balance residual over the work put in, over the window; `None` (JSON `null`)
+    /// when no work went in ([`validity::closure_rel`]; the reason is in `validity`).
+    pub energy_closure_rel: Option<f64>,
     /// Work put in over the window (J).
     pub energy_work_in_j: f64,
     /// Dissipated by damping (J).
@@ -140,6 +142,9 @@ pub struct Summary {
     pub wall_s: f64,
     /// Throughput (particle-steps per second).
     pub particle_steps_per_s: f64,
+    /// Whether the averages above are a measurement, and why not ([`validity`]).
+    #[serde(default)]
+    pub validity: Validity,
 }
 
 /// Energy ledger snapshot for the audit of the steady window.
@@ -242,6 +247,8 @@ impl RunState {
         let criteria = SteadyStateCriteria::default();
         let samples = &mut self.samples;
         self.next += settings.sample_every_strain;
+        // No NaN into a sample, hence none into the time series or the summary.
+        cell.check_finite()?;
         let sphere = settings.sphere.resolve(cell);
         let s = sample(cell, &sphere)?;
         samples.push(s);
@@ -406,20 +413,40 @@ fn summarize(
     let work = a1.work_in - a0.work_in;
     let stiffness = a1.stiffness - a0.stiffness;
     let dissipated = (a1.damping - a0.damping) + (a1.friction - a0.friction);
-    let closure = ((a1.energy - a0.energy) - work - stiffness + dissipated)
-        / work.abs().max(f64::MIN_POSITIVE);
+    let residual = (a1.energy - a0.energy) - work - stiffness + dissipated;
+    let closure = validity::closure_rel(
+        residual,
+        work,
+        a0.energy.abs() + a1.energy.abs() + dissipated.abs(),
+    );
     let d = cell.spec.d_m;
     let rho = cell.spec.material.density_kg_m3;
     let wall_s = state.wall_s();
     let steps = cell.sim.steps - state.steps0;
+    let lid_avg = (a1.lid_stress_integral - a0.lid_stress_integral)
+        / (a1.time - a0.time).max(f64::MIN_POSITIVE);
+    let validity = validity::assess(&Evidence {
+        steady: state.steady,
+        samples: w.len(),
+        batches: b,
+        sphere_particles: w.iter().map(|s| s.particles_in_sphere as f64).sum::<f64>()
+            / w.len().max(1) as f64,
+        contacts: cell.sim.stats.contacts,
+        free_particles: cell.sim.particles.len() - cell.sim.kinematic().len(),
+        shear_rate: (g, g_e),
+        void_ratio: (e, e_e),
+        sigma_n: (sig, sig_e),
+        lid_stress_time_avg_pa: lid_avg,
+        target_pa: cell.target_sigma_pa,
+        closure_defined: closure.is_some(),
+    });
     Summary {
         sigma_n_pa: sig,
         sigma_n_pa_stderr: sig_e,
         sigma_n_target_pa: cell.target_sigma_pa,
         lid_stress_pa: lid,
         lid_stress_pa_stderr: lid_e,
-        lid_stress_time_avg_pa: (a1.lid_stress_integral - a0.lid_stress_integral)
-            / (a1.time - a0.time).max(f64::MIN_POSITIVE),
+        lid_stress_time_avg_pa: lid_avg,
         tau_pa: tau,
         tau_pa_stderr: tau_e,
         stress_ratio: tau / sig,
@@ -449,6 +476,7 @@ fn summarize(
         energy_mindlin_stiffness_j: stiffness,
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
+        validity,
     }
 }
 

@@ -229,6 +229,7 @@ impl<'a> Snapshots<'a> {
 
     /// Write the cell now as a snapshot and the collection with it.
     pub fn write(&mut self, cell: &ShearCell) -> Result<()> {
+        cell.check_finite()?;
         let st = &mut self.state;
         let step = cell.sim.steps;
         let name = file_name(step);

@@ -6,8 +6,9 @@ use crate::error::{Error, Result};
 
 impl Simulation {
     /// Non-finite positions or velocities (a NaN or infinity reaches every column within
-    /// a few steps, so a sum over three of them finds it).
-    pub(super) fn check_finite(&self) -> Result<()> {
+    /// a few steps, so a sum over three of them finds it). The step runs it every 64
+    /// steps; whatever writes the state out runs it first, so no NaN reaches a file.
+    pub(crate) fn check_finite(&self) -> Result<()> {
         let h = &self.particles.hot;
         let s: f64 = h
             .pos

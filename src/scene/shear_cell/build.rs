@@ -173,7 +173,7 @@ impl ShearCell {
             .sum();
         let servo_w_max = s.servo_max_speed_ratio * v;
         let lid_damping = s.sigma_n_pa * area / v;
-        Ok(Self {
+        let cell = Self {
             sim,
             spec: s.clone(),
             lx,
@@ -189,6 +189,8 @@ impl ShearCell {
             target_sigma_pa: s.sigma_n_pa,
             lid_stress_integral: 0.0,
             lid: Vec::new(),
-        })
+        };
+        cell.check_servo(s.sigma_n_pa, v, cell.sim.config.dt)?;
+        Ok(cell)
     }
 }

@@ -16,6 +16,13 @@ impl ShearCell {
             ));
         }
         let old = self.spec.shear_velocity_m_per_s;
+        let dt = if self.spec.impact_speed_m_per_s.is_none() {
+            // tc ∝ v^(-1/5) (Hertz).
+            self.sim.config.dt * (old / v).powf(0.2)
+        } else {
+            self.sim.config.dt
+        };
+        self.check_servo(self.target_sigma_pa, v, dt)?;
         self.spec.shear_velocity_m_per_s = v;
         let (h, c) = (&mut self.sim.particles.hot, &self.sim.particles.cold);
         for i in 0..c.group.len() {
@@ -30,10 +37,7 @@ impl ShearCell {
             f.u0[0] = -v;
             f.gradient[0] = v / h;
         }
-        if self.spec.impact_speed_m_per_s.is_none() {
-            // tc ∝ v^(-1/5) (Hertz).
-            self.sim.config.dt *= (old / v).powf(0.2);
-        }
+        self.sim.config.dt = dt;
         Ok(())
     }
 }

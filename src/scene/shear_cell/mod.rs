@@ -24,6 +24,9 @@ mod drive;
 mod packing;
 pub mod servo;
 pub mod spec;
+mod stability;
+
+pub use stability::SERVO_MAX_DRAG_PER_STEP;
 
 pub use spec::ShearCellSpec;
 

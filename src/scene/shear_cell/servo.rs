@@ -19,7 +19,9 @@ impl ShearCell {
     /// One step: the simulation, then the servo sets the lid velocity for the next one.
     pub fn step(&mut self) -> Result<()> {
         let dt = self.sim.config.dt;
-        self.sim.step()?;
+        if let Err(e) = self.sim.step() {
+            return Err(self.explain_unstable(e));
+        }
         self.lid_z += self.lid_velocity * dt;
         self.strain += self.spec.shear_velocity_m_per_s * dt / self.height();
         let area = self.area();
@@ -62,6 +64,8 @@ impl ShearCell {
                 "a finite stress > 0 Pa",
             ));
         }
+        let (v, dt) = (self.spec.shear_velocity_m_per_s, self.sim.config.dt);
+        self.check_servo(sigma_n_pa, v, dt)?;
         self.target_sigma_pa = sigma_n_pa;
         self.lid_damping = sigma_n_pa * self.area() / self.spec.shear_velocity_m_per_s;
         Ok(())

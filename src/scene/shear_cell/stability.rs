@@ -1,0 +1,108 @@
+//! What the cell's time step and servo can stand: the stable limit an unstable run's error
+//! names, and the servo's drag per step, refused when the explicit lid update would
+//! overshoot.
+
+use super::ShearCell;
+use crate::engine::contact::material::PairCoeffs;
+use crate::engine::contact::verlet_stable_dt;
+use crate::error::{Error, Result};
+
+/// The largest drag the explicit lid update takes per step, c·dt/M (c = σn·A/V the lid's
+/// drag, M its mass): the update w ← w(1 − c·dt/M) + … decays monotonically below 1,
+/// oscillates in sign between 1 and 2 and grows beyond 2. At the paper's states it is
+/// 1e-5–1e-4 (seed cell: 6e-5 at 950 Pa and V = 2.6 m/s); it reaches 1 only as V → 0
+/// (c grows as 1/V), at ~1e-5 m/s for the seed cell at 75 kPa.
+pub const SERVO_MAX_DRAG_PER_STEP: f64 = 1.0;
+
+impl ShearCell {
+    /// The largest stable time step (s) for the cell's contacts at the impact speed its
+    /// time step was set for (`time.impact_speed_m_per_s`, or V): 2/ω of the stiffest
+    /// contact mode between its two smallest particles
+    /// ([`crate::engine::contact::verlet_stable_dt`]).
+    pub fn stable_dt_s(&self) -> f64 {
+        let s = &self.spec;
+        let Ok(c) = PairCoeffs::mix(&s.material, &s.material) else {
+            return f64::NAN;
+        };
+        let rmin = 0.5 * s.dmin_ratio * s.d_m;
+        let mmin = s.material.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * rmin.powi(3);
+        let v = s.impact_speed_m_per_s.unwrap_or(s.shear_velocity_m_per_s);
+        let cfg = &self.sim.config;
+        verlet_stable_dt(
+            0.5 * mmin,
+            0.5 * rmin,
+            c.e_star,
+            c.g_star,
+            v,
+            cfg.parts.friction,
+            cfg.rotation,
+        )
+    }
+
+    /// An error if a position or velocity is not finite: run before anything writes the
+    /// cell out (a sample, a snapshot, a checkpoint), since the step checks only every 64
+    /// steps.
+    pub fn check_finite(&self) -> Result<()> {
+        self.sim
+            .check_finite()
+            .map_err(|e| self.explain_unstable(e))
+    }
+
+    /// An unstable step's error with the time step set against the stable limit.
+    pub(super) fn explain_unstable(&self, e: Error) -> Error {
+        let Error::Unstable(msg) = e else {
+            return e;
+        };
+        let (dt, limit) = (self.sim.config.dt, self.stable_dt_s());
+        let v = self
+            .spec
+            .impact_speed_m_per_s
+            .unwrap_or(self.spec.shear_velocity_m_per_s);
+        let verdict = if dt > limit {
+            format!(
+                "dt = {dt:.3e} s is {:.1}× the stable limit {limit:.3e} s that velocity Verlet \
+                 allows for contacts at {v:.4} m/s; lower it (raise time.steps_per_contact, or \
+                 time.impact_speed_m_per_s)",
+                dt / limit
+            )
+        } else {
+            format!(
+                "dt = {dt:.3e} s is within the stable limit {limit:.3e} s for contacts at \
+                 {v:.4} m/s: impacts faster than that, or the stress, overlap the particles"
+            )
+        };
+        Error::Unstable(format!("{msg}; {verdict}"))
+    }
+
+    /// The lid's drag per step, c·dt/M, for a target σn and shear velocity V.
+    pub(super) fn servo_drag_per_step(&self, sigma_n_pa: f64, v: f64, dt: f64) -> f64 {
+        sigma_n_pa * self.area() / v * dt / self.lid_mass
+    }
+
+    /// Refuse a drive whose servo drag per step reaches [`SERVO_MAX_DRAG_PER_STEP`], naming
+    /// the shear velocity and the smallest one the servo stands at this σn.
+    pub(super) fn check_servo(&self, sigma_n_pa: f64, v: f64, dt: f64) -> Result<()> {
+        let g = self.servo_drag_per_step(sigma_n_pa, v, dt);
+        if g < SERVO_MAX_DRAG_PER_STEP {
+            return Ok(());
+        }
+        // g ∝ 1/V at a fixed time step, ∝ V^(-6/5) when dt follows V (tc ∝ V^(-1/5)).
+        let p = if self.spec.impact_speed_m_per_s.is_none() {
+            1.2
+        } else {
+            1.0
+        };
+        let v_min = v * (g / SERVO_MAX_DRAG_PER_STEP).powf(1.0 / p);
+        Err(Error::invalid(
+            "drive.shear_velocity_m_per_s",
+            v,
+            &format!(
+                "at least {v_min:.3e} m/s at drive.sigma_n_pa = {sigma_n_pa}: the servo's \
+                 drag σn·A/V over the lid mass M = {:.4e} kg is {g:.3e} per step of dt = \
+                 {dt:.3e} s, and its explicit update is stable and monotone only below \
+                 {SERVO_MAX_DRAG_PER_STEP}",
+                self.lid_mass
+            ),
+        ))
+    }
+}
