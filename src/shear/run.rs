@@ -439,6 +439,8 @@ fn summarize(
         lid_stress_time_avg_pa: lid_avg,
         target_pa: cell.target_sigma_pa,
         closure_defined: closure.is_some(),
+        dt_s: cell.sim.config.dt,
+        stable_dt_s: cell.stable_dt_s(),
     });
     Summary {
         sigma_n_pa: sig,

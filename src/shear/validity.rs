@@ -3,23 +3,23 @@
 //! A run can end without error and still average nothing worth reporting: a sphere that
 //! holds a handful of particles (dilute flight at very high V), a cell whose particles
 //! barely touch, a window that fails the trend test (still compacting near jamming), a
-//! window too short for its batch means, a lid that never held the target stress, or a
-//! window in which no work went in (its energy closure relative to that work is then
-//! 0/0: reported as `null` with the reason, not as the 4e300 a division by the smallest
-//! float gave). Every threshold is stated here, once, with its reason; each failed check
+//! window too short for its batch means, a lid that never held the target stress, a time
+//! step beyond the integrator's stable limit that happened not to blow up, or a window in
+//! which no work went in (its energy closure relative to that work is then 0/0: reported
+//! as `null` with the reason, not as the 4e300 a division by the smallest float gave). Every threshold is stated here, once, with its reason; each failed check
 //! adds one sentence to `warnings`, and `meaningful` is true only when there is none.
 
 use serde::{Deserialize, Serialize};
 
 /// Fewest particles touching the sphere, on average over the window. The seed cell's
-/// sphere holds ~300 (measured: 317 at 75 kPa, e = 1.19); below 20 a sample's stress is
+/// sphere holds ~300 (measured: 317 on average at 75 kPa over 400 strain, e = 1.19); below 20 a sample's stress is
 /// that of a few particles' contacts and flights, and its void ratio moves in steps of
 /// one particle's volume (≥ 5 % of the sphere's solid).
 pub const MIN_SPHERE_PARTICLES: f64 = 20.0;
 
 /// Fewest touching contacts per free particle at the run's last step (the coordination
-/// number over 2). The seed cell's collisional states keep ~0.1–0.5 (measured: 0.17
-/// at 118 m/s, 25 kPa); below 0.01 fewer than one particle in fifty touches another, the
+/// number over 2). The seed cell's collisional state at 75 kPa, V = 204 m/s keeps 0.20
+/// (measured, `tests/stability.rs`), the dilute flight there none; below 0.01 fewer than one particle in fifty touches another, the
 /// contact stress in the sphere is a handful of collisions per sample, and the flow is a
 /// dilute gas between two platforms rather than the sheared granular layer the paper
 /// measures.
@@ -78,6 +78,10 @@ pub struct Evidence {
     pub target_pa: f64,
     /// The closure is defined (enough work in the window; [`closure_rel`]).
     pub closure_defined: bool,
+    /// The time step and the largest stable one for the drive's contacts (s;
+    /// [`crate::scene::shear_cell::ShearCell::stable_dt_s`]).
+    pub dt_s: f64,
+    pub stable_dt_s: f64,
 }
 
 /// The energy residual over the work in, or `None` when the work is below [`MIN_WORK_REL`]
@@ -148,6 +152,16 @@ pub fn assess(ev: &Evidence) -> Validity {
             100.0 * MAX_LID_STRESS_DEVIATION
         ));
     }
+    if ev.dt_s > ev.stable_dt_s {
+        w.push(format!(
+            "the time step dt = {:.3e} s is {:.2}× the stable limit {:.3e} s of velocity \
+             Verlet for contacts at the drive's speed: the run survived, but its numbers are \
+             those of an integrator beyond its limit (raise time.steps_per_contact)",
+            ev.dt_s,
+            ev.dt_s / ev.stable_dt_s,
+            ev.stable_dt_s
+        ));
+    }
     if !ev.closure_defined {
         w.push(format!(
             "no work went in over the window (below {MIN_WORK_REL:e} of the energies): \
@@ -178,6 +192,8 @@ mod tests {
             lid_stress_time_avg_pa: 25_100.0,
             target_pa: 25_000.0,
             closure_defined: true,
+            dt_s: 1e-6,
+            stable_dt_s: 2e-6,
         }
     }
 
@@ -185,20 +201,73 @@ mod tests {
     fn a_good_window_is_meaningful_and_each_failure_is_named() {
         assert_eq!(assess(&good()).warnings, Vec::<String>::new());
         assert!(assess(&good()).meaningful);
-        let cases: [(Evidence, &str); 7] = [
-            (Evidence { steady: false, ..good() }, "trend test"),
-            (Evidence { samples: 19, ..good() }, "19 samples"),
-            (Evidence { sphere_particles: 7.5, ..good() }, "7.5 particles"),
-            (Evidence { contacts: 3, ..good() }, "3 contacts"),
-            (Evidence { void_ratio: (1.0, f64::NAN), ..good() }, "of e is NaN"),
-            (Evidence { lid_stress_time_avg_pa: 20_000.0, ..good() }, "20.0 % off"),
-            (Evidence { closure_defined: false, ..good() }, "null"),
+        let cases: [(Evidence, &str); 8] = [
+            (
+                Evidence {
+                    steady: false,
+                    ..good()
+                },
+                "trend test",
+            ),
+            (
+                Evidence {
+                    samples: 19,
+                    ..good()
+                },
+                "19 samples",
+            ),
+            (
+                Evidence {
+                    sphere_particles: 7.5,
+                    ..good()
+                },
+                "7.5 particles",
+            ),
+            (
+                Evidence {
+                    contacts: 3,
+                    ..good()
+                },
+                "3 contacts",
+            ),
+            (
+                Evidence {
+                    void_ratio: (1.0, f64::NAN),
+                    ..good()
+                },
+                "of e is NaN",
+            ),
+            (
+                Evidence {
+                    lid_stress_time_avg_pa: 20_000.0,
+                    ..good()
+                },
+                "20.0 % off",
+            ),
+            (
+                Evidence {
+                    closure_defined: false,
+                    ..good()
+                },
+                "null",
+            ),
+            (
+                Evidence {
+                    dt_s: 3e-6,
+                    ..good()
+                },
+                "1.50× the stable limit",
+            ),
         ];
         for (ev, says) in cases {
             let v = assess(&ev);
             assert!(!v.meaningful);
             assert_eq!(v.warnings.len(), 1, "{:?}", v.warnings);
-            assert!(v.warnings[0].contains(says), "{:?} lacks {says}", v.warnings);
+            assert!(
+                v.warnings[0].contains(says),
+                "{:?} lacks {says}",
+                v.warnings
+            );
         }
     }
 

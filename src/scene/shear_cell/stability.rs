@@ -15,10 +15,10 @@ use crate::error::{Error, Result};
 pub const SERVO_MAX_DRAG_PER_STEP: f64 = 1.0;
 
 impl ShearCell {
-    /// The largest stable time step (s) for the cell's contacts at the impact speed its
-    /// time step was set for (`time.impact_speed_m_per_s`, or V): 2/ω of the stiffest
-    /// contact mode between its two smallest particles
-    /// ([`crate::engine::contact::verlet_stable_dt`]).
+    /// The largest stable time step (s) for the cell's contacts at the faster of the
+    /// impact speed its time step was set for (`time.impact_speed_m_per_s`) and V, the
+    /// relative speed the drive imposes: 2/ω of the stiffest contact mode between its two
+    /// smallest particles ([`crate::engine::contact::verlet_stable_dt`]).
     pub fn stable_dt_s(&self) -> f64 {
         let s = &self.spec;
         let Ok(c) = PairCoeffs::mix(&s.material, &s.material) else {
@@ -26,7 +26,7 @@ impl ShearCell {
         };
         let rmin = 0.5 * s.dmin_ratio * s.d_m;
         let mmin = s.material.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * rmin.powi(3);
-        let v = s.impact_speed_m_per_s.unwrap_or(s.shear_velocity_m_per_s);
+        let v = self.limit_speed();
         let cfg = &self.sim.config;
         verlet_stable_dt(
             0.5 * mmin,
@@ -54,24 +54,29 @@ impl ShearCell {
             return e;
         };
         let (dt, limit) = (self.sim.config.dt, self.stable_dt_s());
-        let v = self
-            .spec
-            .impact_speed_m_per_s
-            .unwrap_or(self.spec.shear_velocity_m_per_s);
+        let v = self.limit_speed();
         let verdict = if dt > limit {
             format!(
                 "dt = {dt:.3e} s is {:.1}× the stable limit {limit:.3e} s that velocity Verlet \
-                 allows for contacts at {v:.4} m/s; lower it (raise time.steps_per_contact, or \
+                 allows for contacts at {v:.4e} m/s; lower it (raise time.steps_per_contact, or \
                  time.impact_speed_m_per_s)",
                 dt / limit
             )
         } else {
             format!(
                 "dt = {dt:.3e} s is within the stable limit {limit:.3e} s for contacts at \
-                 {v:.4} m/s: impacts faster than that, or the stress, overlap the particles"
+                 {v:.4e} m/s: impacts faster than that, or the stress, overlap the particles"
             )
         };
         Error::Unstable(format!("{msg}; {verdict}"))
+    }
+
+    /// The impact speed the stable limit is computed for.
+    fn limit_speed(&self) -> f64 {
+        let s = &self.spec;
+        s.impact_speed_m_per_s
+            .unwrap_or(0.0)
+            .max(s.shear_velocity_m_per_s)
     }
 
     /// The lid's drag per step, c·dt/M, for a target σn and shear velocity V.
