@@ -111,7 +111,8 @@ pub fn assess(ev: &Evidence) -> Validity {
             ev.samples, ev.batches
         ));
     }
-    if !(ev.sphere_particles >= MIN_SPHERE_PARTICLES) {
+    // A NaN fails each check: written so that only a finite value within bounds passes.
+    if ev.sphere_particles.is_nan() || ev.sphere_particles < MIN_SPHERE_PARTICLES {
         w.push(format!(
             "{:.1} particles in the measurement sphere on average, fewer than \
              {MIN_SPHERE_PARTICLES}: its averages are those of a few particles",
@@ -133,7 +134,7 @@ pub fn assess(ev: &Evidence) -> Validity {
         ("σn", ev.sigma_n),
     ] {
         let rel = (err / mean).abs();
-        if !(rel <= MAX_REL_STDERR) {
+        if rel.is_nan() || rel > MAX_REL_STDERR {
             w.push(format!(
                 "the relative standard error of {name} is {rel:.3} (mean {mean:.4e} ± \
                  {err:.3e}), more than {MAX_REL_STDERR}"
@@ -141,7 +142,7 @@ pub fn assess(ev: &Evidence) -> Validity {
         }
     }
     let dev = (ev.lid_stress_time_avg_pa / ev.target_pa - 1.0).abs();
-    if !(dev <= MAX_LID_STRESS_DEVIATION) {
+    if dev.is_nan() || dev > MAX_LID_STRESS_DEVIATION {
         w.push(format!(
             "the lid's time-averaged stress {:.1} Pa is {:.1} % off the target {:.1} Pa \
              (more than {} %): the servo did not hold σn over the window (too short, or \
