@@ -315,6 +315,27 @@ fn a_servo_gain_far_too_high_is_refused_with_its_range_and_far_too_low_is_report
     // The stated bound is the boundary: refused just below it, accepted just above.
     assert!(ShearCell::new(&spec(0.95 * v_min)).is_err(), "{v_min}");
     assert!(ShearCell::new(&spec(1.05 * v_min)).is_ok(), "{v_min}");
+    // The command line refuses it as bad input (exit 2) before it simulates.
+    let o = bagnold(&[
+        "run",
+        "profiles/seed-dense.toml",
+        "--set",
+        "drive.sigma_n_pa=75000",
+        "--set",
+        "drive.shear_velocity_m_per_s=1e-5",
+        "--set",
+        "output.progress=false",
+        "--out",
+        tempfile::tempdir()
+            .unwrap()
+            .path()
+            .join("x")
+            .to_str()
+            .unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("drive.shear_velocity_m_per_s"), "{msg}");
 
     // Too low: a lid speed limit of 1e-4 V cannot close the loose start's gap.
     let mut low = ShearCellSpec::seed(0.04, 25_000.0, 58.0);
