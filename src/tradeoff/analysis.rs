@@ -99,8 +99,10 @@ pub struct RunNumbers {
     pub err_void_ratio: Est,
     /// See `err_gamma_dot_d`.
     pub err_stress_ratio: Est,
-    /// Energy ledger closure over the window.
+    /// Energy ledger closure over the window (NaN when the window took no work).
     pub energy_closure_rel: f64,
+    /// The run's validity warnings (empty: a measurement; `summary.json`'s `validity`).
+    pub warnings: Vec<String>,
     /// Largest overlap over the smaller radius in the window.
     pub max_overlap_ratio: f64,
     /// Particle-steps per second.
@@ -196,7 +198,8 @@ fn numbers(s: &Summary) -> RunNumbers {
         err_gamma_dot_d: Est::default(),
         err_void_ratio: Est::default(),
         err_stress_ratio: Est::default(),
-        energy_closure_rel: s.energy_closure_rel,
+        energy_closure_rel: s.energy_closure_rel.unwrap_or(f64::NAN),
+        warnings: s.validity.warnings.clone(),
         max_overlap_ratio: s.max_overlap_ratio,
         particle_steps_per_s: s.particle_steps_per_s,
         wall_s: s.wall_s,

@@ -17,7 +17,7 @@ gamma_dot_d_m_per_s,gamma_dot_d_se,void_ratio,void_ratio_se,stress_ratio,stress_
 err_gamma_dot_d_rel,err_gamma_dot_d_rel_se,err_void_ratio_rel,err_void_ratio_rel_se,\
 err_stress_ratio_rel,err_stress_ratio_rel_se,restitution,restitution_err_rel,\
 energy_closure_rel,impact_energy_closure_rel,max_overlap_ratio,particle_steps_per_s,wall_s,\
-wall_s_per_strain,window_from_strain,window_strain,wall_to_1pct_s,accuracy_rel,pareto,passes";
+wall_s_per_strain,window_from_strain,window_strain,wall_to_1pct_s,accuracy_rel,pareto,passes,meaningful";
 
 fn num(x: f64) -> String {
     if x.is_finite() {
@@ -69,6 +69,7 @@ pub fn csv(a: &Analysis) -> String {
             num(r.accuracy),
             r.pareto.to_string(),
             r.passes.to_string(),
+            n.map_or(String::new(), |n| n.warnings.is_empty().to_string()),
         ];
         s.push_str(&cells.join(","));
         s.push('\n');
