@@ -10,7 +10,16 @@
 //!   before anything is written;
 //! - running all points skips the finished ones (their files untouched) and reruns one
 //!   whose manifest is missing (a killed run), bit for bit the same results; a sweep
-//!   killed by SIGTERM mid-run (exit 130) continues where it stopped when run again;
+//!   stopped by SIGTERM mid-run exits 130 with the running point checkpointed (its
+//!   partial `summary.json` says `"stop_reason": "interrupted"`, no manifest, no
+//!   temporary file) and, run again, continues it from the checkpoint;
+//! - a point killed as SIGKILL would kill it (`abort`: after a step, and in the middle of
+//!   a checkpoint write), in a whole sweep and under `--point K`, continues from its last
+//!   checkpoint when run again with the same `--out`, and every point ends with the bytes
+//!   of a sweep never interrupted: `summary.json` but for its two wall-clock fields
+//!   (`wall_s`, `particle_steps_per_s`, which `scripts/run-hash.sh` strips too),
+//!   `timeseries.csv`, `profile.toml` and `point.json`. No tolerance: the engine is
+//!   deterministic and a resume that lost a bit of state shows within a few steps;
 //! - `collect` writes one row per finished point whose numbers are the point's
 //!   `summary.json` values exactly, lists missing and failed points (a failed point's
 //!   error from its `error.json`), and exits 4 unless every point finished;
@@ -73,6 +82,41 @@ fn json(path: &Path) -> serde_json::Value {
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// A point's result files as bytes, `summary.json` without its two wall-clock lines.
+fn point_files(point: &Path) -> Vec<(String, Vec<u8>)> {
+    ["summary.json", "timeseries.csv", "profile.toml", "point.json"]
+        .iter()
+        .map(|name| {
+            let bytes = std::fs::read(point.join(name))
+                .unwrap_or_else(|e| panic!("{}: {e}", point.join(name).display()));
+            let bytes = match *name {
+                "summary.json" => String::from_utf8(bytes)
+                    .unwrap()
+                    .lines()
+                    .filter(|l| {
+                        let l = l.trim_start();
+                        !(l.starts_with("\"wall_s\"") || l.starts_with("\"particle_steps_per_s\""))
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n")
+                    .into_bytes(),
+                _ => bytes,
+            };
+            (name.to_string(), bytes)
+        })
+        .collect()
+}
+
+/// No temporary file of a killed writer in any of the folder's points.
+fn no_temporaries(out: &Path, points: usize) {
+    for k in 0..points {
+        for e in std::fs::read_dir(out.join(format!("point-{k}"))).unwrap() {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            assert!(!name.starts_with(".bagnold-"), "point-{k}/{name}");
+        }
+    }
 }
 
 #[test]
@@ -236,6 +280,61 @@ fn a_killed_point_is_run_again_to_the_same_results() {
 }
 
 #[test]
+fn a_point_killed_mid_run_continues_from_its_checkpoint_to_the_same_bytes() {
+    // Two points of 23 000-odd steps each, a checkpoint every 3000 steps.
+    let (d, p) = profile(
+        "[checkpoint]\nevery_steps = 3000\n[sweep]\n\"drive.sigma_n_pa\" = [950.0, 2000.0]\n",
+    );
+    let reference = d.path().join("ref");
+    let o = bagnold(&["sweep", s(&p), "--out", s(&reference), "--jobs", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let out = d.path().join("out");
+    let killed = |args: &[&str], hook: &str, at: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_bagnold"))
+            .args(args)
+            .env(hook, at)
+            .output()
+            .unwrap();
+        assert!(o.status.code().is_none(), "not killed: {}", text(&o));
+    };
+    // The whole sweep, killed in point 0 halfway through its third checkpoint write
+    // (step 9000's): step 6000's is the last good one.
+    let all = ["sweep", s(&p), "--out", s(&out), "--jobs", "1"];
+    killed(&all, "BAGNOLD_TEST_ABORT_IN_CHECKPOINT", "3");
+    let mut left: Vec<String> = std::fs::read_dir(out.join("point-0"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left.len(), 2, "{left:?}");
+    assert!(left[0].starts_with(".bagnold-") && left[0].ends_with(".tmp"), "{left:?}");
+    assert_eq!(left[1], "checkpoint.bagnold");
+    // The point alone, set to die after step 5000: it continues from step 6000, so it
+    // never passes there and finishes (afresh it would die).
+    let o = Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(["sweep", s(&p), "--out", s(&out), "--point", "0"])
+        .env("BAGNOLD_TEST_ABORT_AT_STEP", "5000")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    // Point 1 killed after step 7001, then the whole sweep again.
+    killed(&all, "BAGNOLD_TEST_ABORT_AT_STEP", "7001");
+    let o = bagnold(&all);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("2 of 2 points finished (1 run now, 1 before)"), "{said}");
+    for k in 0..2 {
+        let (ours, theirs) = (out.join(format!("point-{k}")), reference.join(format!("point-{k}")));
+        for ((name, a), (_, b)) in point_files(&ours).iter().zip(point_files(&theirs)) {
+            assert!(a == &b, "point-{k}/{name} differs from the uninterrupted sweep's");
+        }
+        assert!(ours.join("manifest.json").is_file());
+        assert!(!ours.join("checkpoint.bagnold").exists(), "point-{k}: checkpoint left");
+    }
+    no_temporaries(&out, 2);
+}
+
+#[test]
 fn bad_points_and_folders_are_refused_before_anything_is_written() {
     let (d, p) = profile(TWO_BY_TWO);
     let out = d.path().join("out");
@@ -354,7 +453,8 @@ fn a_sweep_killed_mid_run_continues_where_it_stopped() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let first = out.join("point-0/manifest.json");
+    // Point 1 has started once its folder is there (point 0 has finished then).
+    let first = out.join("point-1");
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
     while !first.exists() {
         assert!(
@@ -374,11 +474,26 @@ fn a_sweep_killed_mid_run_continues_where_it_stopped() {
         !out.join("point-2/manifest.json").exists(),
         "the sweep ended before it was killed"
     );
+    // Point 1 was running: checkpointed, with its partial results and no manifest.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("1 checkpointed (point 1)"), "{}", text(&o));
+    let stopped = out.join("point-1");
+    assert!(stopped.join("checkpoint.bagnold").is_file(), "{}", text(&o));
+    assert!(!stopped.join("manifest.json").exists());
+    let partial = json(&stopped.join("summary.json"));
+    assert_eq!(partial["stop_reason"], "interrupted");
+    assert!(!out.join("point-2").join("summary.json").exists());
+    no_temporaries(&out, 2);
     let kept = std::fs::read(out.join("point-0/summary.json")).unwrap();
     let o = bagnold(&["sweep", s(&p), "--out", s(&out), "--jobs", "1"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let said = String::from_utf8_lossy(&o.stdout);
-    assert!(said.contains("3 of 3 points finished"), "{said}");
+    assert!(said.contains("3 of 3 points finished (2 run now, 1 before)"), "{said}");
+    // Point 1 continued from its checkpoint to the bytes of a run never stopped.
+    let reference = d.path().join("ref");
+    let o = bagnold(&["sweep", s(&p), "--out", s(&reference), "--point", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(point_files(&stopped) == point_files(&reference.join("point-1")));
     assert!(
         said.contains("point 0 (drive.sigma_n_pa=950.0 measure.max_strain=8.0): already finished"),
         "{said}"
@@ -388,12 +503,7 @@ fn a_sweep_killed_mid_run_continues_where_it_stopped() {
         kept
     );
     // No temporary file of the killed writer is left in any point.
-    for k in 0..3 {
-        for e in std::fs::read_dir(out.join(format!("point-{k}"))).unwrap() {
-            let name = e.unwrap().file_name().into_string().unwrap();
-            assert!(!name.starts_with(".bagnold-"), "point-{k}/{name}");
-        }
-    }
+    no_temporaries(&out, 3);
     let o = bagnold(&["collect", s(&out)]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }

@@ -8,7 +8,7 @@ pub struct Args {
     #[arg(long)]
     scene: Option<String>,
     /// Worker threads (default: 1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::thread_count)]
     threads: usize,
     /// Timed steps (default: 20000 for the seed cells, 1000 for tiled-100k).
     #[arg(long)]

@@ -103,3 +103,22 @@ pub fn run() -> bagnold::Result<()> {
         Command::Collect(a) => collect::run(a),
     }
 }
+
+/// `--threads N`: a count >= 1, refused when the flags are read (before a profile is
+/// loaded or a cell built).
+pub fn thread_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("a thread count >= 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("a thread count >= 1 ({e})")),
+    }
+}
+
+/// `--jobs N`: a count >= 1, refused when the flags are read.
+pub fn job_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("a count of points at once >= 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(format!("a count of points at once >= 1 ({e})")),
+    }
+}

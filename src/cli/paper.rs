@@ -6,7 +6,7 @@ use std::time::Instant;
 use bagnold::io::ResultSet;
 use bagnold::paper::{self, Group};
 
-use super::progress::{PaperReporter, ProgressArgs};
+use super::progress::{PlanReporter, ProgressArgs};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long)]
     quick: bool,
     /// Worker threads; points run in parallel (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::thread_count)]
     threads: Option<usize>,
     /// Run only these parts (repeatable): table2, table3, figure3, figure4, cell-size;
     /// the points they continue from run too.
@@ -96,7 +96,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             "out/paper"
         })
     });
-    let reporter = PaperReporter::new(&a.progress)?;
+    let reporter = PlanReporter::new("paper", &a.progress, true)?;
     // Checked before the plan runs: a bad --out fails now, not after it.
     let results = ResultSet::open(&out)?;
     let mut plan = paper::plan(a.quick);

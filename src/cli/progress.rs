@@ -25,9 +25,20 @@ pub struct ProgressArgs {
         long,
         default_value_t = 10.0,
         value_name = "SECONDS",
-        allow_negative_numbers = true
+        allow_negative_numbers = true,
+        value_parser = seconds
     )]
     pub progress_every: f64,
+}
+
+/// `--progress-every SECONDS`: finite and >= 0, refused when the flags are read (before a
+/// profile is loaded or a cell built).
+fn seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        Ok(_) => Err("a finite number of seconds >= 0".into()),
+        Err(e) => Err(format!("a finite number of seconds >= 0 ({e})")),
+    }
 }
 
 /// Bar positions per whole run.
@@ -95,6 +106,14 @@ impl Mode {
         match self {
             Mode::Bar(bar) => bar.suspend(|| println!("{line}")),
             _ => println!("{line}"),
+        }
+    }
+
+    /// A line on stderr, above the bar if there is one.
+    fn eprintln(&self, line: &str) {
+        match self {
+            Mode::Bar(bar) => bar.suspend(|| eprintln!("{line}")),
+            _ => eprintln!("{line}"),
         }
     }
 
@@ -222,32 +241,39 @@ impl RunObserver for &Reporter {
     }
 }
 
-struct PaperState {
+struct PlanState {
     mode: Mode,
+    /// Points ended, and of them those complete before (not run by this command).
     done: usize,
+    skipped: usize,
     running: BTreeMap<String, Progress>,
 }
 
-/// The progress of `paper`: points done of the total, the running points and an ETA
-/// from the share of the plan done so far (rough: points differ in cost).
-pub struct PaperReporter {
+/// The progress of `paper` and `sweep`: points done of the total, the running points'
+/// strain and speed, and an ETA from the share of the points run so far (rough: points
+/// differ in cost; points complete before this command are left out of it).
+pub struct PlanReporter {
+    label: String,
     total: std::sync::atomic::AtomicUsize,
     wall: Instant,
-    state: Mutex<PaperState>,
+    state: Mutex<PlanState>,
 }
 
-impl PaperReporter {
-    pub fn new(a: &ProgressArgs) -> bagnold::Result<Self> {
-        let mode = Mode::new(a, true)?;
+impl PlanReporter {
+    /// `label` in front of the bar or each line; `show` false is as `--quiet`.
+    pub fn new(label: &str, a: &ProgressArgs, show: bool) -> bagnold::Result<Self> {
+        let mode = Mode::new(a, show)?;
         if let Mode::Bar(bar) = &mode {
-            bar.set_prefix("paper");
+            bar.set_prefix(label.to_string());
         }
         Ok(Self {
+            label: label.to_string(),
             total: 0.into(),
             wall: Instant::now(),
-            state: Mutex::new(PaperState {
+            state: Mutex::new(PlanState {
                 mode,
                 done: 0,
+                skipped: 0,
                 running: BTreeMap::new(),
             }),
         })
@@ -263,7 +289,7 @@ impl PaperReporter {
         self.total.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    fn state(&self) -> std::sync::MutexGuard<'_, PaperState> {
+    fn state(&self) -> std::sync::MutexGuard<'_, PlanState> {
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
@@ -274,59 +300,88 @@ impl PaperReporter {
         self.show(&mut s);
     }
 
-    /// A finished point: its line (not with `--quiet`), and the count.
-    pub fn done(&self, r: &PointResult) {
+    /// A point ended (`ran`: run by this command, not complete before): the count, and
+    /// the result line `line` makes of it (given the points ended, this one included) on
+    /// stdout, above the bar.
+    pub fn ended(&self, id: &str, ran: bool, line: impl FnOnce(usize) -> Option<String>) {
         let mut s = self.state();
-        s.running.remove(&r.id);
+        s.running.remove(id);
         s.done += 1;
-        let sm = &r.summary;
-        if !matches!(s.mode, Mode::Quiet) {
-            s.mode.println(&format!(
-                "[{:>2}/{}] {:<22} e = {:.3} ± {:.3}  γ̇d = {:.4} m/s  σn(lid) = {:.0} Pa  V = {:.2} m/s  {:.0} s  ({:.0} s in)",
-                s.done,
-                self.total(),
-                r.id,
-                sm.void_ratio,
-                sm.void_ratio_stderr,
-                sm.gamma_dot_d_m_per_s,
-                sm.lid_stress_time_avg_pa,
-                sm.shear_velocity_m_per_s,
-                r.wall_s,
-                self.wall.elapsed().as_secs_f64()
-            ));
+        s.skipped += usize::from(!ran);
+        if let Some(line) = line(s.done) {
+            s.mode.println(&line);
         }
         self.show(&mut s);
+    }
+
+    /// A line on stderr (above the bar).
+    pub fn eprintln(&self, line: &str) {
+        self.state().mode.eprintln(line);
+    }
+
+    /// A finished paper point: its line (not with `--quiet`), and the count.
+    pub fn done(&self, r: &PointResult) {
+        let quiet = matches!(self.state().mode, Mode::Quiet);
+        let sm = &r.summary;
+        let line = |done| format!(
+            "[{:>2}/{}] {:<22} e = {:.3} ± {:.3}  γ̇d = {:.4} m/s  σn(lid) = {:.0} Pa  V = {:.2} m/s  {:.0} s  ({:.0} s in)",
+            done,
+            self.total(),
+            r.id,
+            sm.void_ratio,
+            sm.void_ratio_stderr,
+            sm.gamma_dot_d_m_per_s,
+            sm.lid_stress_time_avg_pa,
+            sm.shear_velocity_m_per_s,
+            r.wall_s,
+            self.wall.elapsed().as_secs_f64()
+        );
+        self.ended(&r.id, true, |done| (!quiet).then(|| line(done)));
     }
 
     pub fn finish(&self) {
         self.state().mode.finish();
     }
 
-    fn show(&self, s: &mut PaperState) {
+    fn show(&self, s: &mut PlanState) {
         let running: f64 = s.running.values().map(|p| p.fraction()).sum();
         let total = self.total();
         let fraction = ((s.done as f64 + running) / total.max(1) as f64).clamp(0.0, 1.0);
+        // The share of the points this command runs, done: the ETA's measure.
+        let to_run = total.saturating_sub(s.skipped).max(1) as f64;
+        let ran = ((s.done - s.skipped) as f64 + running) / to_run;
         let wall = self.wall.elapsed().as_secs_f64();
-        let PaperState {
+        let speed: f64 = s
+            .running
+            .values()
+            .map(|p| p.particle_steps_per_s())
+            .filter(|v| v.is_finite())
+            .sum();
+        let PlanState {
             mode,
             done,
             running,
+            ..
         } = s;
-        mode.show("paper", fraction, || {
+        mode.show(&self.label, fraction, || {
             // Below 1 % the share done says nothing yet of the time left.
-            let eta = match fraction >= 0.01 {
+            let eta = match ran >= 0.01 {
                 true => format!(
                     "ETA ~{} (from the share done)",
-                    duration(wall * (1.0 - fraction) / fraction)
+                    duration(wall * (1.0 - ran).max(0.0) / ran)
                 ),
                 false => "ETA –".into(),
+            };
+            let speed = match running.is_empty() || speed == 0.0 {
+                true => "–".into(),
+                false => format!("{speed:.3e}"),
             };
             let mut now: Vec<String> = running
                 .iter()
                 .take(3)
                 .map(|(id, p)| {
                     format!(
-                        "{id} strain {:.1} of {:.1}",
+                        "{id} strain {:.2} of {:.2}",
                         p.strain,
                         p.expected_stop().strain
                     )
@@ -336,7 +391,7 @@ impl PaperReporter {
                 now.push(format!("{} more", running.len() - 3));
             }
             format!(
-                "{done}/{total} points done, {:.0} % of the plan, {eta}; running: {}",
+                "{done}/{total} points done, {:.0} %, {speed} particle-steps/s, {eta}; running: {}",
                 100.0 * fraction,
                 if now.is_empty() {
                     "–".into()

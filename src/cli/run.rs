@@ -31,7 +31,7 @@ pub struct Args {
     set: Vec<String>,
     /// Worker threads (default: 1 below 25 000 particles, else every core). The whole
     /// run executes in a pool of this size.
-    #[arg(long)]
+    #[arg(long, value_parser = super::thread_count)]
     threads: Option<usize>,
     /// Continue the run whose output folder is DIR from its checkpoint (DIR/checkpoint.bagnold),
     /// with the profile stored in it; the results are those of a run never interrupted.

@@ -2,12 +2,14 @@
 //! task or a GNU parallel job), or run every point on this machine.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use bagnold::error::Error;
+use bagnold::shear::checkpoint;
 use bagnold::shear::run::Summary;
 use bagnold::shear::sweep::folder::{point_dir, run_all, run_point, Outcome, Plan};
 use bagnold::shear::sweep::{self, Point};
+
+use super::progress::{PlanReporter, ProgressArgs, Reporter};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -27,11 +29,13 @@ pub struct Args {
     out: Option<PathBuf>,
     /// Points run at once, each on one thread, when running them all (default: every
     /// core).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = super::job_count)]
     jobs: Option<usize>,
     /// Threads of a --point run (default as `bagnold run`: 1 below 25 000 particles).
-    #[arg(long, requires = "point")]
+    #[arg(long, requires = "point", value_parser = super::thread_count)]
     threads: Option<usize>,
+    #[command(flatten)]
+    progress: ProgressArgs,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -59,9 +63,6 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             ),
         ));
     }
-    if a.jobs == Some(0) {
-        return Err(Error::invalid("--jobs", 0, ">= 1"));
-    }
     let dir = a
         .out
         .clone()
@@ -69,8 +70,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     let plan = Plan::of(&sweep, &a.profile);
     plan.settle(&dir)?;
     match a.point {
-        Some(k) => one(&plan, &sweep, k, &dir, a.threads),
-        None => all(&plan, &sweep, &dir, a.jobs),
+        Some(k) => one(&a, &plan, &sweep, k, &dir),
+        None => all(&a, &plan, &sweep, &dir),
     }
 }
 
@@ -105,30 +106,44 @@ fn report(p: &Point, s: &Summary, dir: &Path) -> String {
     )
 }
 
-fn one(
-    plan: &Plan,
-    sweep: &sweep::Sweep,
-    k: usize,
-    dir: &Path,
-    threads: Option<usize>,
-) -> bagnold::Result<()> {
-    super::warn_threads(threads);
+fn one(a: &Args, plan: &Plan, sweep: &sweep::Sweep, k: usize, dir: &Path) -> bagnold::Result<()> {
+    super::warn_threads(a.threads);
     let p = &sweep.points[k];
     let label = p.label();
+    let reporter = Reporter::new(
+        &format!("sweep point {k}"),
+        &a.progress,
+        p.profile.output.progress,
+    )?;
     super::at(format!("sweep point {k} ({label}): strain 0"));
-    let outcome = run_point(plan, sweep, k, dir, threads, |strain| {
-        super::at(format!("sweep point {k} ({label}): strain {strain:.2}"));
-    });
+    let watch = checkpoint::watch();
+    let outcome = run_point(plan, sweep, k, dir, a.threads, &mut &reporter);
+    drop(watch);
+    reporter.finish();
+    let here = point_dir(dir, k);
     match outcome {
         Ok(Outcome::Ran(s)) => println!("{}", report(p, &s, dir)),
         Ok(Outcome::Complete) => println!(
             "point {k} ({label}): already finished in {}",
-            point_dir(dir, k).display()
+            here.display()
         ),
+        Ok(Outcome::Interrupted { strain }) => {
+            return Err(Error::Interrupted(format!(
+                "sweep point {k} ({label}): strain {strain:.2}; checkpoint {}, the partial \
+                 summary written, no manifest.json (incomplete); run the same command again \
+                 to continue",
+                here.join(checkpoint::FILE).display()
+            )))
+        }
+        Ok(Outcome::NotStarted) => {
+            return Err(Error::Interrupted(format!(
+                "sweep point {k} ({label}): before it started"
+            )))
+        }
         Err(e) => {
             eprintln!(
                 "bagnold: sweep point {k} ({label}) failed; its error is in {}",
-                point_dir(dir, k).join("error.json").display()
+                here.join("error.json").display()
             );
             return Err(e);
         }
@@ -136,55 +151,101 @@ fn one(
     Ok(())
 }
 
-fn all(plan: &Plan, sweep: &sweep::Sweep, dir: &Path, jobs: Option<usize>) -> bagnold::Result<()> {
+fn all(a: &Args, plan: &Plan, sweep: &sweep::Sweep, dir: &Path) -> bagnold::Result<()> {
     let n = sweep.points.len();
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let jobs = jobs.unwrap_or(cores);
+    let jobs = a.jobs.unwrap_or(cores);
     if jobs > cores {
         eprintln!("bagnold: warning: --jobs {jobs} on {cores} cores; more points at once than cores only share them");
     }
-    let ended = AtomicUsize::new(0);
+    let reporter = PlanReporter::new("sweep", &a.progress, sweep.points[0].profile.output.progress)?;
+    reporter.set_total(n);
     super::at(format!("sweep {}: 0 of {n} points ended", dir.display()));
-    let outcomes = run_all(plan, sweep, dir, jobs, |p, r| {
-        let done = ended.fetch_add(1, Ordering::Relaxed) + 1;
-        match r {
-            Ok(Outcome::Ran(s)) => println!("[{done}/{n}] {}", report(p, s, dir)),
-            Ok(Outcome::Complete) => println!(
-                "[{done}/{n}] point {} ({}): already finished",
-                p.index,
-                p.label()
-            ),
-            Err(e) => eprintln!("[{done}/{n}] point {} ({}) failed: {e}", p.index, p.label()),
-        }
-        super::at(format!(
-            "sweep {}: {done} of {n} points ended",
-            dir.display()
-        ));
-    });
-    let ran = outcomes
-        .iter()
-        .filter(|r| matches!(r, Ok(Outcome::Ran(_))))
-        .count();
-    let failed: Vec<usize> = (0..n).filter(|&k| outcomes[k].is_err()).collect();
-    println!(
-        "sweep {}: {} of {n} points finished ({ran} run now, {} before){}; merge them with \
-         `bagnold collect {}`",
-        dir.display(),
-        n - failed.len(),
-        n - failed.len() - ran,
-        if failed.is_empty() {
-            String::new()
-        } else {
-            format!(
-                ", {} failed (point {}; each folder's error.json holds its error)",
-                failed.len(),
-                failed
-                    .iter()
-                    .map(usize::to_string)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
+    let watch = checkpoint::watch();
+    let outcomes = run_all(
+        plan,
+        sweep,
+        dir,
+        jobs,
+        |p, progress| reporter.progress(&format!("point {}", p.index), progress),
+        |p, r| {
+            let id = format!("point {}", p.index);
+            let ran = !matches!(r, Ok(Outcome::Complete));
+            let (mut ended, mut failure) = (0, None);
+            reporter.ended(&id, ran, |done| {
+                ended = done;
+                match r {
+                Ok(Outcome::Ran(s)) => Some(format!("[{done}/{n}] {}", report(p, s, dir))),
+                Ok(Outcome::Complete) => Some(format!(
+                    "[{done}/{n}] point {} ({}): already finished",
+                    p.index,
+                    p.label()
+                )),
+                Ok(Outcome::Interrupted { strain }) => Some(format!(
+                    "[{done}/{n}] point {} ({}): interrupted at strain {strain:.2}, checkpoint \
+                     written",
+                    p.index,
+                    p.label()
+                )),
+                Ok(Outcome::NotStarted) => None,
+                // On stderr, after the count (the reporter's lock is held here).
+                Err(e) => {
+                    failure = Some(format!(
+                        "[{done}/{n}] point {} ({}) failed: {e}",
+                        p.index,
+                        p.label()
+                    ));
+                    None
+                }
+            }});
+            if let Some(line) = failure {
+                reporter.eprintln(&line);
+            }
+            super::at(format!(
+                "sweep {}: {ended} of {n} points ended",
+                dir.display()
+            ));
         },
+    );
+    drop(watch);
+    reporter.finish();
+    let count = |f: fn(&Outcome) -> bool| outcomes.iter().filter(|r| r.as_ref().is_ok_and(f)).count();
+    let ran = count(|o| matches!(o, Outcome::Ran(_)));
+    let complete = ran + count(|o| matches!(o, Outcome::Complete));
+    let failed: Vec<usize> = (0..n).filter(|&k| outcomes[k].is_err()).collect();
+    let failures = if failed.is_empty() {
+        String::new()
+    } else {
+        format!(
+            ", {} failed (point {}; each folder's error.json holds its error)",
+            failed.len(),
+            failed
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    if checkpoint::stop_requested() {
+        let stopped: Vec<String> = outcomes
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| matches!(r, Ok(Outcome::Interrupted { .. })))
+            .map(|(k, _)| k.to_string())
+            .collect();
+        return Err(Error::Interrupted(format!(
+            "sweep {}: {complete} of {n} points finished{failures}, {} checkpointed (point {}); \
+             run the same command again to continue",
+            dir.display(),
+            stopped.len(),
+            if stopped.is_empty() { "–".to_string() } else { stopped.join(", ") }
+        )));
+    }
+    println!(
+        "sweep {}: {complete} of {n} points finished ({ran} run now, {} before){failures}; merge \
+         them with `bagnold collect {}`",
+        dir.display(),
+        complete - ran,
         dir.display()
     );
     // The exit code is the first failed point's.

@@ -11,7 +11,14 @@
 //!   number and values). A finished point is never run again.
 //! - **A failed point** leaves `error.json` (its error and exit code) and no manifest; a
 //!   later attempt removes it first.
-//! - **A missing point** has neither: never started, or killed while running.
+//! - **A point under way** holds its checkpoint, `checkpoint.bagnold` (payload kind
+//!   `sweep-point`, written as the profile's `[checkpoint]` says and on SIGINT/SIGTERM,
+//!   [`crate::shear::checkpoint`]); a point stopped by a signal also holds its partial
+//!   `summary.json` (`"stop_reason": "interrupted"`), `timeseries.csv` and `profile.toml`,
+//!   but no manifest. The next attempt continues from the checkpoint, to the bytes of a
+//!   point never interrupted (`tests/sweep.rs`), and removes it once the set is complete.
+//! - **A missing point** has neither manifest nor error: never started, or killed while
+//!   running (then with its checkpoint, if one was due).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -22,8 +29,11 @@ use serde::{Deserialize, Serialize};
 use super::{Point, Sweep};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, ResultSet, MANIFEST};
+use crate::measure::Sample;
 use crate::scene::shear_cell::ShearCell;
-use crate::shear::run::{run_to_steady, timeseries_csv, Summary};
+use crate::shear::checkpoint::{self, Checkpointer, Payload};
+use crate::shear::observe::{Progress, RunObserver};
+use crate::shear::run::{run_from, timeseries_csv, RunState, Summary};
 use crate::shear::threads::run_in;
 
 /// The sweep a folder holds.
@@ -34,6 +44,8 @@ pub const POINT_FILE: &str = "point.json";
 pub const ERROR_FILE: &str = "error.json";
 /// Written in a plan, so a later format can tell its own from this one.
 const FORMAT: &str = "bagnold-sweep/1";
+/// The payload kind of a point's checkpoint.
+const CHECKPOINT_KIND: &str = "sweep-point";
 
 /// The folder of point `k` in the sweep folder `dir`: `dir/point-k`.
 pub fn point_dir(dir: &Path, k: usize) -> PathBuf {
@@ -226,19 +238,39 @@ pub enum Outcome {
     Ran(Box<Summary>),
     /// Already finished in the folder: not run again.
     Complete,
+    /// Stopped by SIGINT or SIGTERM at this strain: its checkpoint and partial summary
+    /// written, no manifest; the next attempt continues from the checkpoint.
+    Interrupted {
+        /// The nominal strain the point stopped at.
+        strain: f64,
+    },
+    /// Not started: a stop was asked for before its turn.
+    NotStarted,
+}
+
+/// What a point's checkpoint holds besides the cell and the run's state: the point (its
+/// number and overrides; not its JSON values, which postcard cannot read back) and its
+/// profile, so that a checkpoint is continued only by the point that wrote it.
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
+struct PointContext {
+    point: usize,
+    overrides: Vec<String>,
+    /// The point's resolved profile, as its `profile.toml` holds it.
+    profile_toml: String,
 }
 
 /// Run point `k` of `sweep` into `dir/point-k` on `threads` threads (default: as
-/// `bagnold run` chooses), unless it is finished there already. `plan` must have been
-/// [settled](Plan::settle) in `dir`. On failure the error is also recorded in the point's
-/// `error.json`. `on_strain` sees the strain of every sample (for a progress display).
+/// `bagnold run` chooses), unless it is finished there already; a point with a
+/// checkpoint continues from it. `plan` must have been [settled](Plan::settle) in `dir`.
+/// On failure the error is also recorded in the point's `error.json` (not on a stop by a
+/// signal, which is [`Outcome::Interrupted`]). `obs` sees the run (progress, samples).
 pub fn run_point(
     plan: &Plan,
     sweep: &Sweep,
     k: usize,
     dir: &Path,
     threads: Option<usize>,
-    on_strain: impl FnMut(f64) + Send,
+    obs: &mut (dyn RunObserver + Send),
 ) -> Result<Outcome> {
     let p = &sweep.points[k];
     if let PointState::Finished(_) = state(dir, &plan.points[k]) {
@@ -254,7 +286,7 @@ pub fn run_point(
         }
         _ => {}
     }
-    let result = run_into(p, &here, threads, on_strain);
+    let result = run_into(p, &here, threads, obs);
     if let Err(e) = &result {
         let record = ErrorRecord {
             point: k,
@@ -270,32 +302,101 @@ pub fn run_point(
             )));
         }
     }
-    result.map(|s| Outcome::Ran(Box::new(s)))
+    result
 }
 
-/// The run itself: the same result set `bagnold run` writes, and `point.json`.
+/// The run itself: the same result set `bagnold run` writes, and `point.json`; from the
+/// point's checkpoint if it has one.
 fn run_into(
     p: &Point,
     here: &Path,
     threads: Option<usize>,
-    mut on_strain: impl FnMut(f64) + Send,
-) -> Result<Summary> {
+    obs: &mut (dyn RunObserver + Send),
+) -> Result<Outcome> {
     let mut results = ResultSet::open(here)?;
-    let mut cell = ShearCell::new(&p.profile.cell_spec())?;
+    // Withdraw an old manifest and a killed writer's temporaries before the first
+    // checkpoint lands in the folder.
+    results.start()?;
     let settings = p.profile.run_settings();
+    let context = PointContext {
+        point: p.index,
+        overrides: p.overrides.clone(),
+        profile_toml: p.profile.to_toml_string(),
+    };
+    let path = here.join(checkpoint::FILE);
+    // A checkpoint of another point or profile (copied in by hand) is not continued: the
+    // point starts afresh and its first checkpoint replaces the file.
+    let resumed = match path.exists() {
+        true => {
+            let saved: Payload<PointContext> = checkpoint::read_run(&path, CHECKPOINT_KIND)?;
+            (saved.context == context).then_some((saved.cell, saved.state))
+        }
+        false => None,
+    };
+    let (mut cell, mut state) = match resumed {
+        Some(saved) => saved,
+        None => {
+            let cell = ShearCell::new(&p.profile.cell_spec())?;
+            let state = RunState::new(&cell, &settings);
+            (cell, state)
+        }
+    };
+    let mut checkpoints = Checkpointer::new(
+        path.clone(),
+        CHECKPOINT_KIND,
+        (&p.profile.checkpoint).into(),
+    );
     // The profile's count is the cell's, platforms included.
     let particles = p.profile.cell.particles;
-    let (summary, samples) = run_in(threads, particles, || {
-        run_to_steady(&mut cell, &settings, |s, _| on_strain(s.strain))
-    })?;
+    let ran = run_in(threads, particles, || {
+        run_from(
+            &mut cell,
+            &settings,
+            &mut state,
+            |c, s| checkpoints.after_step(&context, c, s),
+            obs,
+        )
+    });
+    let summary = match ran {
+        // Continued, the checkpoint would run into the same instability: it goes.
+        Err(e @ Error::Unstable(_)) => {
+            checkpoint::remove(&path)?;
+            return Err(e);
+        }
+        other => other?,
+    };
     results.write("summary.json", pretty(&summary)?.as_bytes())?;
     if p.profile.output.timeseries {
-        results.write("timeseries.csv", timeseries_csv(&samples).as_bytes())?;
+        results.write("timeseries.csv", timeseries_csv(&state.samples).as_bytes())?;
     }
     results.write("profile.toml", p.profile.to_toml_string().as_bytes())?;
+    if summary.stop_reason == "interrupted" {
+        // The set stays without its manifest: incomplete, to be continued.
+        return Ok(Outcome::Interrupted {
+            strain: summary.strain,
+        });
+    }
     results.write(POINT_FILE, pretty(&PlanPoint::of(p))?.as_bytes())?;
     results.finish()?;
-    Ok(summary)
+    // A finished point needs no checkpoint (killed before this line, the point is
+    // complete: its manifest is written).
+    checkpoint::remove(&path)?;
+    Ok(Outcome::Ran(Box::new(summary)))
+}
+
+/// Tells a closure the progress of one point (for [`run_all`]).
+struct PointProgress<'a, F> {
+    point: &'a Point,
+    on_progress: &'a F,
+}
+
+impl<F: Fn(&Point, &Progress)> RunObserver for PointProgress<'_, F> {
+    fn progress(&mut self, p: &Progress) {
+        (self.on_progress)(self.point, p)
+    }
+    fn sample(&mut self, _: &Sample, p: &Progress) {
+        (self.on_progress)(self.point, p)
+    }
 }
 
 fn pretty<T: Serialize>(v: &T) -> Result<String> {
@@ -304,13 +405,17 @@ fn pretty<T: Serialize>(v: &T) -> Result<String> {
 
 /// Run every point of `sweep` not yet finished in `dir`, `jobs` at a time, each on one
 /// thread (the points are independent; a 912-particle cell runs fastest on one thread).
-/// `on_done` is called as each point ends (from the thread that ran it). Returns each
-/// point's outcome, in point order; one point's failure does not stop the others.
+/// `on_progress` sees each running point's progress, `on_done` each point as it ends
+/// (both from the thread that runs it). Returns each point's outcome, in point order; one
+/// point's failure does not stop the others. Once a stop is asked for
+/// ([`checkpoint::request_stop`]) the running points checkpoint and stop, and the points
+/// not yet started are [`Outcome::NotStarted`].
 pub fn run_all(
     plan: &Plan,
     sweep: &Sweep,
     dir: &Path,
     jobs: usize,
+    on_progress: impl Fn(&Point, &Progress) + Sync,
     on_done: impl Fn(&Point, &Result<Outcome>) + Sync,
 ) -> Vec<Result<Outcome>> {
     // Plain threads taking the next point, not a rayon pool: each point installs its own
@@ -326,8 +431,18 @@ pub fn run_all(
                 if k >= n {
                     break;
                 }
-                let r = run_point(plan, sweep, k, dir, Some(1), |_| {});
-                on_done(&sweep.points[k], &r);
+                let point = &sweep.points[k];
+                let r = match checkpoint::stop_requested() {
+                    true => Ok(Outcome::NotStarted),
+                    false => {
+                        let mut obs = PointProgress {
+                            point,
+                            on_progress: &on_progress,
+                        };
+                        run_point(plan, sweep, k, dir, Some(1), &mut obs)
+                    }
+                };
+                on_done(point, &r);
                 outcomes.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(r);
             });
         }
