@@ -780,3 +780,68 @@ fn regressions() {
         assert!(o.stderr.contains("invalid particles.d_m = "), "{o}");
     }
 }
+
+/// Holes found by hand: `drive.shear_velocity_m_per_s=9.2e18` ran on (to a measurement
+/// sphere with no particle in it), and `--threads 0`, `--jobs 0` and a `--progress-every`
+/// of NaN, −1 or inf were refused only after the profile was loaded, the cell built and the
+/// output folder made. Each is refused with exit 2, its message naming the key or flag,
+/// the value and what is allowed, and no output folder is made.
+#[test]
+fn refused_before_the_run_by_name() {
+    let profile = format!("{SEED_DENSE}{TINY}");
+    let swept = format!("{profile}\n[sweep]\n\"drive.sigma_n_pa\" = [950.0]\n");
+    let run = |extra: &[&str]| -> Vec<String> {
+        ["run", "profile.toml", "--out", "@OUT"]
+            .iter()
+            .chain(extra)
+            .map(|s| s.to_string())
+            .collect()
+    };
+    let sweep = |extra: &[&str]| -> Vec<String> {
+        ["sweep", "profile.toml", "--out", "@OUT"]
+            .iter()
+            .chain(extra)
+            .map(|s| s.to_string())
+            .collect()
+    };
+    // (arguments, what the message must hold)
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            run(&["--set", "drive.shear_velocity_m_per_s=9.2e18"]),
+            vec!["drive.shear_velocity_m_per_s = 9.2e18", "a speed <= ", "Hertz"],
+        ),
+        (
+            run(&["--set", "time.impact_speed_m_per_s=1e4"]),
+            vec!["time.impact_speed_m_per_s = 10000", "a speed <= "],
+        ),
+        (run(&["--threads", "0"]), vec!["'0'", "--threads", ">= 1"]),
+        (
+            sweep(&["--point", "0", "--threads", "0"]),
+            vec!["'0'", "--threads", ">= 1"],
+        ),
+        (sweep(&["--jobs", "0"]), vec!["'0'", "--jobs", ">= 1"]),
+        (
+            run(&["--progress-every", "nan"]),
+            vec!["'nan'", "--progress-every", "finite", ">= 0"],
+        ),
+        (
+            run(&["--progress-every", "-1"]),
+            vec!["'-1'", "--progress-every", ">= 0"],
+        ),
+        (
+            sweep(&["--progress-every", "inf"]),
+            vec!["'inf'", "--progress-every", "finite"],
+        ),
+    ];
+    for (args, words) in cases {
+        let case = Case::new(if args[0] == "sweep" { &swept } else { &profile });
+        let before = listing(case.root.path());
+        let o = bagnold(&case, &args).unwrap();
+        check(&case, &before, &o).unwrap();
+        assert_eq!(o.code, Some(2), "{o}");
+        for w in words {
+            assert!(o.stderr.contains(w), "`{w}` missing: {o}");
+        }
+        assert!(!case.cwd.join("out").exists(), "an output folder was made: {o}");
+    }
+}

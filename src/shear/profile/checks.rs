@@ -117,6 +117,37 @@ impl Profile {
         for (key, v, bound, noun, unit) in rows {
             range(key, v, bound, noun, unit)?;
         }
+        // Too fast for Hertz contact: a head-on impact of two equal spheres at speed v
+        // overlaps by δ/R = ((5√2π/8) ρ v² / E*)^(2/5) (δmax = (15 m* v² / (16 E* √R*))^(2/5),
+        // `engine::contact::hertz_max_overlap`, with m* = (2/3)πR³ρ, R* = R/2,
+        // E* = E / (2(1 − ν²))), whatever R. At δ/R = 1/2, the largest
+        // time.max_overlap_ratio allowed, paper Eq. 1a is far outside its small-overlap
+        // validity and the first impacts end the run as unstable (V = 9.2e18 m/s ran on,
+        // its time step 1e-9 of the intended one, to a sphere with no particle in it). For
+        // the paper's polystyrene that is 326.8 m/s, above its fastest cell (204 m/s).
+        let e_star = m.young_pa / (2.0 * (1.0 - m.poisson * m.poisson));
+        let ratio = 0.5f64;
+        let v_max =
+            (ratio.powf(2.5) * 8.0 * e_star / (5.0 * 2f64.sqrt() * std::f64::consts::PI * m.density_kg_m3))
+                .sqrt();
+        let too_fast = |key: &str, v: f64| {
+            check(
+                v <= v_max,
+                key,
+                show(v),
+                &format!(
+                    "a speed <= {} m/s for this material: faster, a head-on impact of two \
+                     particles overlaps them by more than half their radius (the largest \
+                     time.max_overlap_ratio), far beyond the small overlaps Hertz contact \
+                     (paper Eq. 1a) holds for; the limit is 0.252 √(E*/ρ), E* = \
+                     material.young_pa / (2 (1 − material.poisson²))",
+                    // Rounded down: the value shown is allowed.
+                    show((v_max * 10.0).floor() / 10.0)
+                ),
+            )
+        };
+        too_fast("drive.shear_velocity_m_per_s", d.shear_velocity_m_per_s)?;
+        too_fast("time.impact_speed_m_per_s", t.impact_speed_m_per_s)?;
         // An explicit impact speed sets the time step as V does (0 means V).
         let imp = t.impact_speed_m_per_s;
         check(

@@ -323,6 +323,10 @@ fn each_range_check_names_key_and_value() {
         ("cell.initial_solid_fraction=0", "cell.initial_solid_fraction", "0"),
         ("drive.sigma_n_pa=-5", "drive.sigma_n_pa", "-5"),
         ("drive.shear_velocity_m_per_s=0", "drive.shear_velocity_m_per_s", "0"),
+        // Above 0.252 √(E*/ρ) = 326.8 m/s for polystyrene (checks.rs).
+        ("drive.shear_velocity_m_per_s=9.2e18", "drive.shear_velocity_m_per_s", "9.2e18"),
+        ("drive.shear_velocity_m_per_s=327", "drive.shear_velocity_m_per_s", "327"),
+        ("time.impact_speed_m_per_s=327", "time.impact_speed_m_per_s", "327"),
         ("drive.servo_max_speed_ratio=1.5", "drive.servo_max_speed_ratio", "1.5"),
         ("drive.servo_max_speed_ratio=0", "drive.servo_max_speed_ratio", "0"),
         ("time.steps_per_contact=4.9", "time.steps_per_contact", "4.9"),
@@ -357,6 +361,11 @@ fn each_range_check_names_key_and_value() {
             msg.starts_with(&format!("invalid {key} = {value}: allowed ")),
             "{set}: {msg}"
         );
+    }
+    // The speed bound lets the paper's fastest cell through (204 m/s at 75 kPa) and stops
+    // just above 0.252 √(E*/ρ) = 326.84 m/s for polystyrene.
+    for v in ["204", "326.8"] {
+        with(&[&format!("drive.shear_velocity_m_per_s={v}")]).expect(v);
     }
     let msg = message(with(&["drive.sigma_n_pa=-5"]));
     assert_eq!(
