@@ -25,7 +25,13 @@
 //!   byte for byte;
 //! - (d) a paper plan stopped while its points run, then run again on the same
 //!   checkpoint folder, skips the points complete and continues the others, to the same
-//!   results as a plan never stopped.
+//!   results as a plan never stopped;
+//! - (f) a `bagnold target` search of two trials (about 32 000 steps each) killed in its
+//!   first trial (after step 20 001) and in its second (after 45 000), each time
+//!   continued with `bagnold target --resume`, ends with the `target.json` of a search
+//!   never interrupted, byte for byte but for the summary's two wall-clock fields; the
+//!   last session is set to die after step 30 000, which a search continued from its
+//!   step-40 000 checkpoint never passes (one restarted afresh would).
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -557,4 +563,64 @@ mod paper_resume {
         assert_eq!(third.results.len(), 1);
         assert_ne!(by_id(&third)[0], by_id(&want)[1], "the root's old result");
     }
+}
+
+#[test]
+fn a_killed_target_search_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let search = |out: &Path, extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "target",
+            PROFILE,
+            "--void-ratio",
+            "0.5",
+            "--max-trials",
+            "2",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.push(out.display().to_string());
+        for s in small(1.0).iter().map(String::as_str).chain(extra.iter().copied()) {
+            a.push("--set".into());
+            a.push(s.into());
+        }
+        a
+    };
+    // target.json without the summary's wall-clock lines.
+    let result = |dir: &Path| -> String {
+        std::fs::read_to_string(dir.join("target.json"))
+            .unwrap()
+            .lines()
+            .filter(|l| {
+                let l = l.trim_start();
+                !(l.starts_with("\"wall_s\"") || l.starts_with("\"particle_steps_per_s\""))
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let want = tmp.path().join("ref");
+    // Not converged in two trials (e = 0.5 is out of reach): exit 4, the result written.
+    finished(&bagnold(&search(&want, &[]), &[]));
+    let dir = tmp.path().join("killed");
+    let at = |n: u64| [("BAGNOLD_TEST_ABORT_AT_STEP", n.to_string())];
+    let o = bagnold(&search(&dir, &["checkpoint.every_steps=5000"]), &at(20_001));
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    assert_eq!(files(&dir), ["checkpoint.bagnold"]);
+    // A new search into that folder is refused (the checkpoint would be lost), by name.
+    let o = bagnold(&search(&dir, &[]), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("target --resume"), "{}", stderr(&o));
+    let again = |env: &[(&str, String)]| {
+        bagnold(
+            &["target".into(), "--resume".into(), dir.display().to_string()],
+            env,
+        )
+    };
+    let o = again(&at(45_000));
+    assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
+    finished(&again(&at(30_000)));
+    assert_eq!(result(&dir), result(&want));
+    assert_eq!(files(&dir), ["manifest.json", "target.json"]);
 }

@@ -1,11 +1,17 @@
-//! `bagnold target PROFILE --void-ratio E`: find the shear velocity that gives e.
+//! `bagnold target PROFILE --void-ratio E`: find the shear velocity that gives e; and
+//! `bagnold target --resume DIR`, the search whose checkpoint is in DIR, continued.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use bagnold::io::ResultSet;
 use bagnold::scene::shear_cell::ShearCell;
-use bagnold::shear::snapshot::Snapshots;
-use bagnold::shear::target::{target_observed, TargetSettings};
+use bagnold::shear::checkpoint::{self, Checkpointer};
+use bagnold::shear::observe::RunObserver;
+use bagnold::shear::profile::Profile;
+use bagnold::shear::run::{RunSettings, RunState};
+use bagnold::shear::snapshot::{Series, Snapshots};
+use bagnold::shear::target::{target_from, Search, TargetSettings, Trial, TrialState};
 use bagnold::shear::threads::run_in;
 
 use super::progress::{ProgressArgs, Reporter};
@@ -13,10 +19,11 @@ use super::progress::{ProgressArgs, Reporter};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The run profile (TOML); its shear velocity is the first trial.
-    profile: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    profile: Option<PathBuf>,
     /// Target void ratio.
-    #[arg(long, allow_negative_numbers = true)]
-    void_ratio: f64,
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "resume")]
+    void_ratio: Option<f64>,
     /// Accept |e − target| up to this.
     #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
     tolerance: f64,
@@ -33,41 +40,106 @@ pub struct Args {
     /// run executes in a pool of this size.
     #[arg(long, value_parser = super::thread_count)]
     threads: Option<usize>,
+    /// Continue the search whose output folder is DIR from its checkpoint
+    /// (DIR/checkpoint.bagnold), with the profile and the target stored in it; the result
+    /// is that of a search never interrupted.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["profile", "out", "set", "void_ratio"])]
+    resume: Option<PathBuf>,
     #[command(flatten)]
     progress: ProgressArgs,
 }
 
-pub fn run(a: Args) -> bagnold::Result<()> {
-    use bagnold::shear::profile::{folder_name, load};
-    let profile = load(&a.profile, &a.set)?;
-    if a.max_trials == 0 {
-        return Err(bagnold::Error::invalid("--max-trials", 0, ">= 1"));
+/// The checkpoint's payload kind for a `bagnold target`.
+const KIND: &str = "target";
+
+/// What a search's checkpoint holds besides the cell and the trial's run state.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Fixed {
+    name: String,
+    /// The resolved profile, as `bagnold run` writes `profile.toml`.
+    profile_toml: String,
+    void_ratio: f64,
+    tolerance: f64,
+    max_trials: usize,
+}
+
+/// The context as written: the fixed part, the search so far, the trial's run rules and
+/// the snapshot series.
+type ContextRef<'a> = (&'a Fixed, &'a Search, &'a RunSettings, Option<&'a Series>);
+/// The context as read back.
+type Context = (Fixed, Search, RunSettings, Option<Series>);
+
+/// Where a search starts: its fixed part, folder, cell, the search so far and the trial
+/// under way, and the snapshot series so far (a resumed search's).
+struct Start {
+    fixed: Fixed,
+    out: PathBuf,
+    cell: ShearCell,
+    search: Search,
+    trial: Option<TrialState>,
+    series: Option<Series>,
+}
+
+/// Snapshots written from the run's observer, their state read by the checkpoint hook:
+/// behind a lock that the two take in turn.
+struct Shots<'r, 'a>(&'r Mutex<Option<Snapshots<'a>>>);
+
+impl RunObserver for Shots<'_, '_> {
+    fn after_step(&mut self, cell: &ShearCell) -> bagnold::Result<()> {
+        match self.0.lock().unwrap_or_else(|e| e.into_inner()).as_mut() {
+            Some(s) => s.after_step(cell),
+            None => Ok(()),
+        }
     }
-    let name = profile.name.clone().unwrap_or_else(|| "run".into());
-    let out = a
-        .out
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-target", folder_name(&name))));
+}
+
+pub fn run(a: Args) -> bagnold::Result<()> {
+    let start = match &a.resume {
+        Some(dir) => resumed(dir)?,
+        None => fresh(&a)?,
+    };
+    let Start {
+        fixed,
+        out,
+        mut cell,
+        mut search,
+        trial,
+        series,
+    } = start;
+    let profile = bagnold::shear::profile::parse(&fixed.profile_toml, &[])?;
+    let name = fixed.name.clone();
     let reporter = Reporter::new(&name, &a.progress, profile.output.progress)?;
     let mut results = ResultSet::open(&out)?;
-    let mut cell = ShearCell::new(&profile.cell_spec())?;
+    // Withdraw an old manifest and a killed writer's temporaries before the first
+    // checkpoint lands in the folder.
+    results.start()?;
     let t = TargetSettings {
-        void_ratio: a.void_ratio,
-        tolerance: a.tolerance,
-        max_trials: a.max_trials,
+        void_ratio: fixed.void_ratio,
+        tolerance: fixed.tolerance,
+        max_trials: fixed.max_trials,
         retrial: None,
     };
     super::warn_threads(a.threads);
     let particles = cell.sim().particles().len();
-    let max_trials = a.max_trials;
-    reporter.set_prefix(format!("{name} trial 1/{max_trials}"));
-    let mut done = 0;
-    // Snapshots (the profile's output.snapshots_every_*) run through every trial.
-    let mut snaps = match profile.snapshots() {
-        Some(every) => Some(Snapshots::start(&mut results, every, &cell)?),
-        None => None,
-    };
-    let r = run_in(a.threads, particles, || {
-        let on_trial = |tr: &bagnold::shear::target::Trial| {
+    let max_trials = fixed.max_trials;
+    let mut done = search.trials.len();
+    reporter.set_prefix(format!("{name} trial {}/{max_trials}", done + 1));
+    // Snapshots (the profile's output.snapshots_every_*) run through every trial; a
+    // resumed search goes on with the series its checkpoint holds.
+    let snaps = Mutex::new(match (series, profile.snapshots()) {
+        (Some(series), _) => Some(Snapshots::resume(&mut results, series)?),
+        (None, Some(every)) => Some(Snapshots::start(&mut results, every, &cell)?),
+        (None, None) => None,
+    });
+    let mut checkpoints = Checkpointer::new(
+        out.join(checkpoint::FILE),
+        KIND,
+        (&profile.checkpoint).into(),
+    );
+    let watch = checkpoint::watch();
+    let run = profile.run_settings();
+    let found = run_in(a.threads, particles, || {
+        let on_trial = |tr: &Trial| {
             done += 1;
             super::at(format!(
                 "{name}: after the trial at V = {:.4} m/s (e = {:.4})",
@@ -83,19 +155,55 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             ));
             reporter.set_prefix(format!("{name} trial {}/{max_trials}", done + 1));
         };
-        let run = profile.run_settings();
-        match snaps.as_mut() {
-            Some(snaps) => target_observed(&mut cell, &run, &t, on_trial, &mut (&reporter, snaps)),
-            None => target_observed(&mut cell, &run, &t, on_trial, &mut &reporter),
-        }
-    })?;
+        let hook = |c: &ShearCell, s: &Search, ts: &RunSettings, st: &mut RunState| {
+            let guard = snaps.lock().unwrap_or_else(|e| e.into_inner());
+            let context: ContextRef = (&fixed, s, ts, guard.as_ref().map(Snapshots::state));
+            checkpoints.after_step(&context, c, st)
+        };
+        let mut obs = (&reporter, Shots(&snaps));
+        target_from(
+            &mut cell,
+            &run,
+            &t,
+            &mut search,
+            trial,
+            hook,
+            on_trial,
+            &mut obs,
+        )
+    });
+    drop(watch);
     reporter.finish();
+    let found = match found {
+        // Resumed, the checkpoint would run into the same instability: it goes, so that
+        // the folder does not block a new search.
+        Err(e @ bagnold::Error::Unstable(_)) => {
+            checkpoint::remove(checkpoints.path())?;
+            return Err(e);
+        }
+        other => other?,
+    };
+    let snaps = snaps.into_inner().unwrap_or_else(|e| e.into_inner());
+    let Some(r) = found else {
+        // The series stops at its last due snapshot (the checkpoint's); no target.json,
+        // no manifest: the folder is incomplete, to be continued.
+        return Err(bagnold::Error::Interrupted(format!(
+            "{}; checkpoint {} written, no target.json (incomplete); continue with `bagnold \
+             target --resume {}`",
+            super::place(),
+            checkpoints.path().display(),
+            out.display()
+        )));
+    };
     if let Some(snaps) = snaps {
         snaps.finish(&cell)?;
     }
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
     results.write("target.json", json.as_bytes())?;
     results.finish()?;
+    // A finished search needs no checkpoint (killed before this line, a resume finishes
+    // again from it, to the same result).
+    checkpoint::remove(checkpoints.path())?;
     println!(
         "{}: V = {:.4} m/s gives e = {:.4} (target {} ± {}) after {} trials -> {}",
         if r.converged {
@@ -120,4 +228,78 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         )));
     }
     Ok(())
+}
+
+/// A new search: refused if its folder holds an unfinished search's checkpoint.
+fn fresh(a: &Args) -> bagnold::Result<Start> {
+    use bagnold::shear::profile::{folder_name, load};
+    let path = a
+        .profile
+        .as_ref()
+        .expect("clap requires PROFILE without --resume");
+    let profile: Profile = load(path, &a.set)?;
+    if a.max_trials == 0 {
+        return Err(bagnold::Error::invalid("--max-trials", 0, ">= 1"));
+    }
+    let void_ratio = a
+        .void_ratio
+        .expect("clap requires --void-ratio without --resume");
+    let name = profile.name.clone().unwrap_or_else(|| "run".into());
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-target", folder_name(&name))));
+    let ckpt = out.join(checkpoint::FILE);
+    if ckpt.exists() {
+        return Err(bagnold::Error::Config(format!(
+            "{} holds the checkpoint of an unfinished search ({}): continue it with `bagnold \
+             target --resume {}`, or remove the file to start afresh",
+            out.display(),
+            ckpt.display(),
+            out.display()
+        )));
+    }
+    let cell = ShearCell::new(&profile.cell_spec())?;
+    Ok(Start {
+        fixed: Fixed {
+            name,
+            profile_toml: profile.to_toml_string(),
+            void_ratio,
+            tolerance: a.tolerance,
+            max_trials: a.max_trials,
+        },
+        out,
+        cell,
+        search: Search::default(),
+        trial: None,
+        series: None,
+    })
+}
+
+/// The search whose checkpoint is in `dir`, as it was when the checkpoint was written.
+fn resumed(dir: &Path) -> bagnold::Result<Start> {
+    let path = dir.join(checkpoint::FILE);
+    if !path.exists() {
+        let done = dir.join(bagnold::io::MANIFEST).exists();
+        return Err(bagnold::Error::Io(format!(
+            "--resume {}: no checkpoint {} to continue from{}",
+            dir.display(),
+            path.display(),
+            if done {
+                " (the search there is complete: its manifest.json is written)"
+            } else {
+                ""
+            }
+        )));
+    }
+    let p: checkpoint::Payload<Context> = checkpoint::read_run(&path, KIND)?;
+    let (fixed, search, settings, series) = p.context;
+    Ok(Start {
+        fixed,
+        out: dir.to_path_buf(),
+        cell: p.cell,
+        search,
+        trial: Some((settings, p.state)),
+        series,
+    })
 }
