@@ -12,6 +12,13 @@
 //!   forces, torques, radii, masses, kinds and ids of [`Particles`] as `&[f64]` (and
 //!   bytes via [`Particles::column_bytes`]);
 //! - **measurements** of the measurement sphere ([`ShearCell::measure`], a [`Sample`]);
+//! - **long runs**: a run's whole state is the cell and a [`RunState`];
+//!   [`RunState::save`] writes both as a checkpoint and [`RunState::load`] reads them back,
+//!   and [`run_from`] continues the run, bit for bit as one never stopped; its hook after
+//!   each step can stop the run ([`Control::Stop`], e.g. to save it), and a
+//!   [`RunObserver`] sees the cell after every step and a [`Progress`] (strain, speed, e
+//!   and γ̇ with their errors, the expected stop and an ETA) every
+//!   [`PROGRESS_EVERY_STEPS`] steps and each sample ([`run_observed`]);
 //! - **changes between steps**: σn and V ([`ShearCell::set_sigma_n`],
 //!   [`ShearCell::set_shear_velocity`]), particles added or removed with the neighbour
 //!   list and the contact history kept right ([`Simulation::add_particles`],
@@ -64,7 +71,10 @@ pub use engine::store::{Kind, ParticleInit, Particles, Vec3Cols};
 pub use error::{exit, Error, Result};
 pub use measure::{MeasurementSphere, Sample, Snapshot, SpherePlacement};
 pub use scene::shear_cell::{ShearCell, ShearCellSpec};
-pub use shear::run::{run_to_steady, Progress, RunSettings, Summary};
+pub use shear::observe::{ExpectedStop, Progress, RunObserver, PROGRESS_EVERY_STEPS};
+pub use shear::run::{
+    run_from, run_observed, run_to_steady, Control, RunSettings, RunState, Summary,
+};
 
 /// TOML run profiles of the shear cell: [`load`](profile::load) a file or
 /// [`parse`](profile::parse) a string (with `key.path=value` overrides), then

@@ -17,14 +17,22 @@
 //! - a measurement between steps (the last pass recomputed with its contacts recorded)
 //!   leaves the run bitwise as it was;
 //! - pinned columns (for views a foreign runtime holds) keep their addresses through
-//!   rebuilds and give the same run, bitwise.
+//!   rebuilds and give the same run, bitwise;
+//! - a run stopped by its hook, saved with `RunState::save`, loaded with `RunState::load`
+//!   and continued with `run_from` ends with the summary and samples of a run never
+//!   stopped, bitwise (but for the summary's wall-clock fields), its observer seeing the
+//!   progress go on from where it was; a damaged checkpoint is refused by name. (A 60-
+//!   particle cell to strain 0.6, about 20 000 steps: a fraction of a second.)
 //!
 //! Scenes: the seed cell (912 particles) after 300 steps, so that the flow touches and
 //! moves; each test takes well under a second in release.
 
 mod common;
 
-use bagnold::{Domain, Kind, ParticleInit, Particles, ShearCell, ShearCellSpec, Simulation};
+use bagnold::{
+    run_from, Control, Domain, Kind, ParticleInit, Particles, Progress, RunObserver, RunState,
+    ShearCell, ShearCellSpec, Simulation, Summary,
+};
 
 /// Relative agreement of a kept history after a mid-run removal with the last pass's: the
 /// stored force changes by ks·vt·dt a step, a few per cent of itself (50 steps a contact);
@@ -240,4 +248,74 @@ fn pinned_columns_keep_their_addresses_and_the_run() {
     }
     assert_eq!(addr(&b), before);
     assert_eq!(common::state_hash(&a), common::state_hash(&b));
+}
+
+/// The summary as JSON with its wall-clock fields zeroed (they are the run's clock).
+fn without_clock(s: &Summary) -> String {
+    let mut s = s.clone();
+    s.wall_s = 0.0;
+    s.particle_steps_per_s = 0.0;
+    serde_json::to_string(&s).unwrap()
+}
+
+/// Records the steps of the progress reports it sees.
+struct Steps(Vec<u64>);
+
+impl RunObserver for Steps {
+    fn progress(&mut self, p: &Progress) {
+        self.0.push(p.steps);
+    }
+}
+
+#[test]
+fn a_saved_run_loads_and_continues_bitwise() {
+    let profile = bagnold::profile::parse(
+        "[particles]\nd_m = 0.04\n[drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 2.6\n\
+         [cell]\nlx_d = 3.0\nly_d = 3.0\nheight_d = 4.0\nparticles = 60\n\
+         [measure]\nmin_strain = 0.2\nmax_strain = 0.6\n",
+        &[],
+    )
+    .unwrap();
+    let settings = profile.run_settings();
+    let go_on = |_: &ShearCell, _: &mut RunState| Ok(Control::Continue);
+
+    let mut cell = ShearCell::from_profile(&profile).unwrap();
+    let mut state = RunState::new(&cell, &settings);
+    let mut seen = Steps(Vec::new());
+    let want = run_from(&mut cell, &settings, &mut state, go_on, &mut seen).unwrap();
+    let want_samples = state.samples.clone();
+    assert!(want.steps > 10_000, "{} steps", want.steps);
+
+    let mut cell = ShearCell::from_profile(&profile).unwrap();
+    let mut state = RunState::new(&cell, &settings);
+    let stop_at = |c: &ShearCell, _: &mut RunState| {
+        Ok(match c.sim().steps() >= 7_777 {
+            true => Control::Stop,
+            false => Control::Continue,
+        })
+    };
+    let mut before = Steps(Vec::new());
+    let stopped = run_from(&mut cell, &settings, &mut state, stop_at, &mut before).unwrap();
+    assert_eq!(stopped.stop_reason, "interrupted");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.ckpt");
+    state.save(&cell, &path).unwrap();
+    drop((cell, state));
+
+    let (mut cell, mut state) = RunState::load(&path).unwrap();
+    assert_eq!(cell.sim().steps(), 7_777);
+    let mut after = Steps(Vec::new());
+    let got = run_from(&mut cell, &settings, &mut state, go_on, &mut after).unwrap();
+    assert_eq!(without_clock(&got), without_clock(&want));
+    // Debug prints each f64 in its shortest round-trip form: equal text, equal bits.
+    assert_eq!(format!("{:?}", state.samples), format!("{want_samples:?}"));
+    // The progress goes on where it was: the two sessions report the steps one run does.
+    assert_eq!([before.0, after.0].concat(), seen.0);
+
+    let mut bytes = std::fs::read(&path).unwrap();
+    let at = bytes.len() - 9;
+    bytes[at] ^= 1;
+    std::fs::write(&path, &bytes).unwrap();
+    let err = RunState::load(&path).unwrap_err().to_string();
+    assert!(err.contains("run.ckpt") && err.contains("corrupt"), "{err}");
 }

@@ -235,6 +235,30 @@ pub fn read_run<C: DeserializeOwned>(path: &Path, kind: &str) -> Result<Payload<
     read(path, kind)
 }
 
+/// The payload kind of [`RunState::save`]'s checkpoints (an embedding program's run).
+pub const RUN_STATE: &str = "run-state";
+
+/// Write `cell` and `state` to `path` atomically, as a checkpoint of kind [`RUN_STATE`]
+/// with no context (see [`RunState::save`]).
+pub fn save_run(path: &Path, cell: &ShearCell, state: &mut RunState) -> Result<()> {
+    state.bank_wall_time();
+    let bytes = encode(
+        RUN_STATE,
+        &PayloadRef {
+            context: &(),
+            cell,
+            state,
+        },
+    )?;
+    write_file(path, &bytes)
+}
+
+/// Read a checkpoint written by [`save_run`] (see [`RunState::load`]).
+pub fn load_run(path: &Path) -> Result<(ShearCell, RunState)> {
+    let p: Payload<()> = read_run(path, RUN_STATE)?;
+    Ok((p.cell, p.state))
+}
+
 /// Checkpoint writes by this process so far (for the test hook).
 static WRITES: AtomicUsize = AtomicUsize::new(0);
 

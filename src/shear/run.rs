@@ -219,6 +219,45 @@ impl RunState {
         }
     }
 
+    /// Write the run's whole state, `cell` and this state, to `path` as a checkpoint:
+    /// atomically (a temporary file in the same folder, synced, renamed over the old
+    /// file), with a versioned, CRC-checked header. [`RunState::load`] reads it back, and
+    /// [`run_from`] continues it to the results, bit for bit, of a run never stopped
+    /// (the two wall-clock fields of the [`Summary`] aside). The cell is stored whole,
+    /// neighbour list and contact history included; an observer's state is not.
+    ///
+    /// ```no_run
+    /// use bagnold::{run_from, Control, RunState, ShearCell};
+    /// # fn main() -> bagnold::Result<()> {
+    /// # let profile = bagnold::profile::parse("[particles]\nd_m = 0.04\n[drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 3.0\n", &[])?;
+    /// let settings = profile.run_settings();
+    /// let mut cell = ShearCell::from_profile(&profile)?;
+    /// let mut state = RunState::new(&cell, &settings);
+    /// // Run 10 000 steps, then save and stop.
+    /// let stop_at = |c: &ShearCell, _: &mut RunState| {
+    ///     Ok(if c.sim().steps() >= 10_000 { Control::Stop } else { Control::Continue })
+    /// };
+    /// run_from(&mut cell, &settings, &mut state, stop_at, &mut ())?;
+    /// state.save(&cell, "run.ckpt".as_ref())?;
+    /// // Later, in another process: load and continue to the steady answer.
+    /// let (mut cell, mut state) = RunState::load("run.ckpt".as_ref())?;
+    /// let go_on = |_: &ShearCell, _: &mut RunState| Ok(Control::Continue);
+    /// let summary = run_from(&mut cell, &settings, &mut state, go_on, &mut ())?;
+    /// println!("e = {}", summary.void_ratio);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn save(&mut self, cell: &ShearCell, path: &std::path::Path) -> Result<()> {
+        crate::shear::checkpoint::save_run(path, cell, self)
+    }
+
+    /// Read a checkpoint written by [`RunState::save`]: the cell and the run's state as
+    /// they were. A truncated, corrupt or foreign file (another format or bagnold
+    /// version) is refused with an error naming it.
+    pub fn load(path: &std::path::Path) -> Result<(ShearCell, RunState)> {
+        crate::shear::checkpoint::load_run(path)
+    }
+
     /// Wall time of the run so far, over all its sessions (s).
     pub fn wall_s(&self) -> f64 {
         self.wall_s_before + self.session.map_or(0.0, |t| t.elapsed().as_secs_f64())
