@@ -3,6 +3,11 @@
 //! (with their errors once the window has them) and an ETA; `--quiet` (or the profile's
 //! `output.progress = false`) writes none; a bad `--progress-every` is refused by name.
 //!
+//! `bagnold sweep` (all points) writes `sweep: ` lines with the points done of the total,
+//! the share, particle-steps/s, an ETA and the running point's strain; `--point K` writes
+//! `bagnold run`'s lines under `sweep point K`; `--quiet` silences both, and the result
+//! lines stay on stdout.
+//!
 //! Contract: with `--progress-every 0` a line at every report (every 100 steps and every
 //! sample, so at least steps/100 lines); with the default 10 s, a run of under 10 s writes
 //! exactly one (the first report); stdout holds only the result line. A 300-particle
@@ -144,5 +149,70 @@ fn target_reports_each_trial_and_a_bad_interval_is_refused() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("--progress-every"), "{bad}: {err}");
         assert!(!dir.path().join("manifest.json").exists());
+    }
+}
+
+/// A two-point sweep of a 120-particle cell to strain 0.35 (about 0.1 s a point).
+const SWEEP: &str = "name = \"tiny\"\n[particles]\nd_m = 0.04\n[cell]\nlx_d = 4.0\nly_d = 4.0\n\
+                     height_d = 5.0\nparticles = 120\n[drive]\nsigma_n_pa = 950.0\n\
+                     shear_velocity_m_per_s = 2.6\n[measure]\nmin_strain = 0.1\nmax_strain = 0.35\n\
+                     [sweep]\n\"drive.sigma_n_pa\" = [950.0, 2000.0]\n";
+
+fn sweep(extra: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    let profile = dir.path().join("sweep.toml");
+    std::fs::write(&profile, SWEEP).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .arg("sweep")
+        .arg(&profile)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_sweep_reports_points_speed_and_eta() {
+    let o = sweep(&["--jobs", "1", "--progress-every", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let l = lines(&o, "sweep: ");
+    assert!(l.len() >= 10, "{err}");
+    for field in ["/2 points done, ", " %, ", "particle-steps/s, ", "ETA "] {
+        assert!(l.iter().all(|l| l.contains(field)), "`{field}` missing: {l:?}");
+    }
+    assert!(
+        l.iter()
+            .any(|l| l.contains("1/2 points done") && l.contains("running: point 1 strain ")),
+        "{l:?}"
+    );
+    // A speed while a point runs, and an ETA once the share done says something.
+    let speed = |l: &str| -> Option<f64> {
+        let head = l.split(" particle-steps/s").next()?;
+        head.rsplit(' ').next()?.parse().ok()
+    };
+    assert!(
+        l.iter()
+            .any(|l| speed(l).is_some_and(|v| v > 0.0) && l.contains("ETA ~")),
+        "{l:?}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("[1/2] point 0 ") && stdout.contains("[2/2] point 1 "), "{stdout}");
+
+    let o = sweep(&["--point", "1", "--progress-every", "0"]);
+    assert_eq!(o.status.code(), Some(0));
+    let l = lines(&o, "sweep point 1: strain ");
+    assert!(
+        !l.is_empty() && l.iter().all(|l| l.contains("particle-steps/s") && l.contains("ETA")),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+
+    for point in [&[][..], &["--point", "0"]] {
+        let o = sweep(&[point, &["--quiet", "--progress-every", "0"]].concat());
+        assert_eq!(o.status.code(), Some(0));
+        assert_eq!(String::from_utf8_lossy(&o.stderr), "", "{point:?}");
+        assert!(String::from_utf8_lossy(&o.stdout).contains("point 0 ("));
     }
 }
