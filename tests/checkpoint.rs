@@ -582,7 +582,11 @@ fn a_killed_target_search_resumes_to_the_same_result() {
         .map(|s| s.to_string())
         .collect();
         a.push(out.display().to_string());
-        for s in small(1.0).iter().map(String::as_str).chain(extra.iter().copied()) {
+        for s in small(1.0)
+            .iter()
+            .map(String::as_str)
+            .chain(extra.iter().copied())
+        {
             a.push("--set".into());
             a.push(s.into());
         }
@@ -614,7 +618,11 @@ fn a_killed_target_search_resumes_to_the_same_result() {
     assert!(stderr(&o).contains("target --resume"), "{}", stderr(&o));
     let again = |env: &[(&str, String)]| {
         bagnold(
-            &["target".into(), "--resume".into(), dir.display().to_string()],
+            &[
+                "target".into(),
+                "--resume".into(),
+                dir.display().to_string(),
+            ],
             env,
         )
     };

@@ -808,7 +808,11 @@ fn refused_before_the_run_by_name() {
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (
             run(&["--set", "drive.shear_velocity_m_per_s=9.2e18"]),
-            vec!["drive.shear_velocity_m_per_s = 9.2e18", "a speed <= ", "Hertz"],
+            vec![
+                "drive.shear_velocity_m_per_s = 9.2e18",
+                "a speed <= ",
+                "Hertz",
+            ],
         ),
         (
             run(&["--set", "time.impact_speed_m_per_s=1e4"]),
@@ -842,6 +846,9 @@ fn refused_before_the_run_by_name() {
         for w in words {
             assert!(o.stderr.contains(w), "`{w}` missing: {o}");
         }
-        assert!(!case.cwd.join("out").exists(), "an output folder was made: {o}");
+        assert!(
+            !case.cwd.join("out").exists(),
+            "an output folder was made: {o}"
+        );
     }
 }

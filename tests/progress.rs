@@ -180,7 +180,10 @@ fn a_sweep_reports_points_speed_and_eta() {
     let l = lines(&o, "sweep: ");
     assert!(l.len() >= 10, "{err}");
     for field in ["/2 points done, ", " %, ", "particle-steps/s, ", "ETA "] {
-        assert!(l.iter().all(|l| l.contains(field)), "`{field}` missing: {l:?}");
+        assert!(
+            l.iter().all(|l| l.contains(field)),
+            "`{field}` missing: {l:?}"
+        );
     }
     assert!(
         l.iter()
@@ -198,13 +201,18 @@ fn a_sweep_reports_points_speed_and_eta() {
         "{l:?}"
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("[1/2] point 0 ") && stdout.contains("[2/2] point 1 "), "{stdout}");
+    assert!(
+        stdout.contains("[1/2] point 0 ") && stdout.contains("[2/2] point 1 "),
+        "{stdout}"
+    );
 
     let o = sweep(&["--point", "1", "--progress-every", "0"]);
     assert_eq!(o.status.code(), Some(0));
     let l = lines(&o, "sweep point 1: strain ");
     assert!(
-        !l.is_empty() && l.iter().all(|l| l.contains("particle-steps/s") && l.contains("ETA")),
+        !l.is_empty()
+            && l.iter()
+                .all(|l| l.contains("particle-steps/s") && l.contains("ETA")),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

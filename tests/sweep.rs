@@ -86,27 +86,32 @@ fn s(p: &Path) -> &str {
 
 /// A point's result files as bytes, `summary.json` without its two wall-clock lines.
 fn point_files(point: &Path) -> Vec<(String, Vec<u8>)> {
-    ["summary.json", "timeseries.csv", "profile.toml", "point.json"]
-        .iter()
-        .map(|name| {
-            let bytes = std::fs::read(point.join(name))
-                .unwrap_or_else(|e| panic!("{}: {e}", point.join(name).display()));
-            let bytes = match *name {
-                "summary.json" => String::from_utf8(bytes)
-                    .unwrap()
-                    .lines()
-                    .filter(|l| {
-                        let l = l.trim_start();
-                        !(l.starts_with("\"wall_s\"") || l.starts_with("\"particle_steps_per_s\""))
-                    })
-                    .collect::<Vec<_>>()
-                    .join("\n")
-                    .into_bytes(),
-                _ => bytes,
-            };
-            (name.to_string(), bytes)
-        })
-        .collect()
+    [
+        "summary.json",
+        "timeseries.csv",
+        "profile.toml",
+        "point.json",
+    ]
+    .iter()
+    .map(|name| {
+        let bytes = std::fs::read(point.join(name))
+            .unwrap_or_else(|e| panic!("{}: {e}", point.join(name).display()));
+        let bytes = match *name {
+            "summary.json" => String::from_utf8(bytes)
+                .unwrap()
+                .lines()
+                .filter(|l| {
+                    let l = l.trim_start();
+                    !(l.starts_with("\"wall_s\"") || l.starts_with("\"particle_steps_per_s\""))
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+                .into_bytes(),
+            _ => bytes,
+        };
+        (name.to_string(), bytes)
+    })
+    .collect()
 }
 
 /// No temporary file of a killed writer in any of the folder's points.
@@ -307,7 +312,10 @@ fn a_point_killed_mid_run_continues_from_its_checkpoint_to_the_same_bytes() {
         .collect();
     left.sort();
     assert_eq!(left.len(), 2, "{left:?}");
-    assert!(left[0].starts_with(".bagnold-") && left[0].ends_with(".tmp"), "{left:?}");
+    assert!(
+        left[0].starts_with(".bagnold-") && left[0].ends_with(".tmp"),
+        "{left:?}"
+    );
     assert_eq!(left[1], "checkpoint.bagnold");
     // The point alone, set to die after step 5000: it continues from step 6000, so it
     // never passes there and finishes (afresh it would die).
@@ -322,14 +330,26 @@ fn a_point_killed_mid_run_continues_from_its_checkpoint_to_the_same_bytes() {
     let o = bagnold(&all);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let said = String::from_utf8_lossy(&o.stdout);
-    assert!(said.contains("2 of 2 points finished (1 run now, 1 before)"), "{said}");
+    assert!(
+        said.contains("2 of 2 points finished (1 run now, 1 before)"),
+        "{said}"
+    );
     for k in 0..2 {
-        let (ours, theirs) = (out.join(format!("point-{k}")), reference.join(format!("point-{k}")));
+        let (ours, theirs) = (
+            out.join(format!("point-{k}")),
+            reference.join(format!("point-{k}")),
+        );
         for ((name, a), (_, b)) in point_files(&ours).iter().zip(point_files(&theirs)) {
-            assert!(a == &b, "point-{k}/{name} differs from the uninterrupted sweep's");
+            assert!(
+                a == &b,
+                "point-{k}/{name} differs from the uninterrupted sweep's"
+            );
         }
         assert!(ours.join("manifest.json").is_file());
-        assert!(!ours.join("checkpoint.bagnold").exists(), "point-{k}: checkpoint left");
+        assert!(
+            !ours.join("checkpoint.bagnold").exists(),
+            "point-{k}: checkpoint left"
+        );
     }
     no_temporaries(&out, 2);
 }
@@ -488,7 +508,10 @@ fn a_sweep_killed_mid_run_continues_where_it_stopped() {
     let o = bagnold(&["sweep", s(&p), "--out", s(&out), "--jobs", "1"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let said = String::from_utf8_lossy(&o.stdout);
-    assert!(said.contains("3 of 3 points finished (2 run now, 1 before)"), "{said}");
+    assert!(
+        said.contains("3 of 3 points finished (2 run now, 1 before)"),
+        "{said}"
+    );
     // Point 1 continued from its checkpoint to the bytes of a run never stopped.
     let reference = d.path().join("ref");
     let o = bagnold(&["sweep", s(&p), "--out", s(&reference), "--point", "1"]);

@@ -323,7 +323,8 @@ impl PlanReporter {
     pub fn done(&self, r: &PointResult) {
         let quiet = matches!(self.state().mode, Mode::Quiet);
         let sm = &r.summary;
-        let line = |done| format!(
+        let line = |done| {
+            format!(
             "[{:>2}/{}] {:<22} e = {:.3} ± {:.3}  γ̇d = {:.4} m/s  σn(lid) = {:.0} Pa  V = {:.2} m/s  {:.0} s  ({:.0} s in)",
             done,
             self.total(),
@@ -335,7 +336,8 @@ impl PlanReporter {
             sm.shear_velocity_m_per_s,
             r.wall_s,
             self.wall.elapsed().as_secs_f64()
-        );
+        )
+        };
         self.ended(&r.id, true, |done| (!quiet).then(|| line(done)));
     }
 

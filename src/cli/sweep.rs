@@ -158,7 +158,11 @@ fn all(a: &Args, plan: &Plan, sweep: &sweep::Sweep, dir: &Path) -> bagnold::Resu
     if jobs > cores {
         eprintln!("bagnold: warning: --jobs {jobs} on {cores} cores; more points at once than cores only share them");
     }
-    let reporter = PlanReporter::new("sweep", &a.progress, sweep.points[0].profile.output.progress)?;
+    let reporter = PlanReporter::new(
+        "sweep",
+        &a.progress,
+        sweep.points[0].profile.output.progress,
+    )?;
     reporter.set_total(n);
     super::at(format!("sweep {}: 0 of {n} points ended", dir.display()));
     let watch = checkpoint::watch();
@@ -175,29 +179,30 @@ fn all(a: &Args, plan: &Plan, sweep: &sweep::Sweep, dir: &Path) -> bagnold::Resu
             reporter.ended(&id, ran, |done| {
                 ended = done;
                 match r {
-                Ok(Outcome::Ran(s)) => Some(format!("[{done}/{n}] {}", report(p, s, dir))),
-                Ok(Outcome::Complete) => Some(format!(
-                    "[{done}/{n}] point {} ({}): already finished",
-                    p.index,
-                    p.label()
-                )),
-                Ok(Outcome::Interrupted { strain }) => Some(format!(
+                    Ok(Outcome::Ran(s)) => Some(format!("[{done}/{n}] {}", report(p, s, dir))),
+                    Ok(Outcome::Complete) => Some(format!(
+                        "[{done}/{n}] point {} ({}): already finished",
+                        p.index,
+                        p.label()
+                    )),
+                    Ok(Outcome::Interrupted { strain }) => Some(format!(
                     "[{done}/{n}] point {} ({}): interrupted at strain {strain:.2}, checkpoint \
                      written",
                     p.index,
                     p.label()
                 )),
-                Ok(Outcome::NotStarted) => None,
-                // On stderr, after the count (the reporter's lock is held here).
-                Err(e) => {
-                    failure = Some(format!(
-                        "[{done}/{n}] point {} ({}) failed: {e}",
-                        p.index,
-                        p.label()
-                    ));
-                    None
+                    Ok(Outcome::NotStarted) => None,
+                    // On stderr, after the count (the reporter's lock is held here).
+                    Err(e) => {
+                        failure = Some(format!(
+                            "[{done}/{n}] point {} ({}) failed: {e}",
+                            p.index,
+                            p.label()
+                        ));
+                        None
+                    }
                 }
-            }});
+            });
             if let Some(line) = failure {
                 reporter.eprintln(&line);
             }
@@ -209,7 +214,8 @@ fn all(a: &Args, plan: &Plan, sweep: &sweep::Sweep, dir: &Path) -> bagnold::Resu
     );
     drop(watch);
     reporter.finish();
-    let count = |f: fn(&Outcome) -> bool| outcomes.iter().filter(|r| r.as_ref().is_ok_and(f)).count();
+    let count =
+        |f: fn(&Outcome) -> bool| outcomes.iter().filter(|r| r.as_ref().is_ok_and(f)).count();
     let ran = count(|o| matches!(o, Outcome::Ran(_)));
     let complete = ran + count(|o| matches!(o, Outcome::Complete));
     let failed: Vec<usize> = (0..n).filter(|&k| outcomes[k].is_err()).collect();
@@ -238,7 +244,11 @@ fn all(a: &Args, plan: &Plan, sweep: &sweep::Sweep, dir: &Path) -> bagnold::Resu
              run the same command again to continue",
             dir.display(),
             stopped.len(),
-            if stopped.is_empty() { "–".to_string() } else { stopped.join(", ") }
+            if stopped.is_empty() {
+                "–".to_string()
+            } else {
+                stopped.join(", ")
+            }
         )));
     }
     println!(

@@ -22,7 +22,11 @@ pub struct Args {
     #[arg(required_unless_present = "resume")]
     profile: Option<PathBuf>,
     /// Target void ratio.
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "resume")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present = "resume"
+    )]
     void_ratio: Option<f64>,
     /// Accept |e − target| up to this.
     #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]

@@ -27,6 +27,7 @@
 //! | n | `kind` (what the payload is: `run`, `paper-point`, `paper-done`), a NUL, the crate version that wrote it |
 //! | 8 | payload length, u64 |
 //! | 4 | CRC-32 (IEEE) of the payload, u32 |
+//! | 8 | schema fingerprint of the payload, u64 ([`crate::shear::schema`]) |
 //! | … | payload: postcard |
 //!
 //! The payload is [postcard](https://docs.rs/postcard): serde's derives give every field
@@ -37,6 +38,11 @@
 //! of up to 32 bits, so a flipped byte is always found; the length catches a truncated
 //! file before the CRC is computed. A checkpoint from another format version or another
 //! crate version is refused: the payload's layout is that of the structs that wrote it.
+//! postcard stores no field names, so a layout changed without a version raised (fields
+//! renamed, reordered, retyped to the same wire shape) would decode silently into the
+//! wrong fields: the schema fingerprint, a hash of the names and kinds of the structs the
+//! payload is made of, is compared with that of the value decoded, and a mismatch is
+//! refused by name.
 //!
 //! Writes are atomic: a temporary file (`.bagnold-*.tmp`) in the same folder, written,
 //! synced, renamed over the old checkpoint, and the folder synced, so the previous good
@@ -70,13 +76,15 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
 use crate::shear::run::{Control, RunState};
+use crate::shear::schema::fingerprint;
 
 /// The checkpoint file of a run, in its output folder.
 pub const FILE: &str = "checkpoint.bagnold";
 
 /// The format version; raised with any change of the header or of the serialized structs
-/// (2: `Simulation` keeps the contact histories its last force pass read).
-pub const FORMAT_VERSION: u32 = 2;
+/// (2: `Simulation` keeps the contact histories its last force pass read; 3: the schema
+/// fingerprint in the header).
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 
@@ -102,14 +110,16 @@ fn refuse(path: &Path, problem: impl Into<String>) -> Error {
 }
 
 /// What a checkpoint holds: the caller's context, the cell and the run's state.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct Payload<C> {
     pub context: C,
     pub cell: ShearCell,
     pub state: RunState,
 }
 
+/// [`Payload`] by reference, for writing; the same name, so the same schema fingerprint.
 #[derive(Serialize)]
+#[serde(rename = "Payload")]
 struct PayloadRef<'a, C> {
     context: &'a C,
     cell: &'a ShearCell,
@@ -132,13 +142,14 @@ fn encode_as<T: Serialize + ?Sized>(kind: &str, version: &str, payload: &T) -> R
     out.extend_from_slice(tag.as_bytes());
     out.extend_from_slice(&(body.len() as u64).to_le_bytes());
     out.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+    out.extend_from_slice(&fingerprint(payload).to_le_bytes());
     out.extend_from_slice(&body);
     Ok(out)
 }
 
 /// Check the header of `bytes` (read from `path`) and decode its payload, which must be
 /// of `kind`. Every refusal names the file and what is wrong with it.
-pub fn decode<T: DeserializeOwned>(path: &Path, kind: &str, bytes: &[u8]) -> Result<T> {
+pub fn decode<T: DeserializeOwned + Serialize>(path: &Path, kind: &str, bytes: &[u8]) -> Result<T> {
     let short = |what: &str| {
         refuse(
             path,
@@ -191,7 +202,12 @@ pub fn decode<T: DeserializeOwned>(path: &Path, kind: &str, bytes: &[u8]) -> Res
     let at = 16 + n;
     let len = u64::from_le_bytes(take(at, 8, "payload length")?.try_into().expect("8 bytes"));
     let crc = u32_at(at + 8, "checksum")?;
-    let body = &bytes[(at + 12).min(bytes.len())..];
+    let schema = u64::from_le_bytes(
+        take(at + 12, 8, "schema fingerprint")?
+            .try_into()
+            .expect("8 bytes"),
+    );
+    let body = &bytes[(at + 20).min(bytes.len())..];
     if body.len() as u64 != len {
         return Err(refuse(
             path,
@@ -216,11 +232,22 @@ pub fn decode<T: DeserializeOwned>(path: &Path, kind: &str, bytes: &[u8]) -> Res
             format!("corrupt payload: {} bytes left over", rest.len()),
         ));
     }
+    let here = fingerprint(&value);
+    if here != schema {
+        return Err(refuse(
+            path,
+            format!(
+                "written with another layout of its structs (schema fingerprint {schema:016x}, \
+                 this bagnold's {here:016x}: a field renamed, reordered or retyped since, \
+                 without a new format version); this bagnold cannot read it"
+            ),
+        ));
+    }
     Ok(value)
 }
 
 /// Read the checkpoint at `path` (see [`decode`]).
-pub fn read<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<T> {
+pub fn read<T: DeserializeOwned + Serialize>(path: &Path, kind: &str) -> Result<T> {
     let bytes = std::fs::read(path).map_err(|e| {
         Error::Io(format!(
             "cannot read the checkpoint {}: {e}",
@@ -231,7 +258,7 @@ pub fn read<T: DeserializeOwned>(path: &Path, kind: &str) -> Result<T> {
 }
 
 /// Read a run's checkpoint: its context, cell and state.
-pub fn read_run<C: DeserializeOwned>(path: &Path, kind: &str) -> Result<Payload<C>> {
+pub fn read_run<C: DeserializeOwned + Serialize>(path: &Path, kind: &str) -> Result<Payload<C>> {
     read(path, kind)
 }
 
@@ -499,5 +526,35 @@ mod tests {
         let foreign = encode_as("run", "0.0.0-other", &(1u32, vec![0.5f64])).unwrap();
         assert!(err(&foreign, "run").contains("written by bagnold 0.0.0-other"));
         assert!(err(b"{\"json\": 1}", "run").contains("not a bagnold checkpoint"));
+    }
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(rename = "S")]
+    struct Before {
+        a: f64,
+        b: f64,
+    }
+    #[derive(Debug, Serialize, Deserialize)]
+    #[serde(rename = "S")]
+    struct After {
+        b: f64,
+        a: f64,
+    }
+
+    #[test]
+    fn a_layout_of_the_same_shape_is_refused() {
+        let p = Path::new("x/checkpoint.bagnold");
+        let bytes = encode("run", &Before { a: 1.0, b: 2.0 }).unwrap();
+        let back: Before = decode(p, "run", &bytes).unwrap();
+        assert_eq!((back.a, back.b), (1.0, 2.0));
+        // postcard alone reads the swapped fields back wrong, silently.
+        let body = &bytes[bytes.len() - 16..];
+        let wrong: After = postcard::from_bytes(body).unwrap();
+        assert_eq!((wrong.a, wrong.b), (2.0, 1.0));
+        let e = decode::<After>(p, "run", &bytes).unwrap_err().to_string();
+        assert!(
+            e.contains("x/checkpoint.bagnold") && e.contains("another layout"),
+            "{e}"
+        );
     }
 }

@@ -127,9 +127,9 @@ impl Profile {
         // the paper's polystyrene that is 326.8 m/s, above its fastest cell (204 m/s).
         let e_star = m.young_pa / (2.0 * (1.0 - m.poisson * m.poisson));
         let ratio = 0.5f64;
-        let v_max =
-            (ratio.powf(2.5) * 8.0 * e_star / (5.0 * 2f64.sqrt() * std::f64::consts::PI * m.density_kg_m3))
-                .sqrt();
+        let v_max = (ratio.powf(2.5) * 8.0 * e_star
+            / (5.0 * 2f64.sqrt() * std::f64::consts::PI * m.density_kg_m3))
+            .sqrt();
         let too_fast = |key: &str, v: f64| {
             check(
                 v <= v_max,
