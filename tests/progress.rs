@@ -109,10 +109,15 @@ fn a_log_gets_plain_lines_at_the_interval_and_quiet_gets_none() {
             "{quiet:?}: {err}"
         );
         assert!(!err.contains("ETA"), "{quiet:?}: {err}");
+        // Warnings (the summary's validity, `bagnold: warning: ...`) still print.
+        let others: Vec<&str> = err
+            .lines()
+            .filter(|l| !l.starts_with("bagnold: warning: "))
+            .collect();
         assert_eq!(
-            err.lines().count(),
+            others.len(),
             1,
-            "{quiet:?}: only the error line: {err}"
+            "{quiet:?}: only the error line besides warnings: {err}"
         );
     }
 }
