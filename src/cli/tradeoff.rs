@@ -48,6 +48,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     });
     let t0 = Instant::now();
     let quiet = a.quiet;
+    // SIGINT/SIGTERM: the running setting checkpoints and the command exits 130.
+    let _watch = bagnold::shear::checkpoint::watch();
     tradeoff::execute(&plan, &out, a.threads, |d| {
         super::at(format!("{} {}", d.state, d.setting.label()));
         if quiet {

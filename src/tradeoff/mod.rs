@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::shear::profile::{self, Profile};
-use crate::shear::sweep::folder::{run_point, Plan as FolderPlan};
+use crate::shear::sweep::folder::{run_point, Outcome, Plan as FolderPlan};
 use crate::shear::sweep::{Point, Sweep};
 
 /// The dense state's profile (Table 2 row E), compiled in.
@@ -355,10 +355,30 @@ pub fn execute(
         let folder = FolderPlan::of(&st.sweep, Path::new(st.name));
         folder.settle(&dir)?;
         for (k, setting) in st.settings.iter().enumerate() {
-            let r = run_point(&folder, &st.sweep, k, &dir, Some(threads), |_| {});
+            let r = run_point(&folder, &st.sweep, k, &dir, Some(threads), &mut ());
+            // SIGINT or SIGTERM: the running point wrote its checkpoint; a re-run with the
+            // same folder continues it.
+            match &r {
+                Ok(Outcome::Interrupted { strain }) => {
+                    return Err(Error::Interrupted(format!(
+                        "{} {} at strain {strain:.3}: its checkpoint is written; run the \
+                         same command again to continue",
+                        st.name,
+                        setting.label()
+                    )))
+                }
+                Ok(Outcome::NotStarted) => {
+                    return Err(Error::Interrupted(format!(
+                        "before {} {}; run the same command again to continue",
+                        st.name,
+                        setting.label()
+                    )))
+                }
+                _ => {}
+            }
             done += 1;
             let outcome = match &r {
-                Ok(o) => Ok(matches!(o, crate::shear::sweep::folder::Outcome::Ran(_))),
+                Ok(o) => Ok(matches!(o, Outcome::Ran(_))),
                 Err(e) => Err(e),
             };
             on_done(&Done {
