@@ -16,6 +16,8 @@ use crate::paper::charts::{both, log_range, register_font, tick, Chart, Drawn};
 const SIZE: (u32, u32) = (1400, 640);
 
 struct Tradeoff<'a>(&'a Analysis);
+/// A labelled line of (x, y) points and its colour.
+type Series = (String, Vec<(f64, f64)>, RGBColor);
 struct Convergence<'a>(&'a Analysis);
 
 fn states(a: &Analysis) -> Vec<String> {
@@ -73,7 +75,7 @@ impl Chart for Tradeoff<'_> {
                     [(xr.start, tol), (xr.end, tol)],
                     8,
                     6,
-                    RED.stroke_width(1).into(),
+                    RED.stroke_width(1),
                 ))?
                 .label("tolerance 0.5 %")
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(1)));
@@ -139,7 +141,7 @@ impl Chart for Convergence<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let a = self.0;
         root.fill(&WHITE)?;
-        let mut series: Vec<(String, Vec<(f64, f64)>, RGBColor)> = Vec::new();
+        let mut series: Vec<Series> = Vec::new();
         let order = |what: &str, state: &str| {
             a.orders
                 .iter()
