@@ -14,8 +14,10 @@ for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
     --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null 2>&1 \
     || [ $? = 4 ]  # stopped at max_strain: not converged, results written
-  echo "$p summary    $(strip "$tmp/$p/summary.json" | sha256sum | cut -c1-16)"
+  # profiles: the profile-derived keys, added with profiles.csv (hashed on its own line).
+  echo "$p summary    $(strip "$tmp/$p/summary.json" profiles | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
+  echo "$p profiles   $(sha256sum < "$tmp/$p/profiles.csv" | cut -c1-16)"
 done
 for w in "" "--wall" "--angle-deg 40 --spin 30 --diameter2 0.03" "--wall --angle-deg 40"; do
   "$bin" collide $w --json > "$tmp/collide.json"

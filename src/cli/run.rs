@@ -133,6 +133,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     if profile.output.timeseries {
         results.write("timeseries.csv", timeseries_csv(samples).as_bytes())?;
     }
+    let profiles = state.profiles(&cell, &settings);
+    results.write("profiles.csv", profiles.csv().as_bytes())?;
     results.write("profile.toml", profile.to_toml_string().as_bytes())?;
     if interrupted {
         // The set stays without its manifest: incomplete, to be continued.

@@ -4,6 +4,7 @@
 
 pub mod batch_means;
 pub mod geometry;
+pub mod profiles;
 pub mod velocity_gradient;
 
 use serde::{Deserialize, Serialize};
@@ -222,6 +223,16 @@ impl ShearCell {
         self.sim.ensure_contacts()?;
         let sphere = placement.resolve(self);
         sample(self, &sphere)
+    }
+
+    /// The profile across the gap now, in `bins` bins ([`profiles::profile_row`]; contacts
+    /// as for [`ShearCell::measure`]).
+    pub fn profile(&mut self, bins: usize) -> Result<profiles::Row> {
+        if bins == 0 {
+            return Err(Error::invalid("profile bins", bins, ">= 1"));
+        }
+        self.sim.ensure_contacts()?;
+        Ok(profiles::profile_row(self, bins))
     }
 
     /// The cell's state and the default measurement sphere's sample now (see

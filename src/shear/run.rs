@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
+use crate::measure::profiles::{self, Derived, Profiles};
 use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
 pub use crate::shear::observe::Progress;
@@ -140,6 +141,11 @@ pub struct Summary {
     pub wall_s: f64,
     /// Throughput (particle-steps per second).
     pub particle_steps_per_s: f64,
+    /// What the profiles across the gap say over the same window (region void ratios,
+    /// slip, loose layers; [`crate::measure::profiles`]). Absent (all zero) in summaries
+    /// written before the profiles existed.
+    #[serde(default)]
+    pub profiles: Derived,
 }
 
 /// Energy ledger snapshot for the audit of the steady window.
@@ -199,6 +205,8 @@ pub struct RunState {
     /// run's display goes on from where it was ([`crate::shear::observe`]).
     start_strain: f64,
     progress: Option<Progress>,
+    /// The profiles across the gap from the window's start (every sample's).
+    profiles: profiles::Series,
 }
 
 impl RunState {
@@ -216,7 +224,18 @@ impl RunState {
             session: None,
             start_strain: cell.strain,
             progress: None,
+            profiles: profiles::Series::new(profiles::Series::bins_for(cell)),
         }
+    }
+
+    /// The profiles across the gap over the steady window (so far).
+    pub fn profiles(&self, cell: &ShearCell, settings: &RunSettings) -> Profiles {
+        self.profiles.average(
+            self.start.unwrap_or(0),
+            settings.batches,
+            cell.spec.d_m,
+            cell.spec.shear_velocity_m_per_s,
+        )
     }
 
     /// Wall time of the run so far, over all its sessions (s).
@@ -246,9 +265,11 @@ impl RunState {
         let s = sample(cell, &sphere)?;
         samples.push(s);
         let k = samples.len() - 1;
+        self.profiles.push(cell, k);
         if self.start.is_none() && s.strain >= settings.min_strain {
             self.start = Some(k);
             self.window_audit = Some(audit(cell));
+            self.profiles.drop_before(k);
         }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
         let nan = (f64::NAN, f64::NAN);
@@ -272,6 +293,7 @@ impl RunState {
             {
                 self.start = Some(k0 + w.len() / 10);
                 self.window_audit = Some(audit(cell));
+                self.profiles.drop_before(k0 + w.len() / 10);
             }
             let (gm, ge) = mean_err(&g, settings.batches);
             let (em, ee) = mean_err(&e, settings.batches);
@@ -449,6 +471,7 @@ fn summarize(
         energy_mindlin_stiffness_j: stiffness,
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
+        profiles: state.profiles(cell, settings).derived,
     }
 }
 
