@@ -95,6 +95,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     }
     let json = serde_json::to_string_pretty(&r).map_err(|e| bagnold::Error::Io(e.to_string()))?;
     results.write("target.json", json.as_bytes())?;
+    // The reported trial's profiles across the gap.
+    results.write("profiles.csv", r.profiles.csv().as_bytes())?;
     results.finish()?;
     println!(
         "{}: V = {:.4} m/s gives e = {:.4} (target {} ± {}) after {} trials -> {}",

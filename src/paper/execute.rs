@@ -282,7 +282,7 @@ fn run_point(
             p.id, cell.strain
         ))
     };
-    let (summary, trials, converged, trial_path) = match p.target {
+    let (summary, trials, converged, trial_path, profiles) = match p.target {
         Some((e, tol, max_trials)) => {
             let t = TargetSettings {
                 void_ratio: e,
@@ -309,7 +309,7 @@ fn run_point(
                 .iter()
                 .map(|t| (t.shear_velocity_m_per_s, t.void_ratio))
                 .collect();
-            (r.summary, r.trials.len(), Some(r.converged), path)
+            (r.summary, r.trials.len(), Some(r.converged), path, r.profiles)
         }
         None => {
             let mut state = match trial {
@@ -326,7 +326,8 @@ fn run_point(
             if summary.stop_reason == "interrupted" {
                 return Err(interrupted(&cell));
             }
-            (summary, 1, None, vec![])
+            let profiles = state.profiles(&cell, &run);
+            (summary, 1, None, vec![], profiles)
         }
     };
     let result = PointResult {
@@ -341,6 +342,7 @@ fn run_point(
         trial_path,
         summary,
         wall_s: wall_before + wall.elapsed().as_secs_f64(),
+        profiles: Some(profiles),
     };
     Ok((cell, result))
 }

@@ -127,6 +127,10 @@ pub struct PointResult {
     pub trial_path: Vec<(f64, f64)>,
     pub summary: Summary,
     pub wall_s: f64,
+    /// The point's profiles across the gap over its steady window (`null` in results
+    /// written before the profiles existed).
+    #[serde(default)]
+    pub profiles: Option<crate::measure::profiles::Profiles>,
 }
 
 /// A point that could not be run (and the points that continue from it, skipped).

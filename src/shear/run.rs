@@ -142,10 +142,10 @@ pub struct Summary {
     /// Throughput (particle-steps per second).
     pub particle_steps_per_s: f64,
     /// What the profiles across the gap say over the same window (region void ratios,
-    /// slip, loose layers; [`crate::measure::profiles`]). Absent (all zero) in summaries
-    /// written before the profiles existed.
+    /// slip, loose layers; [`crate::measure::profiles`]). `null` in summaries written
+    /// before the profiles existed.
     #[serde(default)]
-    pub profiles: Derived,
+    pub profiles: Option<Derived>,
 }
 
 /// Energy ledger snapshot for the audit of the steady window.
@@ -471,7 +471,7 @@ fn summarize(
         energy_mindlin_stiffness_j: stiffness,
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
-        profiles: state.profiles(cell, settings).derived,
+        profiles: Some(state.profiles(cell, settings).derived),
     }
 }
 

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::scene::shear_cell::ShearCell;
 use crate::shear::observe::RunObserver;
+use crate::measure::profiles::Profiles;
 use crate::shear::run::{run_from, Control, RunSettings, RunState, Summary};
 
 #[derive(Clone, Copy, Debug)]
@@ -47,6 +48,9 @@ pub struct TargetResult {
     pub best_trial: usize,
     /// The reported trial's full summary.
     pub summary: Summary,
+    /// The reported trial's profiles across the gap (not in `target.json`).
+    #[serde(skip)]
+    pub profiles: Profiles,
 }
 
 /// Where a search is between trials: the trials so far, the closest one, and the
@@ -55,7 +59,7 @@ pub struct TargetResult {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Search {
     pub trials: Vec<Trial>,
-    best: Option<(usize, Summary)>,
+    best: Option<(usize, Summary, Profiles)>,
     points: Vec<(f64, f64)>,
 }
 
@@ -161,14 +165,14 @@ pub fn target_from(
         let miss = t.void_ratio - summary.void_ratio;
         let closer = best
             .as_ref()
-            .is_none_or(|(_, b)| miss.abs() < (t.void_ratio - b.void_ratio).abs());
+            .is_none_or(|(_, b, _)| miss.abs() < (t.void_ratio - b.void_ratio).abs());
         if closer {
-            *best = Some((trials.len() - 1, summary));
+            *best = Some((trials.len() - 1, summary, state.profiles(cell, &settings)));
         }
         if miss.abs() <= t.tolerance || trials.len() >= t.max_trials {
             // Not converged: report the trial closest to the target, not the last one
             // (single windows scatter by ±0.01–0.03 in e).
-            let (k, summary) = best.take().expect("one trial has run");
+            let (k, summary, profiles) = best.take().expect("one trial has run");
             return Ok(Some(TargetResult {
                 target_void_ratio: t.void_ratio,
                 tolerance: t.tolerance,
@@ -177,6 +181,7 @@ pub fn target_from(
                 trials: std::mem::take(trials),
                 best_trial: k,
                 summary,
+                profiles,
             }));
         }
         // Slope de/dln V by least squares over all trials so far (a two-point secant
