@@ -5,8 +5,13 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use plotters::coord::combinators::{BindKeyPoints, WithKeyPoints};
+use plotters::element::DashedPathElement;
+
 use super::analysis::{figure3_points, figure3_series, Analysis};
-use super::published::{E_LOOSE, G, REFERENCE_U, RHO_P, WORKED};
+use super::figures::{flow_thickness_m, mean_solid_fraction, u_bar_d, SlopeFit};
+use super::peers::LAMMPS_25K;
+use super::published::{E_LOOSE, G, PAPER_TABLE2, PAPER_TABLE3, REFERENCE_U, RHO_P, WORKED};
 use super::PointResult;
 use crate::error::{Error, Result};
 use crate::io::ResultSet;
@@ -44,9 +49,41 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// Tick values for a log axis over `r`: the labelled ones (decades; 1-2-5 in each decade
+/// when the range spans less than 3.5; 1, 1.5, 2, 3, 5, 7 when it spans less than 1.5) and
+/// the light ones (1 to 9 in each decade).
+fn log_ticks(r: &std::ops::Range<f64>) -> (Vec<f64>, Vec<f64>) {
+    let decades = (r.end / r.start).log10();
+    let mantissas: &[f64] = if decades < 1.5 {
+        &[1.0, 1.5, 2.0, 3.0, 5.0, 7.0]
+    } else if decades < 3.5 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let (k0, k1) = (r.start.log10().floor() as i32, r.end.log10().ceil() as i32);
+    let within = |v: &f64| *v >= r.start && *v <= r.end;
+    let at = |ms: &[f64]| -> Vec<f64> {
+        (k0..=k1)
+            .flat_map(|k| ms.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(within)
+            .collect()
+    };
+    let bold = at(mantissas);
+    let light = at(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    (bold, light)
+}
+
+/// A log axis with [`log_ticks`]' labelled and light ticks.
+fn log_axis(r: std::ops::Range<f64>) -> WithKeyPoints<LogCoord<f64>> {
+    let (bold, light) = log_ticks(&r);
+    r.log_scale().with_key_points(bold).with_light_points(light)
+}
+
 type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+type LogAxis = WithKeyPoints<LogCoord<f64>>;
+type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogAxis, LogAxis>>;
 
 /// A log–log chart with the house style: caption, axis titles, plain tick labels.
 fn log_chart<'a, DB: DrawingBackend>(
@@ -62,12 +99,14 @@ fn log_chart<'a, DB: DrawingBackend>(
         .margin(16)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(x.log_scale(), y.log_scale())?;
+        .build_cartesian_2d(log_axis(x), log_axis(y))?;
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(("sans-serif", 16))
+        .light_line_style(BLACK.mix(0.08))
+        .bold_line_style(BLACK.mix(0.25))
         .x_label_formatter(&|v| tick(*v))
         .y_label_formatter(&|v| tick(*v))
         .draw()?;
@@ -76,24 +115,69 @@ fn log_chart<'a, DB: DrawingBackend>(
 
 /// The legend, top left, on a translucent white box.
 fn legend<'a, DB: DrawingBackend + 'a>(chart: &mut LogChart<'a, DB>) -> Drawn<DB> {
+    legend_at(chart, SeriesLabelPosition::UpperLeft)
+}
+
+/// The legend at `pos`, on a translucent white box.
+fn legend_at<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    pos: SeriesLabelPosition,
+) -> Drawn<DB> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(pos)
         .label_font(("sans-serif", 16))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
 }
 
+/// The paper's colour, for its own points and law in every chart.
+const PAPER: RGBColor = RGBColor(0, 120, 0);
+/// LAMMPS's colour.
+const PEER: RGBColor = RGBColor(230, 120, 0);
+
+/// An open square of 12 pixels at `$at`, in colour `$c`.
+macro_rules! square {
+    ($at:expr, $c:expr) => {
+        EmptyElement::at($at) + Rectangle::new([(-6, -6), (6, 6)], $c.stroke_width(2))
+    };
+}
+
+/// The paper's law through Table 3 A: σn ∝ (γ̇d)² (pure collisional, its Figure 4), as a
+/// fit of ln σn on ln γ̇d.
+fn paper_law() -> SlopeFit {
+    let (_, _, sig, _, _, gd) = PAPER_TABLE3[0];
+    SlopeFit {
+        slope: 2.0,
+        intercept: (sig / (gd * gd)).ln(),
+        slope_ci95: 0.0,
+        points: 1,
+    }
+}
+
 fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> Drawn<DB> {
     root.fill(&WHITE)?;
-    let pts: Vec<(f64, f64, f64)> = a
+    let pts: Vec<(f64, f64, f64, f64)> = a
         .figure4
         .iter()
-        .map(|p| (p.shear_rate_per_s, p.sigma_n_pa, p.shear_rate_per_s_stderr))
+        .map(|p| {
+            (
+                p.shear_rate_per_s,
+                p.sigma_n_pa,
+                p.shear_rate_per_s_stderr,
+                p.sigma_sphere_pa_stderr,
+            )
+        })
         .collect();
-    let xr = log_range(pts.iter().map(|p| p.0), 1.4);
-    let yr = log_range(pts.iter().map(|p| p.1), 1.6);
+    let (_, _, paper_sig, _, paper_rate, _) = PAPER_TABLE3[0];
+    let xs = pts
+        .iter()
+        .map(|p| p.0)
+        .chain([paper_rate])
+        .chain(LAMMPS_25K.iter().map(|p| p.2));
+    let xr = log_range(xs, 1.4);
+    let yr = log_range(pts.iter().map(|p| p.1).chain([paper_sig]), 1.6);
     let caption = match a.figure4_fit {
         Some(f) => format!(
             "Figure 4: d = 4 cm, e ≈ 1.175; slope {:.3} ± {:.3} (95 %)",
@@ -105,37 +189,70 @@ fn figure4<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         root,
         caption,
         xr.clone(),
-        yr,
+        yr.clone(),
         "shear rate (1/s)",
         "vertical normal stress (Pa)",
     )?;
-    chart.draw_series(pts.iter().map(|&(x, y, e)| {
-        ErrorBar::new_horizontal(y, (x - e).max(x * 0.5), x, x + e, BLACK.stroke_width(1), 6)
-    }))?;
-    chart
-        .draw_series(
-            pts.iter()
-                .map(|&(x, y, _)| Circle::new((x, y), 5, BLUE.filled())),
-        )?
-        .label("bagnold (σn in the measurement sphere)")
-        .legend(|(x, y)| Circle::new((x, y), 5, BLUE.filled()));
+    // Lines first, points over them.
     if let Some(f) = a.figure4_fit {
         let line = [xr.start, xr.end].map(|x| (x, (f.intercept + f.slope * x.ln()).exp()));
         chart
-            .draw_series(LineSeries::new(line, RED.stroke_width(2)))?
-            .label(format!("fit: slope {:.3}", f.slope))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(2)));
-        // Slope 2 through the points' geometric mean: the paper's line.
+            .draw_series(LineSeries::new(line, BLUE.mix(0.6).stroke_width(2)))?
+            .label(format!("bagnold fit: slope {:.3}", f.slope))
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+        // Slope 2 through bagnold's points' geometric mean, dashed and drawn at half the
+        // stress: through the points it would lie on the fit, whose slope is close to 2.
         let n = pts.len() as f64;
         let (mx, my) = pts
             .iter()
             .fold((0.0, 0.0), |(a, b), p| (a + p.0.ln() / n, b + p.1.ln() / n));
-        let line2 = [xr.start, xr.end].map(|x| (x, (my + 2.0 * (x.ln() - mx)).exp()));
+        let line2 = [xr.start, xr.end].map(|x| (x, 0.5 * (my + 2.0 * (x.ln() - mx)).exp()));
         chart
-            .draw_series(LineSeries::new(line2, BLACK.stroke_width(1)))?
-            .label("slope 2 (pure collisional, the paper)")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+            .draw_series(DashedLineSeries::new(line2, 8, 6, BLACK.stroke_width(1)))?
+            .label("slope 2 through bagnold's points, drawn at ½ σn")
+            .legend(|(x, y)| {
+                DashedPathElement::new([(x, y), (x + 20, y)], 5, 3, BLACK.stroke_width(1))
+            });
     }
+    // The paper's law in γ̇ at d = 4 cm: σn = σA (γ̇/γ̇A)².
+    let law = [xr.start, xr.end].map(|x| (x, paper_sig * (x / paper_rate).powi(2)));
+    chart
+        .draw_series(DashedLineSeries::new(law, 3, 4, PAPER.stroke_width(2)))?
+        .label("the paper's law: slope 2 through Table 3 A")
+        .legend(|(x, y)| {
+            DashedPathElement::new([(x, y), (x + 20, y)], 3, 3, PAPER.stroke_width(2))
+        });
+    chart.draw_series(pts.iter().map(|&(x, y, e, _)| {
+        ErrorBar::new_horizontal(y, (x - e).max(x * 0.5), x, x + e, BLUE.stroke_width(1), 6)
+    }))?;
+    chart.draw_series(pts.iter().map(|&(x, y, _, e)| {
+        ErrorBar::new_vertical(x, (y - e).max(y * 0.5), y, y + e, BLUE.stroke_width(1), 6)
+    }))?;
+    chart
+        .draw_series(
+            pts.iter()
+                .map(|&(x, y, _, _)| Circle::new((x, y), 5, BLUE.filled())),
+        )?
+        .label("bagnold (σn in the measurement sphere)")
+        .legend(|(x, y)| Circle::new((x, y), 5, BLUE.filled()));
+    chart
+        .draw_series([TriangleMarker::new(
+            (paper_rate, paper_sig),
+            9,
+            PAPER.filled(),
+        )])?
+        .label("the paper: Table 3 A (e 1.174)")
+        .legend(|(x, y)| TriangleMarker::new((x, y), 7, PAPER.filled()));
+    chart.draw_series(LAMMPS_25K.iter().map(|p| {
+        ErrorBar::new_horizontal(p.1, p.2 - p.3, p.2, p.2 + p.3, PEER.stroke_width(1), 6)
+    }))?;
+    chart
+        .draw_series(LAMMPS_25K.iter().map(|p| square!((p.2, p.1), PEER)))?
+        .label(format!(
+            "LAMMPS, same cell, V of Table 3 A (e {:.3}, {:.3})",
+            LAMMPS_25K[0].4, LAMMPS_25K[1].4
+        ))
+        .legend(|(x, y)| Rectangle::new([(x - 5, y - 5), (x + 5, y + 5)], PEER.stroke_width(2)));
     legend(&mut chart)?;
     root.present()
 }
@@ -162,29 +279,73 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         "mean velocity × d (m²/s)",
         "flow thickness H (m)",
     )?;
-    if let Some(f) = a.figure5_fit {
-        // The fitted law traced in (Ūd, H): H from σn, γ̇d from the law, Ūd = γ̇d H / 2.
-        let c = RHO_P * crate::paper::figures::mean_solid_fraction(E_LOOSE) * G;
-        let curve: Vec<(f64, f64)> = (0..=60)
+    // A law σn = k (γ̇d)^s traced in (Ūd, H): H from σn (Eq. 4), γ̇d from the law,
+    // Ūd = γ̇d H / 2 (Eq. 5c).
+    let trace = |f: &SlopeFit| -> Vec<(f64, f64)> {
+        let c = RHO_P * mean_solid_fraction(E_LOOSE) * G;
+        (0..=60)
             .map(|k| {
                 let h = (yr.start.ln() + (yr.end.ln() - yr.start.ln()) * k as f64 / 60.0).exp();
                 let gd = ((c * h).ln() - f.intercept) / f.slope;
-                (crate::paper::figures::u_bar_d(gd.exp(), h), h)
+                (u_bar_d(gd.exp(), h), h)
             })
             .filter(|p| p.0 >= xr.start && p.0 <= xr.end)
-            .collect();
+            .collect()
+    };
+    if let Some(f) = a.figure5_fit {
         chart
-            .draw_series(LineSeries::new(curve, RED.stroke_width(2)))?
-            .label("fitted law")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(2)));
+            .draw_series(LineSeries::new(trace(&f), BLUE.mix(0.6).stroke_width(2)))?
+            .label("bagnold's fitted law")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     }
     chart
+        .draw_series(DashedLineSeries::new(
+            trace(&paper_law()),
+            3,
+            4,
+            PAPER.stroke_width(2),
+        ))?
+        .label("the paper's law: slope 2 through Table 3 A")
+        .legend(|(x, y)| {
+            DashedPathElement::new([(x, y), (x + 20, y)], 3, 3, PAPER.stroke_width(2))
+        });
+    chart
         .draw_series(pts.iter().map(|&p| Circle::new(p, 5, BLUE.filled())))?
-        .label("Figure 4 points")
+        .label("bagnold's Figure 4 points")
         .legend(|(x, y)| Circle::new((x, y), 5, BLUE.filled()));
+    let transform = |sigma: f64, gd: f64| {
+        let h = flow_thickness_m(sigma, RHO_P, E_LOOSE, G);
+        (u_bar_d(gd, h), h)
+    };
+    let (_, _, sig_a, _, _, gd_a) = PAPER_TABLE3[0];
+    chart
+        .draw_series([TriangleMarker::new(
+            transform(sig_a, gd_a),
+            9,
+            PAPER.filled(),
+        )])?
+        .label("the paper: Table 3 A")
+        .legend(|(x, y)| TriangleMarker::new((x, y), 7, PAPER.filled()));
+    chart
+        .draw_series(
+            WORKED
+                .iter()
+                .map(|w| Cross::new((w.2 * w.1, w.3), 8, PAPER.stroke_width(3))),
+        )?
+        .label("the paper's readings of its worked examples")
+        .legend(|(x, y)| Cross::new((x, y), 6, PAPER.stroke_width(3)));
+    chart
+        .draw_series(
+            LAMMPS_25K
+                .iter()
+                .map(|p| square!(transform(p.1, p.2 * p.5), PEER)),
+        )?
+        .label("LAMMPS, same cell, V of Table 3 A")
+        .legend(|(x, y)| Rectangle::new([(x - 5, y - 5), (x + 5, y + 5)], PEER.stroke_width(2)));
     for (k, w) in WORKED.iter().enumerate() {
+        // Not the paper's green: these are reference speeds, not its values.
         let colour = if k == 0 {
-            GREEN.mix(0.9)
+            RGBColor(90, 90, 200).mix(0.9)
         } else {
             MAGENTA.mix(0.9)
         };
@@ -206,7 +367,7 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
     let ex: Vec<(f64, f64)> = a.worked.iter().map(|w| (w.2 * w.1, w.3)).collect();
     chart
         .draw_series(ex.iter().map(|&p| Cross::new(p, 8, BLACK.stroke_width(2))))?
-        .label("worked examples (bagnold's law)")
+        .label("worked examples, bagnold's law")
         .legend(|(x, y)| Cross::new((x, y), 6, BLACK.stroke_width(2)));
     legend(&mut chart)?;
     root.present()
@@ -218,16 +379,21 @@ fn figure3<DB: DrawingBackend>(
 ) -> Drawn<DB> {
     root.fill(&WHITE)?;
     let pts = figure3_points(results);
+    // Savage & Sayed's experiments as the paper quotes them: Table 2 rows D and H.
+    let experiments: Vec<_> = PAPER_TABLE2
+        .iter()
+        .filter(|r| r.0 == "D" || r.0 == "H")
+        .collect();
     let xr = log_range(
         pts.iter()
             .map(|r| r.summary.shear_rate_per_s)
-            .chain([237.0, 570.0]),
+            .chain(experiments.iter().map(|r| r.4)),
         1.4,
     );
     let yr = log_range(
         pts.iter()
             .flat_map(|r| [r.summary.sigma_n_pa, r.summary.tau_pa])
-            .chain([966.0]),
+            .chain(experiments.iter().map(|r| r.2)),
         1.6,
     );
     let mut chart = log_chart(
@@ -238,7 +404,14 @@ fn figure3<DB: DrawingBackend>(
         "shear rate (1/s)",
         "stress (Pa)",
     )?;
-    let palette = [BLUE, RED, GREEN, MAGENTA, CYAN];
+    // No green: green is the paper's own values in every chart.
+    let palette = [
+        BLUE,
+        RED,
+        RGBColor(0, 160, 170),
+        MAGENTA,
+        RGBColor(130, 80, 0),
+    ];
     let mut targets: Vec<f64> = pts.iter().map(|r| figure3_series(r)).collect();
     targets.sort_by(f64::total_cmp);
     targets.dedup();
@@ -257,16 +430,51 @@ fn figure3<DB: DrawingBackend>(
             .draw_series(LineSeries::new(sig.clone(), c.stroke_width(1)))?
             .label(format!("bagnold e = {e} (S)"))
             .legend(move |(x, y)| Circle::new((x, y), 5, c.filled()));
+        for r in &set {
+            let m = &r.summary;
+            let x = m.shear_rate_per_s;
+            for (y, e) in [
+                (m.sigma_n_pa, m.sigma_n_pa_stderr),
+                (m.tau_pa, m.tau_pa_stderr),
+            ] {
+                let ex = m.shear_rate_per_s_stderr;
+                chart.draw_series([ErrorBar::new_vertical(
+                    x,
+                    (y - e).max(y * 0.5),
+                    y,
+                    y + e,
+                    c.stroke_width(1),
+                    5,
+                )])?;
+                chart.draw_series([ErrorBar::new_horizontal(
+                    y,
+                    (x - ex).max(x * 0.5),
+                    x,
+                    x + ex,
+                    c.stroke_width(1),
+                    5,
+                )])?;
+            }
+        }
         chart.draw_series(sig.iter().map(|&p| Circle::new(p, 5, c.filled())))?;
         chart.draw_series(LineSeries::new(tau.clone(), c.stroke_width(1)))?;
         chart.draw_series(tau.iter().map(|&p| Circle::new(p, 5, c.stroke_width(2))))?;
     }
+    let label = experiments
+        .iter()
+        .map(|r| format!("{} (e {})", r.0, r.1))
+        .collect::<Vec<_>>()
+        .join(", ");
     chart
         .draw_series(
-            [(570.0, 966.0), (237.0, 967.0)].map(|p| TriangleMarker::new(p, 8, BLACK.filled())),
+            experiments
+                .iter()
+                .map(|r| TriangleMarker::new((r.4, r.2), 9, PAPER.filled())),
         )?
-        .label("experiments (E): Table 2 D (e 1.169), H (e 0.908)")
-        .legend(|(x, y)| TriangleMarker::new((x, y), 6, BLACK.filled()));
+        .label(format!(
+            "experiments, as the paper quotes them: Table 2 {label}"
+        ))
+        .legend(|(x, y)| TriangleMarker::new((x, y), 7, PAPER.filled()));
     legend(&mut chart)?;
     root.present()
 }

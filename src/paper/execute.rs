@@ -309,7 +309,13 @@ fn run_point(
                 .iter()
                 .map(|t| (t.shear_velocity_m_per_s, t.void_ratio))
                 .collect();
-            (r.summary, r.trials.len(), Some(r.converged), path, r.profiles)
+            (
+                r.summary,
+                r.trials.len(),
+                Some(r.converged),
+                path,
+                r.profiles,
+            )
         }
         None => {
             let mut state = match trial {

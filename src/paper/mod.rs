@@ -39,6 +39,7 @@ pub mod execute;
 pub mod figures;
 pub mod markdown;
 pub mod outputs;
+pub mod peers;
 pub mod plan;
 pub mod published;
 pub mod resume;

@@ -11,9 +11,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::measure::profiles::Profiles;
 use crate::scene::shear_cell::ShearCell;
 use crate::shear::observe::RunObserver;
-use crate::measure::profiles::Profiles;
 use crate::shear::run::{run_from, Control, RunSettings, RunState, Summary};
 
 #[derive(Clone, Copy, Debug)]
