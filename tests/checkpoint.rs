@@ -83,7 +83,7 @@ fn resume(dir: &Path, env: &[(&str, String)]) -> Output {
 }
 
 /// `summary.json` without its two wall-clock lines, and `timeseries.csv`.
-fn results(dir: &Path) -> (String, Vec<u8>) {
+fn results(dir: &Path) -> (String, Vec<u8>, Vec<u8>) {
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let kept: Vec<&str> = summary
         .lines()
@@ -96,6 +96,7 @@ fn results(dir: &Path) -> (String, Vec<u8>) {
     (
         kept.join("\n"),
         std::fs::read(dir.join("timeseries.csv")).unwrap(),
+        std::fs::read(dir.join("profiles.csv")).unwrap(),
     )
 }
 
@@ -160,6 +161,7 @@ fn killed_runs_resume_to_the_same_bytes() {
         [
             "manifest.json",
             "profile.toml",
+            "profiles.csv",
             "summary.json",
             "timeseries.csv"
         ]
@@ -401,6 +403,7 @@ fn sigint_writes_a_checkpoint_and_a_partial_summary() {
         [
             "checkpoint.bagnold",
             "profile.toml",
+            "profiles.csv",
             "snapshots",
             "snapshots.pvd",
             "summary.json",

@@ -4,7 +4,7 @@
 //! Contract (Unix): a long run interrupted after about a second exits 130, its message
 //! names the profile and the strain reached, and its output folder holds its checkpoint
 //! and the partial results (`summary.json` with `"stop_reason": "interrupted"`,
-//! `timeseries.csv`, `profile.toml`), but no `manifest.json` (no complete result set) and
+//! `timeseries.csv`, `profiles.csv`, `profile.toml`), but no `manifest.json` (no complete result set) and
 //! no temporary file. That the run then resumes to the bytes of an uninterrupted one is
 //! `tests/checkpoint.rs`'s.
 
@@ -50,6 +50,7 @@ fn an_interrupted_run_says_where_it_stopped() {
             [
                 "checkpoint.bagnold",
                 "profile.toml",
+                "profiles.csv",
                 "summary.json",
                 "timeseries.csv"
             ],

@@ -37,6 +37,14 @@ fn figure4_slope_from_the_quick_plan_is_two() {
     assert_eq!(paper::count(&plan), 5, "four Figure 4 points and Table 3 A");
     let out = paper::execute(&plan, &|_| {});
     assert!(out.failures.is_empty(), "{:?}", out.failures);
+    // Every point carries its profiles across the gap, which the report charts.
+    for r in &out.results {
+        assert!(
+            r.profiles.is_some() && r.summary.profiles.is_some(),
+            "{} has no profiles",
+            r.id
+        );
+    }
     let a = analysis::analyse(&out.results);
     for p in &a.figure4 {
         assert!(

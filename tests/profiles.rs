@@ -21,12 +21,17 @@
 //!   to 1e-12 relative: each bin's volume is a difference of two cap volumes, so the sum
 //!   over bins telescopes to the direct value up to a rounding per term (~1e-16 each, a
 //!   few hundred terms);
+//! - the paper's report charts a point's profiles and puts its three regions' void ratios
+//!   in its tables: the committed `docs/paper/results.json` with Table 3 A's profiles
+//!   replaced by those of a short run, replotted, has `profile-table3-a.png`/`.svg`, the
+//!   profiles section and the gap's void ratio in `table3.csv`;
 //! - a linear velocity profile imposed on that packing (u = −V at the bottom layer's top to
 //!   0 at the lid layer's bottom, no fluctuation) reads as no slip, within 0.5 % of V (seen: 0.07 %): the
 //!   bins' mass-weighted mean z is not the bin's centre, which the fit uses.
 
 use bagnold::measure::profiles::{slab_volume_m3, solid_between, Series};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec, BOTTOM, FLOW};
+use bagnold::shear::run::{run_from, Control, RunSettings, RunState};
 
 #[test]
 fn slab_volume_is_the_integral_of_the_cross_section() {
@@ -202,4 +207,65 @@ fn static_packing_profiles() {
     );
     assert_eq!(p.void_ratio_gap, (1.0 - gap) / gap);
     assert_eq!(p.void_ratio_gap_stderr, 0.0);
+}
+
+#[test]
+fn the_paper_report_charts_a_points_profiles() {
+    // A short run of the seed cell: 1.5 strain, the window from 0.5.
+    let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 3.0)).unwrap();
+    let settings = RunSettings {
+        min_strain: 0.5,
+        max_strain: 1.5,
+        ..RunSettings::default()
+    };
+    let mut state = RunState::new(&cell, &settings);
+    let summary = run_from(
+        &mut cell,
+        &settings,
+        &mut state,
+        |_, _| Ok(Control::Continue),
+        &mut (),
+    )
+    .unwrap();
+    let profiles = state.profiles(&cell, &settings);
+    assert_eq!(summary.profiles, Some(profiles.derived));
+    assert!(profiles.samples >= 40, "{} rows", profiles.samples);
+
+    let text = std::fs::read_to_string("docs/paper/results.json").unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let points = v["points"].as_array_mut().unwrap();
+    let a = points
+        .iter_mut()
+        .find(|p| p["id"] == "table3-a")
+        .expect("the committed run has Table 3 A");
+    a["profiles"] = serde_json::to_value(&profiles).unwrap();
+    a["summary"]["profiles"] = serde_json::to_value(profiles.derived).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("paper");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(dir.join("results.json"), v.to_string()).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_bagnold"))
+        .args(["paper", "--replot"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["profile-table3-a.png", "profile-table3-a.svg"] {
+        let len = std::fs::metadata(dir.join(f)).map_or(0, |m| m.len());
+        assert!(len > 1000, "{f}: {len} bytes");
+    }
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("## Profiles across the gap"), "{report}");
+    assert!(report.contains("[chart](profile-table3-a.png)"), "{report}");
+    let table3 = std::fs::read_to_string(dir.join("table3.csv")).unwrap();
+    // The four region columns come last (the quoted origin before them may hold commas).
+    let header: Vec<&str> = table3.lines().next().unwrap().rsplit(',').collect();
+    assert_eq!(header[3], "void_ratio_gap", "{table3}");
+    let row_a = table3.lines().find(|l| l.starts_with("A,")).unwrap();
+    let e_gap: f64 = row_a.rsplit(',').nth(3).unwrap().parse().unwrap();
+    assert!(
+        (e_gap / profiles.derived.void_ratio_gap - 1.0).abs() < 1e-6,
+        "{e_gap} vs {:?}",
+        profiles.derived
+    );
 }

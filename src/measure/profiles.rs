@@ -280,7 +280,9 @@ impl Series {
         let bin_rows: Vec<ProfileBin> = (0..bins)
             .map(|k| {
                 let zeta = (k as f64 + 0.5) / bins as f64;
-                let q = |f: fn(&BinSample) -> f64| me(rows.iter().map(|r| f(&r.bins[k])).collect());
+                let q = |f: fn(&BinSample) -> f64| -> Estimate {
+                    me(rows.iter().map(|r| f(&r.bins[k])).collect()).into()
+                };
                 let z_lo = me(rows
                     .iter()
                     .map(|r| r.bottom_z_m + k as f64 * r.height_m / bins as f64)
@@ -299,7 +301,10 @@ impl Series {
                     z_hi_m: z_hi,
                     z_mid_d: (0.5 * (z_lo + z_hi) - z_bottom) / d_m,
                     solid_fraction: phi,
-                    void_ratio: ((1.0 - phi.0) / phi.0, phi.1 / (phi.0 * phi.0)),
+                    void_ratio: Estimate {
+                        mean: (1.0 - phi.mean) / phi.mean,
+                        stderr: phi.stderr / (phi.mean * phi.mean),
+                    },
                     vx_m_per_s: q(|b| b.vx_m_per_s),
                     temp_m2_per_s2: [
                         q(|b| b.temp_m2_per_s2[0]),
@@ -406,7 +411,7 @@ fn loose_layers(bins: &[ProfileBin], central_phi: f64, d_m: f64) -> (f64, f64) {
         return (f64::NAN, f64::NAN);
     };
     let (g0, g1) = (first.z_lo_m + 0.5 * d_m, last.z_hi_m - 0.5 * d_m);
-    let dense = |b: &ProfileBin| b.solid_fraction.0 >= LOOSE_FRACTION * central_phi;
+    let dense = |b: &ProfileBin| b.solid_fraction.mean >= LOOSE_FRACTION * central_phi;
     let mid = |b: &ProfileBin| 0.5 * (b.z_lo_m + b.z_hi_m);
     let lo = bins
         .iter()
@@ -425,35 +430,67 @@ fn loose_layers(bins: &[ProfileBin], central_phi: f64, d_m: f64) -> (f64, f64) {
 /// A bin is loose when its solid fraction is below this fraction of the central third's.
 pub const LOOSE_FRACTION: f64 = 0.9;
 
-/// One bin's window averages, each a (mean, standard error) pair.
+/// A window average and its batch-means standard error. NaN where undefined (a bin that
+/// never held flow mass, too few samples); JSON writes that as `null`, read back as NaN.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Estimate {
+    /// The mean.
+    #[serde(deserialize_with = "nullable")]
+    pub mean: f64,
+    /// Its standard error.
+    #[serde(deserialize_with = "nullable")]
+    pub stderr: f64,
+}
+
+impl From<(f64, f64)> for Estimate {
+    fn from((mean, stderr): (f64, f64)) -> Self {
+        Self { mean, stderr }
+    }
+}
+
+/// An f64 that JSON may hold as `null` (serde_json writes NaN and ±∞ so), read as NaN;
+/// binary formats (a checkpoint's postcard) hold the f64 itself.
+fn nullable<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    if d.is_human_readable() {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    } else {
+        f64::deserialize(d)
+    }
+}
+
+/// One bin's window averages.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ProfileBin {
     /// Centre of the bin as a fraction of the platform-to-platform height.
+    #[serde(deserialize_with = "nullable")]
     pub zeta: f64,
     /// The bin's lower and upper edges, window means (m).
+    #[serde(deserialize_with = "nullable")]
     pub z_lo_m: f64,
     /// See `z_lo_m`.
+    #[serde(deserialize_with = "nullable")]
     pub z_hi_m: f64,
     /// The bin's centre above the bottom platform's centre plane, in d.
+    #[serde(deserialize_with = "nullable")]
     pub z_mid_d: f64,
     /// φ.
-    pub solid_fraction: (f64, f64),
+    pub solid_fraction: Estimate,
     /// e = (1 − φ)/φ of the mean φ (error propagated).
-    pub void_ratio: (f64, f64),
+    pub void_ratio: Estimate,
     /// Mean velocity in x, mass weighted (m/s).
-    pub vx_m_per_s: (f64, f64),
+    pub vx_m_per_s: Estimate,
     /// Granular temperature per component x, y, z (m²/s²).
-    pub temp_m2_per_s2: [(f64, f64); 3],
+    pub temp_m2_per_s2: [Estimate; 3],
     /// σzz, contact part (Pa).
-    pub sigma_zz_contact_pa: (f64, f64),
+    pub sigma_zz_contact_pa: Estimate,
     /// σzz, kinetic part (Pa).
-    pub sigma_zz_kinetic_pa: (f64, f64),
+    pub sigma_zz_kinetic_pa: Estimate,
     /// σxz (symmetrised), contact part (Pa).
-    pub sigma_xz_contact_pa: (f64, f64),
+    pub sigma_xz_contact_pa: Estimate,
     /// σxz, kinetic part (Pa).
-    pub sigma_xz_kinetic_pa: (f64, f64),
+    pub sigma_xz_kinetic_pa: Estimate,
     /// Contacts per flow particle, volume weighted.
-    pub coordination_number: (f64, f64),
+    pub coordination_number: Estimate,
 }
 
 /// What the profiles tell the summary (its keys of the same names).
@@ -461,31 +498,44 @@ pub struct ProfileBin {
 #[serde(default)]
 pub struct Derived {
     /// e of the gap between the platform layers, [bottom + d/2, lid − d/2].
+    #[serde(deserialize_with = "nullable")]
     pub void_ratio_gap: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "nullable")]
     pub void_ratio_gap_stderr: f64,
     /// e of the gap's central third.
+    #[serde(deserialize_with = "nullable")]
     pub void_ratio_central_third: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "nullable")]
     pub void_ratio_central_third_stderr: f64,
     /// Slip at the bottom platform (m/s): the central fit's u at the gap's lower edge
     /// minus the platform's −V (positive when the flow lags the platform).
+    #[serde(deserialize_with = "nullable")]
     pub slip_bottom_m_per_s: f64,
     /// Its standard error (m/s).
+    #[serde(deserialize_with = "nullable")]
     pub slip_bottom_m_per_s_stderr: f64,
     /// Slip at the lid (m/s): 0 minus the central fit's u at the gap's upper edge.
+    #[serde(deserialize_with = "nullable")]
     pub slip_top_m_per_s: f64,
     /// Its standard error (m/s).
+    #[serde(deserialize_with = "nullable")]
     pub slip_top_m_per_s_stderr: f64,
     /// The central fit's slope ∂u/∂z (1/s).
+    #[serde(deserialize_with = "nullable")]
     pub central_shear_rate_per_s: f64,
     /// Its standard error (1/s).
+    #[serde(deserialize_with = "nullable")]
     pub central_shear_rate_per_s_stderr: f64,
     /// Width of the loose layer at the bottom platform, in d (see `loose_layers`).
+    #[serde(deserialize_with = "nullable")]
     pub loose_layer_bottom_d: f64,
     /// Width of the loose layer at the lid, in d.
+    #[serde(deserialize_with = "nullable")]
     pub loose_layer_top_d: f64,
     /// The gap less both loose layers, in d.
+    #[serde(deserialize_with = "nullable")]
     pub core_width_d: f64,
     /// Bins of the profile.
     pub profile_bins: usize,
@@ -532,7 +582,7 @@ impl Profiles {
                 "{k},{:.6},{:.9e},{:.9e},{:.4}",
                 b.zeta, b.z_lo_m, b.z_hi_m, b.z_mid_d
             ));
-            for (m, e) in pairs {
+            for Estimate { mean: m, stderr: e } in pairs {
                 s.push_str(&format!(",{m:.9e},{e:.3e}"));
             }
             s.push('\n');

@@ -15,6 +15,7 @@ use super::published::{E_LOOSE, G, PAPER_TABLE2, PAPER_TABLE3, REFERENCE_U, RHO_
 use super::PointResult;
 use crate::error::{Error, Result};
 use crate::io::ResultSet;
+use crate::measure::profiles::{ProfileBin, Profiles};
 
 const FONT: &[u8] = include_bytes!("font/DejaVuSans.ttf");
 const SIZE: (u32, u32) = (900, 640);
@@ -479,11 +480,136 @@ fn figure3<DB: DrawingBackend>(
     root.present()
 }
 
+/// A state point's profiles across the gap: solid fraction (left) and mean velocity vx
+/// (right) against height above the bottom platform's centre plane, in d, with their
+/// standard errors; dashed lines at the gap's edges (the platform layers' tops, d/2 from
+/// the centre planes), the platforms' speeds as black squares.
+fn profile_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    r: &PointResult,
+    p: &Profiles,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
+    let d = r.d_m;
+    let bins: Vec<&ProfileBin> = p.bins.iter().collect();
+    let top = bins.last().map_or(1.0, |b| (b.z_hi_m - bins[0].z_lo_m) / d);
+    let v = r.summary.shear_velocity_m_per_s;
+    let g = &p.derived;
+    let title = root.titled(
+        &format!(
+            "{}: e sphere {:.3}, gap {:.3}, central third {:.3}; slip {:.2} / {:.2} of V",
+            r.id,
+            r.summary.void_ratio,
+            g.void_ratio_gap,
+            g.void_ratio_central_third,
+            g.slip_bottom_m_per_s / v,
+            g.slip_top_m_per_s / v
+        ),
+        ("sans-serif", 20),
+    )?;
+    let (left, right) = title.split_horizontally(SIZE.0 / 2);
+    let phi_max = bins
+        .iter()
+        .map(|b| b.solid_fraction.mean + b.solid_fraction.stderr)
+        .filter(|x| x.is_finite())
+        .fold(0.0f64, f64::max)
+        .max(0.1)
+        * 1.1;
+    let edges = [0.5, top - 0.5];
+    {
+        let mut c = ChartBuilder::on(&left)
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(0.0..phi_max, 0.0..top)?;
+        c.configure_mesh()
+            .x_desc("solid fraction")
+            .y_desc("height above the bottom platform (d)")
+            .label_style(("sans-serif", 15))
+            .light_line_style(BLACK.mix(0.06))
+            .draw()?;
+        for z in edges {
+            c.draw_series(DashedLineSeries::new(
+                [(0.0, z), (phi_max, z)],
+                6,
+                4,
+                BLACK.mix(0.5).stroke_width(1),
+            ))?;
+        }
+        let pts: Vec<(f64, f64, f64)> = bins
+            .iter()
+            .filter(|b| b.solid_fraction.mean.is_finite())
+            .map(|b| (b.solid_fraction.mean, b.z_mid_d, b.solid_fraction.stderr))
+            .collect();
+        c.draw_series(pts.iter().filter(|p| p.2.is_finite()).map(|&(x, y, e)| {
+            ErrorBar::new_horizontal(y, x - e, x, x + e, BLUE.mix(0.5).stroke_width(1), 4)
+        }))?;
+        c.draw_series(LineSeries::new(
+            pts.iter().map(|&(x, y, _)| (x, y)),
+            BLUE.stroke_width(2),
+        ))?;
+    }
+    {
+        let vs = bins
+            .iter()
+            .flat_map(|b| {
+                [
+                    b.vx_m_per_s.mean - b.vx_m_per_s.stderr,
+                    b.vx_m_per_s.mean + b.vx_m_per_s.stderr,
+                ]
+            })
+            .filter(|x| x.is_finite())
+            .chain([-v, 0.0]);
+        let (lo, hi) = vs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        let mut c = ChartBuilder::on(&right)
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(lo - pad..hi + pad, 0.0..top)?;
+        c.configure_mesh()
+            .x_desc("mean velocity vx (m/s)")
+            .y_desc("height above the bottom platform (d)")
+            .label_style(("sans-serif", 15))
+            .light_line_style(BLACK.mix(0.06))
+            .draw()?;
+        for z in edges {
+            c.draw_series(DashedLineSeries::new(
+                [(lo - pad, z), (hi + pad, z)],
+                6,
+                4,
+                BLACK.mix(0.5).stroke_width(1),
+            ))?;
+        }
+        let pts: Vec<(f64, f64, f64)> = bins
+            .iter()
+            .filter(|b| b.vx_m_per_s.mean.is_finite())
+            .map(|b| (b.vx_m_per_s.mean, b.z_mid_d, b.vx_m_per_s.stderr))
+            .collect();
+        c.draw_series(pts.iter().filter(|p| p.2.is_finite()).map(|&(x, y, e)| {
+            ErrorBar::new_horizontal(y, x - e, x, x + e, RED.mix(0.5).stroke_width(1), 4)
+        }))?;
+        c.draw_series(LineSeries::new(
+            pts.iter().map(|&(x, y, _)| (x, y)),
+            RED.stroke_width(2),
+        ))?;
+        // The platforms at their centre planes: −V at the bottom, the lid at rest.
+        c.draw_series(
+            [(-v, 0.0), (0.0, top)]
+                .map(|p| EmptyElement::at(p) + Rectangle::new([(-5, -5), (5, 5)], BLACK.filled())),
+        )?;
+    }
+    root.present()
+}
+
 /// One of the charts, with what it draws.
 enum Figure<'a> {
     Three(&'a [PointResult]),
     Four(&'a Analysis),
     Five(&'a Analysis),
+    Profile(&'a PointResult, &'a Profiles),
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Figure) -> Drawn<DB> {
@@ -491,6 +617,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Figure) -> Drawn<
         Figure::Three(r) => figure3(root, r),
         Figure::Four(a) => figure4(root, a),
         Figure::Five(a) => figure5(root, a),
+        Figure::Profile(r, p) => profile_chart(root, r, p),
     }
 }
 
@@ -516,11 +643,22 @@ fn both(set: &mut ResultSet, name: &str, f: &Figure) -> Result<()> {
     set.write(&format!("{name}.svg"), svg.as_bytes())
 }
 
-/// Draw Figures 3, 4 and 5 into the result set.
+/// The file name (without extension) of a point's profile chart.
+pub fn profile_chart_name(id: &str) -> String {
+    format!("profile-{id}")
+}
+
+/// Draw Figures 3, 4 and 5, and a profile chart per point that has profiles, into the
+/// result set.
 pub fn draw_all(set: &mut ResultSet, results: &[PointResult], a: &Analysis) -> Result<()> {
     register_font()?;
     both(set, "figure4", &Figure::Four(a))?;
     both(set, "figure5", &Figure::Five(a))?;
     both(set, "figure3", &Figure::Three(results))?;
+    for r in results {
+        if let Some(p) = &r.profiles {
+            both(set, &profile_chart_name(&r.id), &Figure::Profile(r, p))?;
+        }
+    }
     Ok(())
 }

@@ -4,6 +4,7 @@
 use super::analysis::{cell_size_points, figure3_points, find, Analysis};
 use super::published::{PaperRow, PAPER_TABLE2, PAPER_TABLE3};
 use super::PointResult;
+use crate::measure::profiles::Derived;
 
 /// CSV text (header, then rows), values as given.
 fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
@@ -18,6 +19,12 @@ fn csv(header: &[&str], rows: &[Vec<String>]) -> String {
 
 fn g(x: f64) -> String {
     format!("{x:.6e}")
+}
+
+/// A profile-derived value of a point, empty if the point has none.
+fn p(r: Option<&PointResult>, f: fn(&Derived) -> f64) -> String {
+    r.and_then(|r| r.summary.profiles.as_ref())
+        .map_or(String::new(), |d| g(f(d)))
 }
 
 /// (file name, contents) of every CSV.
@@ -43,6 +50,10 @@ pub fn csv_files(results: &[PointResult], a: &Analysis) -> Vec<(String, String)>
             "shear_velocity_m_per_s",
             "trials",
             "origin",
+            "void_ratio_gap",
+            "void_ratio_gap_stderr",
+            "void_ratio_central_third",
+            "void_ratio_central_third_stderr",
         ];
         let rows: Vec<Vec<String>> = paper
             .iter()
@@ -70,6 +81,11 @@ pub fn csv_files(results: &[PointResult], a: &Analysis) -> Vec<(String, String)>
                     r.map_or("experiment (Savage & Sayed 1984)".into(), |r| {
                         format!("\"{}\"", r.origin)
                     }),
+                    // The profiles' regions: empty for results from before the profiles.
+                    p(r, |d| d.void_ratio_gap),
+                    p(r, |d| d.void_ratio_gap_stderr),
+                    p(r, |d| d.void_ratio_central_third),
+                    p(r, |d| d.void_ratio_central_third_stderr),
                 ]
             })
             .collect();

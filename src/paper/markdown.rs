@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::analysis::{cell_size_points, figure3_points, figure3_series, find, Analysis};
 use super::published::{PaperRow, E_LOOSE, G, PAPER_TABLE2, PAPER_TABLE3, RHO_P};
-use super::Outcome;
+use super::{Outcome, PointResult};
 use crate::error::Result;
 
 fn rel(ours: f64, paper: f64) -> String {
@@ -13,6 +13,21 @@ fn rel(ours: f64, paper: f64) -> String {
 }
 
 /// `report.md`.
+/// The gap's and the central third's void ratios (the profiles'), or a dash for results
+/// from before the profiles.
+fn regions(p: Option<&crate::measure::profiles::Derived>) -> String {
+    match p {
+        Some(p) => format!(
+            "{:.3} ± {:.3} / {:.3} ± {:.3}",
+            p.void_ratio_gap,
+            p.void_ratio_gap_stderr,
+            p.void_ratio_central_third,
+            p.void_ratio_central_third_stderr
+        ),
+        None => "—".into(),
+    }
+}
+
 pub fn markdown(
     outcome: &Outcome,
     a: &Analysis,
@@ -50,12 +65,12 @@ pub fn markdown(
         let _ = writeln!(w, "## {title}\n");
         let _ = writeln!(
             w,
-            "| Row | d (m) | e | paper e | σn lid / sphere (Pa) | paper σn | γ̇ (1/s) | paper γ̇ | \
-             γ̇d (m/s) | paper γ̇d | Δγ̇d | V (m/s) | trials | start |"
+            "| Row | d (m) | e | paper e | e gap / central third | σn lid / sphere (Pa) | paper σn | \
+             γ̇ (1/s) | paper γ̇ | γ̇d (m/s) | paper γ̇d | Δγ̇d | V (m/s) | trials | start |"
         );
         let _ = writeln!(
             w,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for &(id, e, sig, d, rate, gd) in paper {
             match find(results, &format!("{prefix}-{}", id.to_lowercase())) {
@@ -63,10 +78,11 @@ pub fn markdown(
                     let m = &r.summary;
                     let _ = writeln!(
                         w,
-                        "| {id} | {d} | {:.3} ± {:.3} | {e} | {:.0} / {:.0} ± {:.0} | {sig:.0} | \
+                        "| {id} | {d} | {:.3} ± {:.3} | {e} | {} | {:.0} / {:.0} ± {:.0} | {sig:.0} | \
                          {:.2} ± {:.2} | {rate} | {:.3} ± {:.3} | {gd} | {} | {:.2} | {}{} | {} |",
                         m.void_ratio,
                         m.void_ratio_stderr,
+                        regions(m.profiles.as_ref()),
                         m.lid_stress_time_avg_pa,
                         m.sigma_n_pa,
                         m.sigma_n_pa_stderr,
@@ -87,7 +103,7 @@ pub fn markdown(
                 None => {
                     let _ = writeln!(
                         w,
-                        "| {id} | {d} | — | {e} | — | {sig:.0} | — | {rate} | — | {gd} | — | — | — | \
+                        "| {id} | {d} | — | {e} | — | — | {sig:.0} | — | {rate} | — | {gd} | — | — | — | \
                          experiment (Savage & Sayed 1984), quoted |"
                     );
                 }
@@ -227,6 +243,57 @@ pub fn markdown(
         );
     }
     let _ = writeln!(w);
+
+    let profiled: Vec<&PointResult> = results
+        .iter()
+        .filter(|r| r.profiles.is_some() && r.summary.profiles.is_some())
+        .collect();
+    if !profiled.is_empty() {
+        let _ = writeln!(w, "## Profiles across the gap\n");
+        let _ = writeln!(
+            w,
+            "Per point, over its steady window (`src/measure/profiles.rs`, docs/outputs.md): the \
+             void ratio in the measurement sphere, in the whole gap between the platform layers \
+             and in its central third; the slip at each platform (the platform's speed against \
+             the flow's, a linear fit of the central half extrapolated to the platform layer's \
+             top), over V; the loose layers (bins below {:.0} % of the central third's solid \
+             fraction, from each platform inwards), in d. Each chart `profile-ID.png` shows φ and \
+             vx against height.\n",
+            100.0 * crate::measure::profiles::LOOSE_FRACTION
+        );
+        let _ = writeln!(
+            w,
+            "| Point | e sphere | e gap | e central third | slip bottom / V | slip top / V | \
+             γ̇ central (1/s) | loose layer bottom / top (d) | chart |"
+        );
+        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
+        for r in profiled {
+            let (m, p) = (&r.summary, r.summary.profiles.as_ref().expect("filtered"));
+            let v = m.shear_velocity_m_per_s;
+            let _ = writeln!(
+                w,
+                "| {} | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.3} ± {:.3} | \
+                 {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} / {:.2} | [chart]({}.png) |",
+                r.id,
+                m.void_ratio,
+                m.void_ratio_stderr,
+                p.void_ratio_gap,
+                p.void_ratio_gap_stderr,
+                p.void_ratio_central_third,
+                p.void_ratio_central_third_stderr,
+                p.slip_bottom_m_per_s / v,
+                p.slip_bottom_m_per_s_stderr / v,
+                p.slip_top_m_per_s / v,
+                p.slip_top_m_per_s_stderr / v,
+                p.central_shear_rate_per_s,
+                p.central_shear_rate_per_s_stderr,
+                p.loose_layer_bottom_d,
+                p.loose_layer_top_d,
+                format_args!("profile-{}", r.id)
+            );
+        }
+        let _ = writeln!(w);
+    }
 
     if !outcome.failures.is_empty() {
         let _ = writeln!(w, "## Points that failed\n");
