@@ -39,14 +39,16 @@ pub const BINS_PER_D: f64 = 4.0;
 /// z = `z0` and z = `z1` (z0 ≤ z1): the difference of two caps, V(t) = π (r + t)² (2r − t)/3
 /// the part below the plane at height t above the centre (t clamped to [−r, r]).
 pub fn slab_volume_m3(r: f64, zc: f64, z0: f64, z1: f64) -> f64 {
-    let below = |z: f64| {
-        let t = (z - zc).clamp(-r, r);
-        std::f64::consts::PI * (r + t) * (r + t) * (2.0 * r - t) / 3.0
-    };
     if z1 <= zc - r || z0 >= zc + r {
         return 0.0;
     }
-    below(z1) - below(z0)
+    below(r, zc, z1) - below(r, zc, z0)
+}
+
+/// The part (m³) of a sphere of radius `r` centred at height `zc` below the plane at `z`.
+fn below(r: f64, zc: f64, z: f64) -> f64 {
+    let t = (z - zc).clamp(-r, r);
+    std::f64::consts::PI * (r + t) * (r + t) * (2.0 * r - t) / 3.0
 }
 
 /// One bin of one sample (see the module doc for each definition).
@@ -126,13 +128,18 @@ pub fn profile_row(cell: &ShearCell, bins: usize) -> Row {
     let mut solid = vec![0.0; bins];
     let mut coord = vec![0.0; bins];
     // (particle, bin, weight) of every particle's share of a bin, for the second pass.
-    let mut shares: Vec<(usize, usize, f64)> = Vec::new();
+    let mut shares: Vec<(usize, usize, f64)> = Vec::with_capacity(6 * n);
     for i in (0..n).filter(|&i| c.group[i] == FLOW) {
         let (r, zc) = (c.radius[i], h.pos.z[i]);
         let vol = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
         let v = h.vel.get(i);
-        for k in bin_of(zc - r)..=bin_of(zc + r) {
-            let s = slab_volume_m3(r, zc, edge(k), edge(k + 1));
+        let k0 = bin_of(zc - r);
+        // Each slab the difference of the caps below its two planes, each cap computed once.
+        let mut lower = below(r, zc, edge(k0));
+        for k in k0..=bin_of(zc + r) {
+            let upper = below(r, zc, edge(k + 1));
+            let s = upper - lower;
+            lower = upper;
             if s <= 0.0 {
                 continue;
             }

@@ -205,7 +205,7 @@ pub struct RunState {
     /// run's display goes on from where it was ([`crate::shear::observe`]).
     start_strain: f64,
     progress: Option<Progress>,
-    /// The profiles across the gap from the window's start (every sample's).
+    /// The profiles across the gap from the window's start (every sample's since).
     profiles: profiles::Series,
 }
 
@@ -265,11 +265,14 @@ impl RunState {
         let s = sample(cell, &sphere)?;
         samples.push(s);
         let k = samples.len() - 1;
-        self.profiles.push(cell, k);
         if self.start.is_none() && s.strain >= settings.min_strain {
             self.start = Some(k);
             self.window_audit = Some(audit(cell));
-            self.profiles.drop_before(k);
+        }
+        // Profiles only from the window's start (a row costs a few steps): a run that
+        // ends before `min_strain` has none.
+        if self.start.is_some() {
+            self.profiles.push(cell, k);
         }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
         let nan = (f64::NAN, f64::NAN);
