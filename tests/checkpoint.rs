@@ -82,7 +82,7 @@ fn resume(dir: &Path, env: &[(&str, String)]) -> Output {
     )
 }
 
-/// `summary.json` without its two wall-clock lines, and `timeseries.csv`.
+/// `summary.json` without its two wall-clock lines, `timeseries.csv` and `profiles.csv`.
 fn results(dir: &Path) -> (String, Vec<u8>, Vec<u8>) {
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let kept: Vec<&str> = summary
@@ -118,7 +118,7 @@ fn files(dir: &Path) -> Vec<String> {
     v
 }
 
-fn reference(dir: &Path, max_strain: f64) -> (String, Vec<u8>) {
+fn reference(dir: &Path, max_strain: f64) -> (String, Vec<u8>, Vec<u8>) {
     let o = bagnold(
         &run_args(
             dir,
