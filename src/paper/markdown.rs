@@ -183,11 +183,16 @@ pub fn markdown(
 
     let _ = writeln!(w, "## Figure 3: 1 mm particles, σn and τ against γ̇\n");
     let _ = writeln!(w, "![Figure 3](figure3.png)\n");
+    let quoted = PAPER_TABLE2
+        .iter()
+        .filter(|r| r.0 == "D" || r.0 == "H")
+        .map(|r| format!("{}: e = {}, {} Pa, {} /s", r.0, r.1, r.2, r.4))
+        .collect::<Vec<_>>()
+        .join("; ");
     let _ = writeln!(
         w,
         "The paper's experimental points come from Savage & Sayed (1984) Figures 8a–b; the \
-         paper quotes only two in numbers (Table 2 D: e = 1.169, 966 Pa, 570 /s; H: e = \
-         0.908, 967 Pa, 237 /s), which the chart shows.\n"
+         paper quotes only two in numbers (Table 2 {quoted}), which the chart shows.\n"
     );
     let _ = writeln!(
         w,
