@@ -88,8 +88,8 @@ fn resume(dir: &Path, env: &[(&str, String)]) -> Output {
     )
 }
 
-/// `summary.json` without its two wall-clock lines, and `timeseries.csv`.
-fn results(dir: &Path) -> (String, Vec<u8>) {
+/// `summary.json` without its two wall-clock lines, `timeseries.csv` and `profiles.csv`.
+fn results(dir: &Path) -> (String, Vec<u8>, Vec<u8>) {
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let kept: Vec<&str> = summary
         .lines()
@@ -102,6 +102,7 @@ fn results(dir: &Path) -> (String, Vec<u8>) {
     (
         kept.join("\n"),
         std::fs::read(dir.join("timeseries.csv")).unwrap(),
+        std::fs::read(dir.join("profiles.csv")).unwrap(),
     )
 }
 
@@ -123,7 +124,7 @@ fn files(dir: &Path) -> Vec<String> {
     v
 }
 
-fn reference(dir: &Path, max_strain: f64) -> (String, Vec<u8>) {
+fn reference(dir: &Path, max_strain: f64) -> (String, Vec<u8>, Vec<u8>) {
     let o = bagnold(
         &run_args(
             dir,
@@ -166,6 +167,7 @@ fn killed_runs_resume_to_the_same_bytes() {
         [
             "manifest.json",
             "profile.toml",
+            "profiles.csv",
             "summary.json",
             "timeseries.csv"
         ]
@@ -407,6 +409,7 @@ fn sigint_writes_a_checkpoint_and_a_partial_summary() {
         [
             "checkpoint.bagnold",
             "profile.toml",
+            "profiles.csv",
             "snapshots",
             "snapshots.pvd",
             "summary.json",
@@ -630,5 +633,13 @@ fn a_killed_target_search_resumes_to_the_same_result() {
     assert!(o.status.code().is_none(), "killed: {}", stderr(&o));
     finished(&again(&at(30_000)));
     assert_eq!(result(&dir), result(&want));
-    assert_eq!(files(&dir), ["manifest.json", "target.json"]);
+    // The reported trial's profiles too, byte for byte.
+    assert_eq!(
+        std::fs::read(dir.join("profiles.csv")).unwrap(),
+        std::fs::read(want.join("profiles.csv")).unwrap()
+    );
+    assert_eq!(
+        files(&dir),
+        ["manifest.json", "profiles.csv", "target.json"]
+    );
 }

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
+use crate::measure::profiles::{self, Derived, Profiles};
 use crate::measure::{sample, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
 pub use crate::shear::observe::Progress;
@@ -145,6 +146,11 @@ pub struct Summary {
     /// Whether the averages above are a measurement, and why not ([`validity`]).
     #[serde(default)]
     pub validity: Validity,
+    /// What the profiles across the gap say over the same window (region void ratios,
+    /// slip, loose layers; [`crate::measure::profiles`]). `null` in summaries written
+    /// before the profiles existed.
+    #[serde(default)]
+    pub profiles: Option<Derived>,
 }
 
 /// Energy ledger snapshot for the audit of the steady window.
@@ -204,6 +210,8 @@ pub struct RunState {
     /// run's display goes on from where it was ([`crate::shear::observe`]).
     start_strain: f64,
     progress: Option<Progress>,
+    /// The profiles across the gap from the window's start (every sample's since).
+    profiles: profiles::Series,
 }
 
 impl RunState {
@@ -221,6 +229,7 @@ impl RunState {
             session: None,
             start_strain: cell.strain,
             progress: None,
+            profiles: profiles::Series::new(profiles::Series::bins_for(cell)),
         }
     }
 
@@ -263,6 +272,16 @@ impl RunState {
         crate::shear::checkpoint::load_run(path)
     }
 
+    /// The profiles across the gap over the steady window (so far).
+    pub fn profiles(&self, cell: &ShearCell, settings: &RunSettings) -> Profiles {
+        self.profiles.average(
+            self.start.unwrap_or(0),
+            settings.batches,
+            cell.spec.d_m,
+            cell.spec.shear_velocity_m_per_s,
+        )
+    }
+
     /// Wall time of the run so far, over all its sessions (s).
     pub fn wall_s(&self) -> f64 {
         self.wall_s_before + self.session.map_or(0.0, |t| t.elapsed().as_secs_f64())
@@ -296,6 +315,11 @@ impl RunState {
             self.start = Some(k);
             self.window_audit = Some(audit(cell));
         }
+        // Profiles only from the window's start (a row costs a few steps): a run that
+        // ends before `min_strain` has none.
+        if self.start.is_some() {
+            self.profiles.push(cell, k);
+        }
         let (mut rel_g, mut rel_e) = (f64::INFINITY, f64::INFINITY);
         let nan = (f64::NAN, f64::NAN);
         let (mut gme, mut eme) = (nan, nan);
@@ -318,6 +342,7 @@ impl RunState {
             {
                 self.start = Some(k0 + w.len() / 10);
                 self.window_audit = Some(audit(cell));
+                self.profiles.drop_before(k0 + w.len() / 10);
             }
             let (gm, ge) = mean_err(&g, settings.batches);
             let (em, ee) = mean_err(&e, settings.batches);
@@ -518,6 +543,7 @@ fn summarize(
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
         validity,
+        profiles: Some(state.profiles(cell, settings).derived),
     }
 }
 

@@ -7,7 +7,7 @@
 //!   sweeps never mix. `collect` reads the points to expect from it.
 //! - **A finished point** is a complete result set (`manifest.json` written last, see
 //!   [`crate::io::ResultSet`]): the files `bagnold run` writes (`summary.json`,
-//!   `timeseries.csv` unless switched off, `profile.toml`) and `point.json` (the point's
+//!   `timeseries.csv` unless switched off, `profiles.csv`, `profile.toml`) and `point.json` (the point's
 //!   number and values). A finished point is never run again.
 //! - **A failed point** leaves `error.json` (its error and exit code) and no manifest; a
 //!   later attempt removes it first.
@@ -369,6 +369,11 @@ fn run_into(
     if p.profile.output.timeseries {
         results.write("timeseries.csv", timeseries_csv(&state.samples).as_bytes())?;
     }
+    let settings = p.profile.run_settings();
+    results.write(
+        "profiles.csv",
+        state.profiles(&cell, &settings).csv().as_bytes(),
+    )?;
     results.write("profile.toml", p.profile.to_toml_string().as_bytes())?;
     if summary.stop_reason == "interrupted" {
         // The set stays without its manifest: incomplete, to be continued.
