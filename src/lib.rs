@@ -60,6 +60,7 @@ pub use engine::neighbor::HorizontalFlow;
 pub use engine::sim::{
     ContactRecord, EnergyLedger, SimConfig, Simulation, StageTimes, StepStats, Wall,
 };
+pub use engine::simd::SimdPath;
 pub use engine::store::{Kind, ParticleInit, Particles, Vec3Cols};
 pub use error::{exit, Error, Result};
 pub use measure::{MeasurementSphere, Sample, Snapshot, SpherePlacement};

@@ -53,6 +53,10 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 r.scene, r.particles, r.threads, r.steps, r.wall_s, r.particle_steps_per_s,
                 r.contacts_per_particle, r.neighbor_builds
             );
+            println!(
+                "    kernels: {} (build targets {})",
+                r.simd_path, r.build_target
+            );
             let s = &r.stages;
             println!(
                 "    time: integrate {:.0} %, neighbour {:.0} %, filter {:.0} %, force {:.0} %, scatter {:.0} %, servo+checks {:.0} %",

@@ -6,13 +6,18 @@
 //! multiply–add, no approximate reciprocal), and `min`/`max` are defined as a compare and a
 //! select on both types, so a lane computes bit for bit what the scalar path computes for
 //! the same pair. (`f64::max` and `wide`'s `max` differ on ±0 ties and NaN; a select on
-//! `>` is the same on both.) The build uses `target-cpu=native` but Rust never contracts
-//! `a * b + c` into an FMA on its own, so the order written is the order evaluated.
+//! `>` is the same on both.) Rust never contracts `a * b + c` into an FMA on its own,
+//! whatever the target features, so the order written is the order evaluated.
+//!
+//! Two more lane types, over `std::arch` for AVX-512 and AVX2, live in
+//! [`crate::engine::simd`], which chooses among them at run time.
 
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use wide::f64x8;
+
+use crate::engine::simd::Kernel;
 
 /// The lane type of the SIMD kernels: 8 × f64 (one AVX-512 register; `wide` runs it as
 /// two 256-bit halves on CPUs without AVX-512, with the same results).
@@ -40,6 +45,14 @@ pub trait Real:
     /// their items in blocks of this many, so one generic loop is both the scalar
     /// reference (`f64`) and the SIMD path (`SimdReal`, with an `f64` tail).
     const WIDTH: usize;
+
+    /// Run `k` with this lane type, inside a function compiled with the CPU features the
+    /// type needs (see [`crate::engine::simd`]); the plain types run it where they are.
+    /// Every pass calls its inner loop through this, inside its parallel tasks.
+    #[inline(always)]
+    fn launch<K: Kernel>(k: K) -> K::Out {
+        k.run::<Self>()
+    }
 
     /// Lane `l` is `col[idx[l]]` (`idx.len() == WIDTH`); see [`gather`].
     fn gather(col: &[f64], idx: &[u32]) -> Self;

@@ -62,6 +62,12 @@ pub struct BenchResult {
     pub wall_s: f64,
     pub particle_steps_per_s: f64,
     pub kernel: String,
+    /// The SIMD code the kernels ran (`avx512`, `avx2`, `baseline`; `scalar` for the
+    /// reference), chosen at run time (see `engine::simd`).
+    pub simd_path: String,
+    /// The widest instruction set the build itself targets (`avx512` in a
+    /// `target-cpu=native` build on this machine, `baseline` in a portable one).
+    pub build_target: String,
     pub contacts_per_particle: f64,
     pub neighbor_builds: u64,
     /// Share of the timed wall time per stage of the step.
@@ -117,6 +123,12 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         } else {
             "scalar".into()
         },
+        simd_path: if cell.sim.config.simd {
+            cell.sim.simd_path().name().into()
+        } else {
+            "scalar".into()
+        },
+        build_target: crate::engine::simd::build_target().into(),
         contacts_per_particle: cell.sim.stats.contacts as f64 / n as f64,
         neighbor_builds: cell.sim.nlist.builds - builds0,
         stages,

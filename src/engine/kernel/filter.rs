@@ -7,7 +7,35 @@ use crate::engine::domain::Domain;
 use crate::engine::neighbor::within::select_within;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::Real;
+use crate::engine::simd::Kernel;
 use crate::engine::store::Vec3Cols;
+
+/// The filter over pairs `start..end` of the list: the inner loop each task launches.
+struct Touching<'a> {
+    nl: &'a NeighborList,
+    pos: &'a Vec3Cols,
+    radius: &'a [f64],
+    dom: &'a Domain,
+    span: (usize, usize),
+    out: &'a mut Vec<u32>,
+}
+
+impl Kernel for Touching<'_> {
+    type Out = ();
+    #[inline(always)]
+    fn run<L: Real>(self) {
+        let Touching {
+            nl,
+            span: (start, end),
+            out,
+            ..
+        } = self;
+        let (gi, gj) = (&nl.i[start..end], &nl.j[start..end]);
+        select_within::<L>(self.pos, self.radius, self.dom, 0.0, gi, gj, |q| {
+            out.push((start + q) as u32)
+        });
+    }
+}
 
 /// Indices (ascending) of the neighbour pairs whose spheres overlap now, tested in blocks
 /// of `L::WIDTH` lanes; in parallel chunks concatenated in order from `parallel_min`
@@ -22,10 +50,14 @@ pub fn filter<L: Real>(
     out: &mut Vec<u32>,
 ) {
     let range = |start: usize, end: usize, out: &mut Vec<u32>| {
-        let (gi, gj) = (&nl.i[start..end], &nl.j[start..end]);
-        select_within::<L>(pos, radius, dom, 0.0, gi, gj, |q| {
-            out.push((start + q) as u32)
-        });
+        L::launch(Touching {
+            nl,
+            pos,
+            radius,
+            dom,
+            span: (start, end),
+            out,
+        })
     };
     let n = nl.live();
     out.clear();

@@ -9,6 +9,7 @@ use crate::engine::contact::material::PairCoeffs;
 use crate::engine::history::HistoryCols;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::{cross, dot, scale, sub, Real, SimdReal, LANES, V3};
+use crate::engine::simd::Kernel;
 use crate::engine::store::Vec3Cols;
 
 /// What the law reads of one touching pair (or of a lane of pairs), gathered from the
@@ -213,6 +214,7 @@ fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
 /// of `L::WIDTH`, then the tail through `f64`; `ends[c]` gets the particles of
 /// `touching[c]`.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
@@ -245,6 +247,34 @@ fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
+/// [`forces_range`] as the inner loop each task launches (see [`Real::launch`]).
+struct ForcesRange<'a, const FRICTION: bool, const DAMPING: bool> {
+    v: &'a PairView<'a>,
+    nl: &'a NeighborList,
+    hist: (&'a HistoryCols, &'a [u32]),
+    touching: &'a [u32],
+    out: &'a mut [PairResult<SimdReal>],
+    ends: &'a mut [[u32; 2]],
+    w: Writes,
+}
+
+impl<const FRICTION: bool, const DAMPING: bool> Kernel for ForcesRange<'_, FRICTION, DAMPING> {
+    type Out = ();
+    #[inline(always)]
+    fn run<L: Real>(self) {
+        let ForcesRange {
+            v,
+            nl,
+            hist,
+            touching,
+            out,
+            ends,
+            w,
+        } = self;
+        forces_range::<L, FRICTION, DAMPING>(v, nl, hist, touching, out, ends, w)
+    }
+}
+
 /// Pass 2: the law for every touching pair, into `out` (see [`PairForces`]), in blocks
 /// of `L::WIDTH` lanes (`f64`: the scalar reference; the same bits either way). Pair `c`
 /// finds its old history at `src[c]` of `hist` (compact columns whose last entry is zero,
@@ -269,7 +299,15 @@ pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
     blocks.resize(touching.len().div_ceil(LANES), PairResult::default());
     ends.resize(touching.len(), [0; 2]);
     if touching.len() < v.parallel_min {
-        forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), touching, blocks, ends, w);
+        L::launch(ForcesRange::<FRICTION, DAMPING> {
+            v,
+            nl,
+            hist: (hist, src),
+            touching,
+            out: blocks,
+            ends,
+            w,
+        });
     } else {
         blocks
             .par_chunks_mut(CHUNK / LANES)
@@ -282,7 +320,15 @@ pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
                 } else {
                     &[]
                 };
-                forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), t, o, e, w)
+                L::launch(ForcesRange::<FRICTION, DAMPING> {
+                    v,
+                    nl,
+                    hist: (hist, src),
+                    touching: t,
+                    out: o,
+                    ends: e,
+                    w,
+                })
             });
     }
 }

@@ -9,6 +9,7 @@ use super::within::{near, select_within};
 use super::NeighborList;
 use crate::engine::domain::Domain;
 use crate::engine::real::Real;
+use crate::engine::simd::Kernel;
 use crate::engine::store::{Kind, Vec3Cols};
 use crate::error::Result;
 
@@ -289,6 +290,7 @@ impl Search<'_> {
     }
 
     /// Test the buffered candidates in order, appending the near ones to the list.
+    #[inline(always)]
     fn flush<L: Real>(&self, c: &mut Candidates, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>) {
         let (ci, cj) = (&c.i, &c.j);
         select_within::<L>(self.pos, self.radius, self.domain, self.skin, ci, cj, |q| {
@@ -302,6 +304,7 @@ impl Search<'_> {
     /// The pairs of cells `c0..c1` (linear order, x fastest) with the half stencil: each
     /// cell with itself (j after i) and its 13 forward neighbours, so every pair is
     /// visited once without a j > i test.
+    #[inline(always)]
     fn cell_range<L: Real>(
         &self,
         stencil: &HalfStencil,
@@ -342,6 +345,7 @@ impl Search<'_> {
     /// [`Rows`]): each particle is tested against the runs of consecutive particles its
     /// half stencil covers, a block of lanes at a time, loaded directly (no index buffer,
     /// no gathers). Pairs come out by `i`, then run, then `j`.
+    #[inline(always)]
     fn particle_range<L: Real>(
         &self,
         rows: &Rows,
@@ -423,6 +427,7 @@ impl Search<'_> {
 
     /// Fewer than three cells along a periodic axis: neighbours coincide, so every
     /// particle visits the distinct cells of its full stencil and keeps j > i.
+    #[inline(always)]
     fn full_stencil<L: Real>(&self, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>) {
         let mut stencil = Vec::with_capacity(27);
         let mut buf = Candidates::default();
@@ -437,6 +442,37 @@ impl Search<'_> {
                 }
             }
             self.flush::<L>(&mut buf, out_i, out_j);
+        }
+    }
+}
+
+/// How a build's work is split: particles in row order, cells, or (a box too small for the
+/// half stencil) every particle's full stencil.
+#[derive(Clone, Copy)]
+enum Units<'a> {
+    Rows(&'a Rows),
+    Cells(&'a HalfStencil),
+    Full,
+}
+
+/// One task's part of a build (`span` of its units), appended to `out`: the inner loop
+/// each task launches (see [`Real::launch`]).
+struct Part<'a, 's> {
+    search: &'a Search<'s>,
+    units: Units<'a>,
+    span: (usize, usize),
+    out: (&'a mut Vec<u32>, &'a mut Vec<u32>),
+}
+
+impl Kernel for Part<'_, '_> {
+    type Out = ();
+    #[inline(always)]
+    fn run<L: Real>(self) {
+        let (s, (vi, vj)) = (self.search, self.out);
+        match self.units {
+            Units::Rows(rows) => s.particle_range::<L>(rows, self.span, vi, vj),
+            Units::Cells(stencil) => s.cell_range::<L>(stencil, self.span, vi, vj),
+            Units::Full => s.full_stencil::<L>(vi, vj),
         }
     }
 }
@@ -475,7 +511,12 @@ impl NeighborList {
         self.j.clear();
         let half_ok = (0..3).all(|k| !domain.periodic[k] || search.grid.n[k] >= 3);
         if !half_ok {
-            search.full_stencil::<L>(&mut self.i, &mut self.j);
+            L::launch(Part {
+                search: &search,
+                units: Units::Full,
+                span: (0, np),
+                out: (&mut self.i, &mut self.j),
+            });
         } else {
             // Units of work: particles in row order, or cells otherwise (e.g. the first
             // build, before any reorder, or with the reorder off).
@@ -491,12 +532,18 @@ impl NeighborList {
                     (ncell, (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1))
                 }
             };
-            let range = |span, vi: &mut Vec<u32>, vj: &mut Vec<u32>| match &rows {
-                Some(rows) => search.particle_range::<L>(rows, span, vi, vj),
-                None => {
-                    let stencil = stencil.as_ref().expect("a stencil without rows");
-                    search.cell_range::<L>(stencil, span, vi, vj)
-                }
+            let how = match (&rows, &stencil) {
+                (Some(rows), _) => Units::Rows(rows),
+                (None, Some(stencil)) => Units::Cells(stencil),
+                (None, None) => unreachable!("a stencil without rows"),
+            };
+            let range = |span, vi: &mut Vec<u32>, vj: &mut Vec<u32>| {
+                L::launch(Part {
+                    search: &search,
+                    units: how,
+                    span,
+                    out: (vi, vj),
+                })
             };
             if par {
                 let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..units.div_ceil(per_task))

@@ -7,6 +7,7 @@ use super::grid::BUILD_CHUNK;
 use super::NeighborList;
 use crate::engine::domain::Domain;
 use crate::engine::real::{Real, V3};
+use crate::engine::simd::Kernel;
 use crate::engine::store::Vec3Cols;
 
 /// An expected horizontal flow u(z) = u0 + g (z − z0) (x and y components only), e.g.
@@ -36,6 +37,44 @@ fn excess2<R: Real>(p: V3<R>, r: V3<R>, flow: &HorizontalFlow, t: f64, domain: &
     ];
     let d = domain.min_image(d);
     d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
+/// The largest [`excess2`] over particles `a..b`: blocks of lanes, then the rest one by
+/// one. The inner loop each task launches (see [`Real::launch`]).
+struct RangeMax<'a> {
+    pos: &'a Vec3Cols,
+    rp: &'a Vec3Cols,
+    flow: &'a HorizontalFlow,
+    elapsed: f64,
+    domain: &'a Domain,
+    span: (usize, usize),
+}
+
+impl Kernel for RangeMax<'_> {
+    type Out = f64;
+    #[inline(always)]
+    fn run<L: Real>(self) -> f64 {
+        let RangeMax {
+            pos,
+            rp,
+            flow,
+            elapsed,
+            domain,
+            span: (a, b),
+        } = self;
+        let w = L::WIDTH;
+        let full = a + (b - a) / w * w;
+        let at = |c: &Vec3Cols, i: usize| [L::load(&c.x, i), L::load(&c.y, i), L::load(&c.z, i)];
+        let mut acc = L::splat(0.0);
+        for i in (a..full).step_by(w) {
+            acc = acc.max(excess2(at(pos, i), at(rp, i), flow, elapsed, domain));
+        }
+        let mut m = (0..w).map(|l| acc.lane(l)).fold(0.0, f64::max);
+        for i in full..b {
+            m = m.max(excess2(pos.get(i), rp.get(i), flow, elapsed, domain));
+        }
+        m
+    }
 }
 
 /// How far the particles have moved since the last build, beyond the imposed flow:
@@ -92,21 +131,15 @@ impl NeighborList {
             gradient: [0.0; 2],
         });
         let rp = &self.ref_pos;
-        // The largest over particles a..b: blocks of lanes, then the rest one by one.
         let range_max = |a: usize, b: usize| -> f64 {
-            let w = L::WIDTH;
-            let full = a + (b - a) / w * w;
-            let at =
-                |c: &Vec3Cols, i: usize| [L::load(&c.x, i), L::load(&c.y, i), L::load(&c.z, i)];
-            let mut acc = L::splat(0.0);
-            for i in (a..full).step_by(w) {
-                acc = acc.max(excess2(at(pos, i), at(rp, i), &flow, elapsed, domain));
-            }
-            let mut m = (0..w).map(|l| acc.lane(l)).fold(0.0, f64::max);
-            for i in full..b {
-                m = m.max(excess2(pos.get(i), rp.get(i), &flow, elapsed, domain));
-            }
-            m
+            L::launch(RangeMax {
+                pos,
+                rp,
+                flow: &flow,
+                elapsed,
+                domain,
+                span: (a, b),
+            })
         };
         let n = pos.len();
         let e2max = if n >= parallel_min {

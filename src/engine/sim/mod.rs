@@ -33,23 +33,10 @@ use crate::engine::history::{HistoryCols, PairHistory};
 use crate::engine::integrator;
 use crate::engine::kernel::PairForces;
 use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
-use crate::engine::real::{dot, scale, Real, SimdReal};
+use crate::engine::real::{dot, scale, Real};
+use crate::engine::simd::{with_lanes, SimdPath};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
-
-/// Run `$body` with the lane type `$L` the configuration selects: the one place the
-/// SIMD kernels or the scalar reference are chosen.
-macro_rules! with_lanes {
-    ($simd:expr, $L:ident => $body:expr) => {
-        if $simd {
-            type $L = SimdReal;
-            $body
-        } else {
-            type $L = f64;
-            $body
-        }
-    };
-}
 
 /// A DEM simulation: the particle store, the box, materials, walls, the neighbour list,
 /// the contact history and the run-wide configuration, advanced by [`Simulation::step`].
@@ -141,6 +128,11 @@ pub struct Simulation {
     /// not depend on it).
     #[serde(skip)]
     pinned_columns: bool,
+    /// The SIMD code the kernels run when `config.simd` is set ([`SimdPath::selected`]
+    /// unless set). A property of the machine, not of the run (every path gives the same
+    /// bits), so not in a checkpoint: a resumed simulation takes this machine's.
+    #[serde(skip)]
+    simd_path: SimdPath,
 }
 
 impl Simulation {
@@ -236,9 +228,10 @@ impl Simulation {
             forces_valid: false,
             contacts_recorded: false,
             pinned_columns: false,
+            simd_path: SimdPath::selected()?,
         };
         sim.refresh_kinematic();
-        with_lanes!(sim.config.simd, L => sim.prepare::<L>())?;
+        with_lanes!(sim.config.simd, sim.simd_path, L => sim.prepare::<L>())?;
         sim.ledger.initial_energy = sim.system_energy();
         Ok(sim)
     }
@@ -299,7 +292,7 @@ impl Simulation {
 
     /// Force a neighbour rebuild (and reorder) now, keeping contact history.
     pub fn rebuild(&mut self) -> Result<()> {
-        with_lanes!(self.config.simd, L => self.rebuild_keeping::<L>(true))
+        with_lanes!(self.config.simd, self.simd_path, L => self.rebuild_keeping::<L>(true))
     }
 
     fn rebuild_with<L: Real>(&mut self) -> Result<()> {
@@ -367,7 +360,7 @@ impl Simulation {
 
     /// Advance one time step.
     pub fn step(&mut self) -> Result<()> {
-        with_lanes!(self.config.simd, L => self.step_with::<L>())
+        with_lanes!(self.config.simd, self.simd_path, L => self.step_with::<L>())
     }
 
     fn step_with<L: Real>(&mut self) -> Result<()> {
@@ -443,7 +436,7 @@ impl Simulation {
     /// for benchmarks and for callers that changed positions or velocities by hand.
     /// Contact history advances as in a step.
     pub fn recompute_forces(&mut self) {
-        with_lanes!(self.config.simd, L => self.compute_forces::<L>())
+        with_lanes!(self.config.simd, self.simd_path, L => self.compute_forces::<L>())
     }
 
     /// Advance `n` steps.
@@ -657,6 +650,18 @@ impl Simulation {
         self.config.simd = on;
     }
 
+    /// Run the SIMD kernels on `path` (an error if this CPU cannot run it); the results
+    /// are bitwise the same on every path.
+    pub fn set_simd_path(&mut self, path: SimdPath) -> Result<()> {
+        self.simd_path = path.check()?;
+        Ok(())
+    }
+
+    /// The SIMD code the kernels run when SIMD is on (see [`Self::set_simd_path`]).
+    pub fn simd_path(&self) -> SimdPath {
+        self.simd_path
+    }
+
     /// Passes over at least this many items run in parallel on the caller's rayon pool
     /// (the results are bitwise the same on any thread count).
     pub fn set_parallel_min(&mut self, items: usize) {
@@ -703,7 +708,7 @@ impl Simulation {
         if self.forces_valid {
             return Ok(());
         }
-        with_lanes!(self.config.simd, L => self.refresh::<L>(false))
+        with_lanes!(self.config.simd, self.simd_path, L => self.refresh::<L>(false))
     }
 
     /// The contacts of the current state, recorded without changing the run: if the last
@@ -729,7 +734,7 @@ impl Simulation {
         );
         self.rewind();
         let record = std::mem::replace(&mut self.record_contacts, true);
-        let out = with_lanes!(self.config.simd, L => self.refresh::<L>(false));
+        let out = with_lanes!(self.config.simd, self.simd_path, L => self.refresh::<L>(false));
         self.record_contacts = record;
         let h = &mut self.particles.hot;
         (h.force, h.torque) = (kept.0, kept.1);
@@ -801,7 +806,7 @@ impl Simulation {
         self.hist.remap_pairs(&map);
         self.hist_prev.remap_pairs(&map);
         self.refresh_kinematic();
-        with_lanes!(self.config.simd, L => self.refresh::<L>(true))?;
+        with_lanes!(self.config.simd, self.simd_path, L => self.refresh::<L>(true))?;
         self.ledger.initial_energy += self.system_energy() - e0;
         Ok(())
     }
@@ -868,7 +873,7 @@ impl Simulation {
             h.resize(n);
         }
         self.refresh_kinematic();
-        with_lanes!(self.config.simd, L => self.refresh::<L>(true))?;
+        with_lanes!(self.config.simd, self.simd_path, L => self.refresh::<L>(true))?;
         self.ledger.initial_energy += self.system_energy() - e0;
         Ok(ids)
     }

@@ -189,6 +189,11 @@ impl ShearCell {
         self.sim.set_simd(on);
     }
 
+    /// Run the SIMD kernels on `path` (see [`Simulation::set_simd_path`]).
+    pub fn set_simd_path(&mut self, path: crate::SimdPath) -> Result<()> {
+        self.sim.set_simd_path(path)
+    }
+
     /// Passes over at least this many items run in parallel (bitwise the same results).
     pub fn set_parallel_min(&mut self, items: usize) {
         self.sim.set_parallel_min(items);
