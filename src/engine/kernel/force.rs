@@ -99,6 +99,13 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
+/// Lane `l` of each component is `c[g[l]]`. A function, not a closure: a closure is a
+/// function of its own, compiled without the SIMD path's target features.
+#[inline(always)]
+fn lane3<R: Real>(c: &Vec3Cols, g: &[u32]) -> V3<R> {
+    [R::gather(&c.x, g), R::gather(&c.y, g), R::gather(&c.z, g)]
+}
+
 /// Gather the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes,
 /// once per block; their old histories at `src` of `hist` (unread without friction).
 /// `uniform`: the coefficients when every pair has the same (one material).
@@ -111,7 +118,6 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
     uniform: Option<&LawCoeffs<R>>,
 ) -> PairIn<R> {
     let lane = R::gather;
-    let lane3 = |c: &Vec3Cols, g: &[u32]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
     let coeffs = match uniform {
         Some(c) => *c,
         None => {
@@ -123,13 +129,12 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
             for (l, c) in per.iter_mut().enumerate().take(R::WIDTH).skip(1) {
                 *c = pair(l);
             }
-            let f = |get: fn(&PairCoeffs) -> f64| R::from_fn(|l| get(per[l]));
             LawCoeffs {
-                k_hertz: f(|c| c.k_hertz),
-                kt_coef: f(|c| c.kt_coef),
-                mu: f(|c| c.mu),
-                gamma_n: f(|c| c.gamma_n),
-                gamma_t: f(|c| c.gamma_t),
+                k_hertz: R::from_fn(|l| per[l].k_hertz),
+                kt_coef: R::from_fn(|l| per[l].kt_coef),
+                mu: R::from_fn(|l| per[l].mu),
+                gamma_n: R::from_fn(|l| per[l].gamma_n),
+                gamma_t: R::from_fn(|l| per[l].gamma_t),
             }
         }
     };

@@ -64,10 +64,11 @@ impl Kernel for RangeMax<'_> {
         } = self;
         let w = L::WIDTH;
         let full = a + (b - a) / w * w;
-        let at = |c: &Vec3Cols, i: usize| [L::load(&c.x, i), L::load(&c.y, i), L::load(&c.z, i)];
         let mut acc = L::splat(0.0);
         for i in (a..full).step_by(w) {
-            acc = acc.max(excess2(at(pos, i), at(rp, i), flow, elapsed, domain));
+            let p = [L::load(&pos.x, i), L::load(&pos.y, i), L::load(&pos.z, i)];
+            let r = [L::load(&rp.x, i), L::load(&rp.y, i), L::load(&rp.z, i)];
+            acc = acc.max(excess2(p, r, flow, elapsed, domain));
         }
         let mut m = (0..w).map(|l| acc.lane(l)).fold(0.0, f64::max);
         for i in full..b {

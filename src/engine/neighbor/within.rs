@@ -19,11 +19,11 @@ pub fn within<R: Real>(
     gi: &[u32],
     gj: &[u32],
 ) -> u32 {
-    let at = |idx: &[u32]| {
-        let g = |col: &[f64]| R::gather(col, idx);
-        ([g(&pos.x), g(&pos.y), g(&pos.z)], g(radius))
-    };
-    let ((xi, ri), (xj, rj)) = (at(gi), at(gj));
+    // Written out, not as closures: a closure is a function of its own, compiled without
+    // the SIMD path's target features (see `engine::simd`).
+    let xi = [R::gather(&pos.x, gi), R::gather(&pos.y, gi), R::gather(&pos.z, gi)];
+    let xj = [R::gather(&pos.x, gj), R::gather(&pos.y, gj), R::gather(&pos.z, gj)];
+    let (ri, rj) = (R::gather(radius, gi), R::gather(radius, gj));
     R::bitmask(near(domain, margin, xi, ri, xj, rj))
 }
 
