@@ -7,14 +7,17 @@
 # steps) on 1 thread, and tiled-100k on 2 threads, with both binaries, swapping which goes
 # first every repetition; one JSON line per run (the `bagnold bench --json` object plus
 # the binary, the repetition and the 1-minute load average). Then prints the medians,
-# their ratio, and the median stage shares.
+# their ratio, and the median stage shares. CONFIGS (e.g. "seed-dense 1 20000,tiled-100k 1
+# 500": scene, threads, steps) replaces the list of runs. A binary can be a script that
+# execs one with an environment (e.g. BAGNOLD_SIMD=baseline).
 set -euo pipefail
 BEFORE=$1
 AFTER=$2
 REPS=${3:-3}
 OUT=${4:-before-after.jsonl}
+IFS=, read -r -a configs <<< "${CONFIGS:-seed-dense 1 20000,seed-collisional 1 20000,tiled-100k 1 500,tiled-100k 2 500}"
 for rep in $(seq 1 "$REPS"); do
-  for cfg in "seed-dense 1 20000" "seed-collisional 1 20000" "tiled-100k 1 500" "tiled-100k 2 500"; do
+  for cfg in "${configs[@]}"; do
     set -- $cfg
     if [ $((rep % 2)) -eq 1 ]; then order="before after"; else order="after before"; fi
     for side in $order; do

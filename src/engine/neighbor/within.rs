@@ -21,8 +21,16 @@ pub fn within<R: Real>(
 ) -> u32 {
     // Written out, not as closures: a closure is a function of its own, compiled without
     // the SIMD path's target features (see `engine::simd`).
-    let xi = [R::gather(&pos.x, gi), R::gather(&pos.y, gi), R::gather(&pos.z, gi)];
-    let xj = [R::gather(&pos.x, gj), R::gather(&pos.y, gj), R::gather(&pos.z, gj)];
+    let xi = [
+        R::gather(&pos.x, gi),
+        R::gather(&pos.y, gi),
+        R::gather(&pos.z, gi),
+    ];
+    let xj = [
+        R::gather(&pos.x, gj),
+        R::gather(&pos.y, gj),
+        R::gather(&pos.z, gj),
+    ];
     let (ri, rj) = (R::gather(radius, gi), R::gather(radius, gj));
     R::bitmask(near(domain, margin, xi, ri, xj, rj))
 }
