@@ -17,7 +17,14 @@
 //! [`Kernel`], whose `run` is `#[inline(always)]` down to every lane operation; [`Real::launch`]
 //! calls it from a function compiled with the path's target features, so the whole loop
 //! is compiled for that path (checked with `objdump -d`: zmm instructions in
-//! `launch_avx512`, ymm in `launch_avx2`, no out-of-line intrinsic calls).
+//! `launch_avx512`, ymm in `launch_avx2`, no out-of-line intrinsic calls). Lane values
+//! must not pass through closures inside a kernel: a closure is a function of its own,
+//! compiled without the launcher's features, and its intrinsics stay calls.
+//!
+//! Launched: the filter, the force pass, the neighbour build and the rebuild test. Not
+//! launched (compiled for the build's target): integration, the scatter, the energy sums,
+//! walls and measurements, scalar code that a portable build runs as baseline x86-64 —
+//! the few per cent it costs are in docs/performance.md.
 //!
 //! **Choice.** [`SimdPath::selected`]: the environment variable `BAGNOLD_SIMD`
 //! (`avx512`, `avx2` or `baseline`) if set, else the widest the CPU has, read once per
