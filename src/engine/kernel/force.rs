@@ -9,6 +9,7 @@ use crate::engine::contact::material::PairCoeffs;
 use crate::engine::history::HistoryCols;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::{cross, dot, scale, sub, Real, SimdReal, LANES, V3};
+use crate::engine::simd::Kernel;
 use crate::engine::store::Vec3Cols;
 
 /// What the law reads of one touching pair (or of a lane of pairs), gathered from the
@@ -98,6 +99,13 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
+/// Lane `l` of each component is `c[g[l]]`. A function, not a closure: a closure is a
+/// function of its own, compiled without the SIMD path's target features.
+#[inline(always)]
+fn lane3<R: Real>(c: &Vec3Cols, g: &[u32]) -> V3<R> {
+    [R::gather(&c.x, g), R::gather(&c.y, g), R::gather(&c.z, g)]
+}
+
 /// Gather the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes,
 /// once per block; their old histories at `src` of `hist` (unread without friction).
 /// `uniform`: the coefficients when every pair has the same (one material).
@@ -110,7 +118,6 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
     uniform: Option<&LawCoeffs<R>>,
 ) -> PairIn<R> {
     let lane = R::gather;
-    let lane3 = |c: &Vec3Cols, g: &[u32]| [lane(&c.x, g), lane(&c.y, g), lane(&c.z, g)];
     let coeffs = match uniform {
         Some(c) => *c,
         None => {
@@ -122,13 +129,12 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
             for (l, c) in per.iter_mut().enumerate().take(R::WIDTH).skip(1) {
                 *c = pair(l);
             }
-            let f = |get: fn(&PairCoeffs) -> f64| R::from_fn(|l| get(per[l]));
             LawCoeffs {
-                k_hertz: f(|c| c.k_hertz),
-                kt_coef: f(|c| c.kt_coef),
-                mu: f(|c| c.mu),
-                gamma_n: f(|c| c.gamma_n),
-                gamma_t: f(|c| c.gamma_t),
+                k_hertz: R::from_fn(|l| per[l].k_hertz),
+                kt_coef: R::from_fn(|l| per[l].kt_coef),
+                mu: R::from_fn(|l| per[l].mu),
+                gamma_n: R::from_fn(|l| per[l].gamma_n),
+                gamma_t: R::from_fn(|l| per[l].gamma_t),
             }
         }
     };
@@ -213,6 +219,7 @@ fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
 /// of `L::WIDTH`, then the tail through `f64`; `ends[c]` gets the particles of
 /// `touching[c]`.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     v: &PairView,
     nl: &NeighborList,
@@ -245,6 +252,34 @@ fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     }
 }
 
+/// [`forces_range`] as the inner loop each task launches (see [`Real::launch`]).
+struct ForcesRange<'a, const FRICTION: bool, const DAMPING: bool> {
+    v: &'a PairView<'a>,
+    nl: &'a NeighborList,
+    hist: (&'a HistoryCols, &'a [u32]),
+    touching: &'a [u32],
+    out: &'a mut [PairResult<SimdReal>],
+    ends: &'a mut [[u32; 2]],
+    w: Writes,
+}
+
+impl<const FRICTION: bool, const DAMPING: bool> Kernel for ForcesRange<'_, FRICTION, DAMPING> {
+    type Out = ();
+    #[inline(always)]
+    fn run<L: Real>(self) {
+        let ForcesRange {
+            v,
+            nl,
+            hist,
+            touching,
+            out,
+            ends,
+            w,
+        } = self;
+        forces_range::<L, FRICTION, DAMPING>(v, nl, hist, touching, out, ends, w)
+    }
+}
+
 /// Pass 2: the law for every touching pair, into `out` (see [`PairForces`]), in blocks
 /// of `L::WIDTH` lanes (`f64`: the scalar reference; the same bits either way). Pair `c`
 /// finds its old history at `src[c]` of `hist` (compact columns whose last entry is zero,
@@ -269,7 +304,15 @@ pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
     blocks.resize(touching.len().div_ceil(LANES), PairResult::default());
     ends.resize(touching.len(), [0; 2]);
     if touching.len() < v.parallel_min {
-        forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), touching, blocks, ends, w);
+        L::launch(ForcesRange::<FRICTION, DAMPING> {
+            v,
+            nl,
+            hist: (hist, src),
+            touching,
+            out: blocks,
+            ends,
+            w,
+        });
     } else {
         blocks
             .par_chunks_mut(CHUNK / LANES)
@@ -282,7 +325,15 @@ pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
                 } else {
                     &[]
                 };
-                forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), t, o, e, w)
+                L::launch(ForcesRange::<FRICTION, DAMPING> {
+                    v,
+                    nl,
+                    hist: (hist, src),
+                    touching: t,
+                    out: o,
+                    ends: e,
+                    w,
+                })
             });
     }
 }
