@@ -9,8 +9,9 @@
 //!    not a multiple of the lane count, serially and in parallel;
 //! 2. the force pass alone, on a random packing with two materials (coefficients gathered
 //!    per lane), random velocities, spins and stored shear forces, gives the same output
-//!    record in every field, for every combination of friction and damping, serial and
-//!    in parallel chunks (tails inside chunks);
+//!    record in every field, for every set of the model's parts the step can pick
+//!    (`PairSwitches::all`: friction, damping, rotation and the ledger's energy terms, each
+//!    on or off, 16 sets), serial and in parallel chunks (tails inside chunks);
 //! 3. whole runs of the sheared seed cell in its steady states (the `seed-collisional`
 //!    and `seed-dense` bench scenes: friction, damping and rotation on, sliding and
 //!    sticking contacts, neighbour rebuilds with Morton reorder) end in the same
@@ -22,6 +23,7 @@ use common::{random_packing, state_hash};
 use bagnold::engine::contact::material::{Material, PairTable};
 use bagnold::engine::domain::Domain;
 use bagnold::engine::history::HistoryCols;
+use bagnold::engine::kernel::parts::PairSwitches;
 use bagnold::engine::kernel::{filter, forces, PairForces, PairResult, PairView};
 use bagnold::engine::neighbor::NeighborList;
 use bagnold::engine::real::SimdReal;
@@ -93,8 +95,6 @@ fn out_bits(out: &[PairResult<SimdReal>]) -> Vec<u64> {
             &o.torque_i,
             &o.torque_j,
             &o.history.shear,
-            &o.point,
-            &o.branch,
         ] {
             a.iter().for_each(&mut put);
         }
@@ -113,7 +113,8 @@ fn out_bits(out: &[PairResult<SimdReal>]) -> Vec<u64> {
     v
 }
 
-fn force_pass<const F: bool, const D: bool>(
+fn force_pass(
+    parts: PairSwitches,
     view: &PairView,
     nl: &NeighborList,
     (hist, src): (&HistoryCols, &[u32]),
@@ -121,11 +122,13 @@ fn force_pass<const F: bool, const D: bool>(
     simd: bool,
 ) -> Vec<u64> {
     let mut out = PairForces::default();
-    if simd {
-        forces::<SimdReal, F, D>(view, nl, hist, src, touching, true, &mut out);
+    // Without friction the pass reads no history sources.
+    let src = if parts.friction { src } else { &[] };
+    bagnold::with_pair_parts!(parts, P => if simd {
+        forces::<SimdReal, P>(view, nl, hist, src, touching, &mut out);
     } else {
-        forces::<f64, F, D>(view, nl, hist, src, touching, true, &mut out);
-    }
+        forces::<f64, P>(view, nl, hist, src, touching, &mut out);
+    });
     let mut bits = out_bits(&out.blocks);
     bits.extend(out.ends.iter().flatten().map(|&e| e as u64));
     bits
@@ -195,44 +198,30 @@ fn force_pass_matches_scalar_bitwise() {
         .map(|c| if c % 7 == 0 { nt as u32 } else { c })
         .collect();
     let old = (&cols, &src[..]);
-    for rotation in [true, false] {
-        for parallel_min in [usize::MAX, 1] {
-            let view = PairView {
-                pos: &p.hot().pos,
-                vel: &p.hot().vel,
-                omega: &p.hot().omega,
-                radius: &p.cold().radius,
-                mass: &p.cold().mass,
-                material: &material,
-                table: &table,
-                domain: dom,
-                dt: 5e-6,
-                rotation,
-                parallel_min,
-            };
-            let t = &touching;
-            let what = format!("rotation {rotation}, parallel_min {parallel_min}");
-            assert_eq!(
-                force_pass::<true, true>(&view, &nl, old, t, true),
-                force_pass::<true, true>(&view, &nl, old, t, false),
-                "friction, damping, {what}"
-            );
-            assert_eq!(
-                force_pass::<true, false>(&view, &nl, old, t, true),
-                force_pass::<true, false>(&view, &nl, old, t, false),
-                "friction, {what}"
-            );
-            assert_eq!(
-                force_pass::<false, true>(&view, &nl, old, t, true),
-                force_pass::<false, true>(&view, &nl, old, t, false),
-                "damping, {what}"
-            );
-            assert_eq!(
-                force_pass::<false, false>(&view, &nl, old, t, true),
-                force_pass::<false, false>(&view, &nl, old, t, false),
-                "elastic, {what}"
-            );
+    for parallel_min in [usize::MAX, 1] {
+        let view = PairView {
+            pos: &p.hot().pos,
+            vel: &p.hot().vel,
+            omega: &p.hot().omega,
+            radius: &p.cold().radius,
+            mass: &p.cold().mass,
+            material: &material,
+            table: &table,
+            domain: dom,
+            dt: 5e-6,
+            parallel_min,
+        };
+        let mut distinct = std::collections::HashSet::new();
+        for parts in PairSwitches::all() {
+            let simd = force_pass(parts, &view, &nl, old, &touching, true);
+            let scalar = force_pass(parts, &view, &nl, old, &touching, false);
+            assert_eq!(simd, scalar, "{parts:?}, parallel_min {parallel_min}");
+            distinct.insert(scalar);
         }
+        // Each set computes something different (a switch that did nothing would leave
+        // two sets' outputs equal), but for rotation in the purely elastic law, which
+        // reads no relative velocity: 16 sets, 14 outputs.
+        assert_eq!(distinct.len(), 14, "parallel_min {parallel_min}");
     }
 }
 

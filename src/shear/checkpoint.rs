@@ -75,8 +75,9 @@ use crate::shear::run::{Control, RunState};
 pub const FILE: &str = "checkpoint.bagnold";
 
 /// The format version; raised with any change of the header or of the serialized structs
-/// (2: `Simulation` keeps the contact histories its last force pass read).
-pub const FORMAT_VERSION: u32 = 2;
+/// (2: `Simulation` keeps the contact histories its last force pass read; 3: `SimConfig`
+/// has the `ledger` switch, `RunSettings` the `kinetic_stress` one).
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

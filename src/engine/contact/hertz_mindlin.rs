@@ -68,6 +68,25 @@ pub struct LawParts {
     pub damping: bool,
 }
 
+/// The optional parts of the law as compile-time constants: [`law`] is generic over a
+/// type with this trait, so a part that is off is not in the compiled law. The pair
+/// kernel's [`PairParts`](crate::engine::kernel::parts::PairParts) extends it.
+pub trait LawSet {
+    /// Coulomb friction and the tangential spring (paper Eq. 1b, 1c, 3b).
+    const FRICTION: bool;
+    /// Viscous damping (paper Eq. 3).
+    const DAMPING: bool;
+}
+
+/// The [`LawSet`] with friction `FRICTION` and damping `DAMPING`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Law<const FRICTION: bool, const DAMPING: bool>;
+
+impl<const F: bool, const D: bool> LawSet for Law<F, D> {
+    const FRICTION: bool = F;
+    const DAMPING: bool = D;
+}
+
 /// The coefficients the law reads (a subset of [`PairCoeffs`]), per lane.
 #[derive(Clone, Copy, Debug)]
 pub struct LawCoeffs<R: Real = f64> {
@@ -101,19 +120,21 @@ pub fn hertz_mindlin<const FRICTION: bool, const DAMPING: bool>(
     inp: &ContactInput,
     old: ShearState,
 ) -> ContactOutput {
-    law::<f64, FRICTION, DAMPING>(&LawCoeffs::splat(c), inp, old)
+    law::<f64, Law<FRICTION, DAMPING>>(&LawCoeffs::splat(c), inp, old)
 }
 
 /// The contact law (paper Eq. 1–3), written once for a pair (`R = f64`) or a lane of
 /// pairs (`R = SimdReal`). Every branch of the law is a select on a mask computed the same
 /// way on both types, and every operation is IEEE-exact in a fixed order, so a lane gives
-/// the scalar result bit for bit (`tests/simd_parity.rs`).
+/// the scalar result bit for bit (`tests/simd_parity.rs`). `S` says which optional parts
+/// are compiled in.
 #[inline(always)]
-pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
+pub fn law<R: Real, S: LawSet>(
     c: &LawCoeffs<R>,
     inp: &ContactInput<R>,
     old: ShearState<R>,
 ) -> ContactOutput<R> {
+    let (friction, damping) = (S::FRICTION, S::DAMPING);
     let zero = R::splat(0.0);
     let n = inp.n;
     let delta = inp.overlap;
@@ -130,7 +151,7 @@ pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     };
 
     // Dashpot magnitude factor √m* (R*δ)^{1/4} shared by both directions (Eq. 3c).
-    let damp_scale = if DAMPING {
+    let damp_scale = if damping {
         inp.m_eff.sqrt() * sqrt_rd.sqrt()
     } else {
         zero
@@ -138,7 +159,7 @@ pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
 
     // Normal: Eq. 3a, limited so that the total is never attractive.
     let mut fn_tot = fn_el;
-    if DAMPING {
+    if damping {
         let dn = (-c.gamma_n * damp_scale * vn).max(-fn_el);
         fn_tot = fn_el + dn;
         out.damping_power_n = -dn * vn;
@@ -146,7 +167,7 @@ pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     out.fn_total = fn_tot;
     let mut force = scale(n, fn_tot);
 
-    if FRICTION {
+    if friction {
         // Keep the stored force in the current contact plane, with its magnitude.
         let shear_old = old.shear;
         let s_mag = norm(shear_old);
@@ -177,7 +198,7 @@ pub fn law<R: Real, const FRICTION: bool, const DAMPING: bool>(
         out.history = ShearState { shear: fs, ks };
         force = add(force, fs);
         // Eq. 3b: shear dashpot only while the contact sticks.
-        if DAMPING {
+        if damping {
             let sticks = R::not(sliding);
             let ct = c.gamma_t * damp_scale;
             force = select3(sticks, sub(force, scale(vt, ct)), force);

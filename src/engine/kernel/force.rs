@@ -3,9 +3,11 @@
 
 use rayon::prelude::*;
 
+use super::parts::PairParts;
 use super::{PairForces, PairResult, PairView, CHUNK};
 use crate::engine::contact::hertz_mindlin::{law, ContactInput, LawCoeffs, ShearState};
 use crate::engine::contact::material::PairCoeffs;
+use crate::engine::domain::Domain;
 use crate::engine::history::HistoryCols;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::{cross, dot, scale, sub, Real, SimdReal, LANES, V3};
@@ -29,33 +31,53 @@ struct PairIn<R: Real> {
     coeffs: LawCoeffs<R>,
 }
 
-/// Which fields of the output the force pass writes.
+/// Where two spheres touch: the branch vector `d` = x_i − x_j (minimum image), the unit
+/// normal `n` along it, the overlap, and the arms `ai`, `aj` from each centre to the
+/// contact point on the plane of the overlap lens.
 #[derive(Clone, Copy, Debug)]
-struct Writes {
-    torques: bool,
-    history: bool,
-    geometry: bool,
+pub struct Geometry<R: Real> {
+    pub d: V3<R>,
+    pub n: V3<R>,
+    pub overlap: R,
+    pub ai: R,
+    pub aj: R,
 }
 
-/// Contact geometry and kinematics of a pair, then the law (paper Eq. 1–3): one formula
-/// for the scalar path and the SIMD lanes.
+impl<R: Real> Geometry<R> {
+    /// The contact point, x_i − a_i n.
+    #[inline(always)]
+    pub fn point(&self, pos_i: V3<R>) -> V3<R> {
+        sub(pos_i, scale(self.n, self.ai))
+    }
+}
+
+/// The contact geometry of spheres at `pos_i`, `pos_j` of radii `ri`, `rj`: one formula
+/// for the law's lanes and for the contact records (the same bits from either).
 #[inline(always)]
-fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
-    p: &PairIn<R>,
-    v: &PairView,
-) -> PairResult<R> {
-    let d = v.domain.min_image(sub(p.pos_i, p.pos_j));
-    let (ri, rj) = (p.r_i, p.r_j);
+pub fn geometry<R: Real>(dom: &Domain, pos_i: V3<R>, pos_j: V3<R>, ri: R, rj: R) -> Geometry<R> {
+    let d = dom.min_image(sub(pos_i, pos_j));
     let rsum = ri + rj;
     let dist = dot(d, d).sqrt();
     let n = scale(d, R::splat(1.0) / dist);
     let overlap = rsum - dist;
-    // Contact point on the plane of the overlap lens, arms from each centre.
     let half = R::splat(0.5);
-    let ai = ri - half * overlap;
-    let aj = rj - half * overlap;
+    Geometry {
+        d,
+        n,
+        overlap,
+        ai: ri - half * overlap,
+        aj: rj - half * overlap,
+    }
+}
+
+/// Contact geometry and kinematics of a pair, then the law (paper Eq. 1–3): one formula
+/// for the scalar path and the SIMD lanes, with the parts `P` compiled in.
+#[inline(always)]
+fn pair_law<R: Real, P: PairParts>(p: &PairIn<R>, v: &PairView) -> PairResult<R> {
+    let (ri, rj) = (p.r_i, p.r_j);
+    let Geometry { n, overlap, ai, aj, .. } = geometry(&v.domain, p.pos_i, p.pos_j, ri, rj);
     let mut vrel = sub(p.vel_i, p.vel_j);
-    if v.rotation {
+    if P::ROTATION {
         let wsum = [
             ai * p.omega_i[0] + aj * p.omega_j[0],
             ai * p.omega_i[1] + aj * p.omega_j[1],
@@ -67,15 +89,15 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
     let inp = ContactInput {
         n,
         overlap,
-        r_eff: ri * rj / rsum,
+        r_eff: ri * rj / (ri + rj),
         m_eff: mi * mj / (mi + mj),
         vrel,
         dt: R::splat(v.dt),
     };
-    let out = law::<R, FRICTION, DAMPING>(&p.coeffs, &inp, p.old);
+    let out = law::<R, P>(&p.coeffs, &inp, p.old);
     let f = out.force;
     let zero = [R::splat(0.0); 3];
-    let (torque_i, torque_j) = if FRICTION && v.rotation {
+    let (torque_i, torque_j) = if P::FRICTION && P::ROTATION {
         // Torque about each centre: (contact point − centre) × force.
         let nxf = cross(n, f);
         (scale(nxf, -ai), scale(nxf, -aj))
@@ -87,8 +109,6 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
         torque_i,
         torque_j,
         history: out.history,
-        point: sub(p.pos_i, scale(n, ai)),
-        branch: d,
         overlap_ratio: overlap / ri.min(rj),
         elastic_energy: out.elastic_energy,
         damping_power_n: out.damping_power_n,
@@ -102,7 +122,7 @@ fn pair_law<R: Real, const FRICTION: bool, const DAMPING: bool>(
 /// once per block; their old histories at `src` of `hist` (unread without friction).
 /// `uniform`: the coefficients when every pair has the same (one material).
 #[inline(always)]
-fn gather_pairs<R: Real, const FRICTION: bool>(
+fn gather_pairs<R: Real, P: PairParts>(
     v: &PairView,
     hist: &HistoryCols,
     src: &[u32],
@@ -137,13 +157,22 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
         pos_j: lane3(v.pos, gj),
         vel_i: lane3(v.vel, gi),
         vel_j: lane3(v.vel, gj),
-        omega_i: lane3(v.omega, gi),
-        omega_j: lane3(v.omega, gj),
+        // Spins are read only when they enter the law.
+        omega_i: if P::ROTATION {
+            lane3(v.omega, gi)
+        } else {
+            [R::splat(0.0); 3]
+        },
+        omega_j: if P::ROTATION {
+            lane3(v.omega, gj)
+        } else {
+            [R::splat(0.0); 3]
+        },
         r_i: lane(v.radius, gi),
         r_j: lane(v.radius, gj),
         m_i: lane(v.mass, gi),
         m_j: lane(v.mass, gj),
-        old: if FRICTION {
+        old: if P::FRICTION {
             ShearState {
                 shear: lane3(&hist.shear, src),
                 ks: lane(&hist.ks, src),
@@ -155,40 +184,40 @@ fn gather_pairs<R: Real, const FRICTION: bool>(
     }
 }
 
-/// Store the results `r` (the fields `w` asks for) into block `o` from lane `l` on.
+/// Store the results `r` into block `o` from lane `l` on: the fields the parts `P`
+/// produce and the step reads (torques with friction and rotation, histories with
+/// friction, energies for the ledger).
 #[inline(always)]
-fn store<R: Real>(o: &mut PairResult<SimdReal>, l: usize, r: &PairResult<R>, w: Writes) {
+fn store<R: Real, P: PairParts>(o: &mut PairResult<SimdReal>, l: usize, r: &PairResult<R>) {
     let put3 = |x: &mut V3<SimdReal>, v: V3<R>| {
         for c in 0..3 {
             v[c].store_into(&mut x[c], l);
         }
     };
     put3(&mut o.force, r.force);
-    if w.torques {
+    if P::FRICTION && P::ROTATION {
         put3(&mut o.torque_i, r.torque_i);
         put3(&mut o.torque_j, r.torque_j);
     }
-    if w.history {
+    if P::FRICTION {
         put3(&mut o.history.shear, r.history.shear);
         r.history.ks.store_into(&mut o.history.ks, l);
     }
-    if w.geometry {
-        put3(&mut o.point, r.point);
-        put3(&mut o.branch, r.branch);
-    }
     r.overlap_ratio.store_into(&mut o.overlap_ratio, l);
-    r.elastic_energy.store_into(&mut o.elastic_energy, l);
-    r.damping_power_n.store_into(&mut o.damping_power_n, l);
-    r.damping_power_t.store_into(&mut o.damping_power_t, l);
-    r.slip_energy.store_into(&mut o.slip_energy, l);
-    r.stiffness_energy.store_into(&mut o.stiffness_energy, l);
+    if P::LEDGER {
+        r.elastic_energy.store_into(&mut o.elastic_energy, l);
+        r.damping_power_n.store_into(&mut o.damping_power_n, l);
+        r.damping_power_t.store_into(&mut o.damping_power_t, l);
+        r.slip_energy.store_into(&mut o.slip_energy, l);
+        r.stiffness_energy.store_into(&mut o.stiffness_energy, l);
+    }
 }
 
 /// The law for the `R::WIDTH` touching pairs of particles `ends` (their old histories
 /// at `src`, empty without friction), into block `o` from lane `l` on.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
+fn law_block<R: Real, P: PairParts>(
     v: &PairView,
     hist: &HistoryCols,
     ends: &[[u32; 2]],
@@ -196,7 +225,6 @@ fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
     uniform: Option<&LawCoeffs<R>>,
     o: &mut PairResult<SimdReal>,
     l: usize,
-    w: Writes,
 ) {
     let mut gi = [0u32; LANES];
     let mut gj = [0u32; LANES];
@@ -204,23 +232,21 @@ fn law_block<R: Real, const FRICTION: bool, const DAMPING: bool>(
         [gi[k], gj[k]] = *e;
     }
     let g = (&gi[..R::WIDTH], &gj[..R::WIDTH]);
-    let p = gather_pairs::<R, FRICTION>(v, hist, src, g, uniform);
-    let r = pair_law::<R, FRICTION, DAMPING>(&p, v);
-    store(o, l, &r, w);
+    let p = gather_pairs::<R, P>(v, hist, src, g, uniform);
+    let r = pair_law::<R, P>(&p, v);
+    store::<R, P>(o, l, &r);
 }
 
 /// Pass 2 over one run of touching pairs (`touching.len() <= out.len() * LANES`): blocks
 /// of `L::WIDTH`, then the tail through `f64`; `ends[c]` gets the particles of
 /// `touching[c]`.
-#[allow(clippy::too_many_arguments)]
-fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
+fn forces_range<L: Real, P: PairParts>(
     v: &PairView,
     nl: &NeighborList,
     hist: (&HistoryCols, &[u32]),
     touching: &[u32],
     out: &mut [PairResult<SimdReal>],
     ends: &mut [[u32; 2]],
-    w: Writes,
 ) {
     for (e, &k) in ends.iter_mut().zip(touching) {
         *e = [nl.i[k as usize], nl.j[k as usize]];
@@ -230,46 +256,40 @@ fn forces_range<L: Real, const FRICTION: bool, const DAMPING: bool>(
     let (hist, src) = hist;
     let full = touching.len() / L::WIDTH * L::WIDTH;
     let lanes = one_material.map(|c| LawCoeffs::<L>::splat(&c));
-    let src_of = |c0: usize, n: usize| if FRICTION { &src[c0..c0 + n] } else { &[] };
+    let src_of = |c0: usize, n: usize| if P::FRICTION { &src[c0..c0 + n] } else { &[] };
     for (b, e) in ends[..full].chunks_exact(L::WIDTH).enumerate() {
         let c0 = b * L::WIDTH;
         let (o, l) = (&mut out[c0 / LANES], c0 % LANES);
         let s = src_of(c0, L::WIDTH);
-        law_block::<L, FRICTION, DAMPING>(v, hist, e, s, lanes.as_ref(), o, l, w);
+        law_block::<L, P>(v, hist, e, s, lanes.as_ref(), o, l);
     }
     let one = one_material.map(|c| LawCoeffs::<f64>::splat(&c));
     for c0 in full..touching.len() {
         let (o, l) = (&mut out[c0 / LANES], c0 % LANES);
         let (e, s) = (&ends[c0..c0 + 1], src_of(c0, 1));
-        law_block::<f64, FRICTION, DAMPING>(v, hist, e, s, one.as_ref(), o, l, w);
+        law_block::<f64, P>(v, hist, e, s, one.as_ref(), o, l);
     }
 }
 
 /// Pass 2: the law for every touching pair, into `out` (see [`PairForces`]), in blocks
 /// of `L::WIDTH` lanes (`f64`: the scalar reference; the same bits either way). Pair `c`
 /// finds its old history at `src[c]` of `hist` (compact columns whose last entry is zero,
-/// for new contacts; `src` is empty without friction). `record` asks for the contact
-/// points and branch vectors too.
-#[allow(clippy::too_many_arguments)]
-pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
+/// for new contacts; `src` is empty without friction). `P` fixes the parts of the model
+/// compiled in (see [`super::parts`]): fields of `out` a part that is off would write
+/// are left as they were.
+pub fn forces<L: Real, P: PairParts>(
     v: &PairView,
     nl: &NeighborList,
     hist: &HistoryCols,
     src: &[u32],
     touching: &[u32],
-    record: bool,
     out: &mut PairForces,
 ) {
-    let w = Writes {
-        torques: FRICTION && v.rotation,
-        history: FRICTION,
-        geometry: record,
-    };
     let (blocks, ends) = (&mut out.blocks, &mut out.ends);
     blocks.resize(touching.len().div_ceil(LANES), PairResult::default());
     ends.resize(touching.len(), [0; 2]);
     if touching.len() < v.parallel_min {
-        forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), touching, blocks, ends, w);
+        forces_range::<L, P>(v, nl, (hist, src), touching, blocks, ends);
     } else {
         blocks
             .par_chunks_mut(CHUNK / LANES)
@@ -277,12 +297,12 @@ pub fn forces<L: Real, const FRICTION: bool, const DAMPING: bool>(
             .zip(touching.par_chunks(CHUNK))
             .enumerate()
             .for_each(|(c, ((o, e), t))| {
-                let src = if FRICTION {
+                let src = if P::FRICTION {
                     &src[c * CHUNK..c * CHUNK + t.len()]
                 } else {
                     &[]
                 };
-                forces_range::<L, FRICTION, DAMPING>(v, nl, (hist, src), t, o, e, w)
+                forces_range::<L, P>(v, nl, (hist, src), t, o, e)
             });
     }
 }

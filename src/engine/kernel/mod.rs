@@ -14,11 +14,14 @@
 //! [`SimdReal`] the SIMD path (blocks of [`LANES`], the tail through `f64`). The law, the
 //! distance test and the minimum image are written once over [`Real`], so the two paths
 //! give the same bits (`tests/simd_parity.rs`); the step picks `L` once from
-//! `SimConfig::simd`. Passes run on the caller's rayon pool when there is enough work;
+//! `SimConfig::simd`. Which parts of the model the law and the stores compute (friction,
+//! damping, rotation, energy terms) is a type too, [`parts::PairParts`],
+//! picked once per pass. Passes run on the caller's rayon pool when there is enough work;
 //! the result is bitwise identical to running them serially.
 
 pub mod filter;
 pub mod force;
+pub mod parts;
 pub mod scatter;
 
 pub use filter::filter;
@@ -47,7 +50,6 @@ pub struct PairView<'a> {
     /// copy in the view lets them stay in registers across the blocks' stores.
     pub domain: Domain,
     pub dt: f64,
-    pub rotation: bool,
     /// Below this many items a pass runs serially (rayon's fork–join costs microseconds).
     pub parallel_min: usize,
 }
@@ -60,8 +62,6 @@ pub struct PairResult<R: Real> {
     pub torque_i: V3<R>,
     pub torque_j: V3<R>,
     pub history: ShearState<R>,
-    pub point: V3<R>,
-    pub branch: V3<R>,
     pub overlap_ratio: R,
     pub elastic_energy: R,
     pub damping_power_n: R,
@@ -74,8 +74,8 @@ pub struct PairResult<R: Real> {
 /// and its particles are `ends[c]` (so the scatter need not look them up in the list
 /// again). Field-major blocks, so the SIMD path writes each field with one vector store
 /// and every field of a block is one 64-byte cache line: fields a step does not need
-/// (torques without rotation, history without friction, contact points unless recording)
-/// are never touched.
+/// (torques without rotation, history without friction, energies
+/// without the ledger) are never touched, and keep what an earlier pass left.
 #[derive(Clone, Debug, Default)]
 pub struct PairForces {
     pub blocks: Vec<PairResult<SimdReal>>,

@@ -19,6 +19,10 @@ pub struct SimConfig {
     pub parts: LawParts,
     /// Gravity (m/s²), if any.
     pub gravity: Option<[f64; 3]>,
+    /// Keep the energy ledger (work in, dissipation, the contacts' elastic energy):
+    /// off, the force pass does not book the contacts' energy terms and the step not the
+    /// external power, and the energy check (`check_every`) must be 0.
+    pub ledger: bool,
     /// Reorder particles by Morton code at every neighbour rebuild.
     pub morton_reorder: bool,
     /// Largest overlap allowed, as a fraction of the smaller radius in contact.
@@ -49,6 +53,7 @@ impl SimConfig {
                 damping: true,
             },
             gravity: None,
+            ledger: true,
             morton_reorder: true,
             max_overlap_ratio: 0.1,
             max_energy_gain: 0.05,

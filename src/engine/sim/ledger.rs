@@ -1,7 +1,8 @@
 //! What a simulation books as it runs: the energy ledger, the per-step sums of the force
 //! pass, the stage timers, and the contact records the measurement reads.
 
-use crate::engine::kernel::{lane, lane3, PairForces};
+use crate::engine::kernel::parts::PairParts;
+use crate::engine::kernel::{lane, PairForces};
 
 /// Energy bookkeeping since the start of the run (J).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -97,26 +98,23 @@ impl StepStats {
     }
 
     /// Add the touching pairs of a force pass, serially in pair order (one order of the
-    /// sums whatever the thread count), and their contact records when asked for.
-    pub fn add_pairs(&mut self, out: &PairForces, mut records: Option<&mut Vec<ContactRecord>>) {
-        for (c, &[i, j]) in out.ends.iter().enumerate() {
+    /// sums whatever the thread count): their count and largest overlap, and their energy
+    /// terms when the parts `P` keep the ledger.
+    pub fn add_pairs<P: PairParts>(&mut self, out: &PairForces) {
+        for c in 0..out.len() {
             let (o, l) = out.at(c);
-            self.add(
-                lane(&o.overlap_ratio, l),
-                lane(&o.elastic_energy, l),
-                lane(&o.damping_power_n, l),
-                lane(&o.damping_power_t, l),
-                lane(&o.slip_energy, l),
-                lane(&o.stiffness_energy, l),
-            );
-            if let Some(records) = records.as_deref_mut() {
-                records.push(ContactRecord {
-                    i,
-                    j,
-                    force: lane3(&o.force, l),
-                    point: lane3(&o.point, l),
-                    branch: lane3(&o.branch, l),
-                });
+            if P::LEDGER {
+                self.add(
+                    lane(&o.overlap_ratio, l),
+                    lane(&o.elastic_energy, l),
+                    lane(&o.damping_power_n, l),
+                    lane(&o.damping_power_t, l),
+                    lane(&o.slip_energy, l),
+                    lane(&o.stiffness_energy, l),
+                );
+            } else {
+                self.contacts += 1;
+                self.max_overlap_ratio = self.max_overlap_ratio.max(lane(&o.overlap_ratio, l));
             }
         }
     }

@@ -7,21 +7,24 @@
 //! One step (velocity Verlet, see [`crate::engine::integrator`]):
 //! 1. half kick and drift;
 //! 2. rebuild the neighbour list (with Morton reorder) if some particle moved > skin/2;
-//! 3. forces: particle pairs, then walls, then gravity — each optional part chosen once
-//!    per step outside the loops;
+//! 3. forces: particle pairs, then walls, then gravity — each optional part a type
+//!    chosen once per step outside the loops ([`ingredients`]);
 //! 4. half kick; energy ledger and stability checks.
 //!
-//! Files: [`config`] (run-wide choices), [`ledger`] (energy ledger, step sums, timers,
+//! Files: [`config`] (run-wide choices), [`ingredients`] (the model's optional parts and
+//! their dispatch), [`ledger`] (energy ledger, step sums, timers,
 //! contact records), `checks` (stability), [`walls`] (rigid walls), `pairs` (the pair
 //! loop's three passes, see [`crate::engine::kernel`]).
 
 mod checks;
 pub mod config;
+pub mod ingredients;
 pub mod ledger;
 mod pairs;
 pub mod walls;
 
 pub use config::SimConfig;
+pub use ingredients::Ingredients;
 pub use ledger::{ContactRecord, EnergyLedger, StageTimes, StepStats};
 pub use walls::Wall;
 
@@ -31,9 +34,11 @@ use crate::engine::contact::material::{Material, PairTable};
 use crate::engine::domain::Domain;
 use crate::engine::history::{HistoryCols, PairHistory};
 use crate::engine::integrator;
+use crate::engine::kernel::parts::PairSwitches;
 use crate::engine::kernel::PairForces;
 use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::engine::real::{dot, scale, Real, SimdReal};
+use ingredients::{StepParts, WidestStep};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
 
@@ -141,6 +146,11 @@ pub struct Simulation {
     /// not depend on it).
     #[serde(skip)]
     pinned_columns: bool,
+    /// Run every step with all step parts compiled in (see [`ingredients::WidestStep`]);
+    /// for the bench that measures what compiled-in but unused parts cost. Bitwise the
+    /// same results.
+    #[serde(skip)]
+    widest_step: bool,
 }
 
 impl Simulation {
@@ -160,6 +170,13 @@ impl Simulation {
         }
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(Error::invalid("dt", config.dt, "a finite time step > 0 s"));
+        }
+        if !config.ledger && config.check_every > 0 {
+            return Err(Error::invalid(
+                "check_every",
+                config.check_every,
+                "0 when the energy ledger is off (the energy check reads the ledger)",
+            ));
         }
         if !(config.skin.is_finite() && config.skin >= 0.0) {
             return Err(Error::invalid(
@@ -236,6 +253,7 @@ impl Simulation {
             forces_valid: false,
             contacts_recorded: false,
             pinned_columns: false,
+            widest_step: false,
         };
         sim.refresh_kinematic();
         with_lanes!(sim.config.simd, L => sim.prepare::<L>())?;
@@ -367,16 +385,50 @@ impl Simulation {
 
     /// Advance one time step.
     pub fn step(&mut self) -> Result<()> {
-        with_lanes!(self.config.simd, L => self.step_with::<L>())
+        if self.widest_step {
+            return with_lanes!(self.config.simd, L => self.step_with::<L, WidestStep>());
+        }
+        let parts = self.step_switches();
+        with_lanes!(self.config.simd, L => crate::with_step_parts!(parts, S => self.step_with::<L, S>()))
     }
 
-    fn step_with<L: Real>(&mut self) -> Result<()> {
+    /// The step parts on: gravity, walls, the ledger.
+    fn step_switches(&self) -> (bool, bool, bool) {
+        let c = &self.config;
+        (c.gravity.is_some(), !self.walls.is_empty(), c.ledger)
+    }
+
+    /// The pair parts of the next force pass.
+    fn pair_switches(&self) -> PairSwitches {
+        let c = &self.config;
+        PairSwitches {
+            friction: c.parts.friction,
+            damping: c.parts.damping,
+            rotation: c.rotation,
+            ledger: c.ledger,
+        }
+    }
+
+    /// Run every step with all step parts compiled in (gravity, walls, ledger), each
+    /// skipped at run time when the simulation does not have it, instead of the step
+    /// compiled for this simulation's parts. Bitwise the same results; for the bench of
+    /// what compiled-in but unused parts cost.
+    #[doc(hidden)]
+    pub fn set_widest_step(&mut self, on: bool) {
+        self.widest_step = on;
+    }
+
+    fn step_with<L: Real, S: StepParts>(&mut self) -> Result<()> {
         if !self.forces_valid {
             self.refresh::<L>(false)?;
         }
         let dt = self.config.dt;
         let t0 = Instant::now();
-        let p_before = self.external_power();
+        let p_before = if S::LEDGER {
+            self.external_power::<S>()
+        } else {
+            0.0
+        };
         let t1 = Instant::now();
         let par = self.particles.len() >= self.config.parallel_min;
         integrator::kick_drift(
@@ -386,9 +438,11 @@ impl Simulation {
             self.config.predict_velocity,
             par,
         );
-        for w in &mut self.walls {
-            for k in 0..3 {
-                w.point[k] += w.velocity[k] * dt;
+        if S::WALLS {
+            for w in &mut self.walls {
+                for k in 0..3 {
+                    w.point[k] += w.velocity[k] * dt;
+                }
             }
         }
         // Positions are now at t + dt.
@@ -413,13 +467,19 @@ impl Simulation {
             }
         }
         let t3 = Instant::now();
-        self.compute_forces::<L>();
+        self.compute_forces_with::<L, S>();
         let t4 = Instant::now();
-        let p_after = self.external_power();
+        let p_after = if S::LEDGER {
+            self.external_power::<S>()
+        } else {
+            0.0
+        };
         let t5 = Instant::now();
         integrator::half_kick(&mut self.particles, dt, self.config.rotation, par);
         let t6 = Instant::now();
-        self.ledger.book(p_before, p_after, &self.stats, dt);
+        if S::LEDGER {
+            self.ledger.book(p_before, p_after, &self.stats, dt);
+        }
         self.steps += 1;
         // Every 64 steps: a non-finite value propagates to all columns within a few
         // steps, and the sums cost a pass over the hot columns.
@@ -454,14 +514,18 @@ impl Simulation {
         Ok(())
     }
 
-    /// Power put into the free particles by kinematic particles, moving walls and gravity.
-    fn external_power(&self) -> f64 {
+    /// Power put into the free particles by kinematic particles, moving walls and gravity
+    /// (the parts `S` compiled in).
+    fn external_power<S: StepParts>(&self) -> f64 {
         let mut p = integrator::kinematic_power(&self.particles, &self.kinematic);
-        for (w, f) in self.walls.iter().zip(&self.wall_force) {
-            // The wall pushes the particles with f; the agent moving it supplies that power.
-            p += dot(*f, w.velocity);
+        if S::WALLS {
+            for (w, f) in self.walls.iter().zip(&self.wall_force) {
+                // The wall pushes the particles with f; the agent moving it supplies that
+                // power.
+                p += dot(*f, w.velocity);
+            }
         }
-        if let Some(g) = self.config.gravity {
+        if let (true, Some(g)) = (S::GRAVITY, self.config.gravity) {
             let (h, c) = (&self.particles.hot, &self.particles.cold);
             for i in 0..self.particles.len() {
                 if c.kind[i] == Kind::Free {
@@ -472,32 +536,33 @@ impl Simulation {
         p
     }
 
-    /// Zero forces, then add pair, wall and body forces; the law's optional parts are
-    /// selected once here, outside the loops.
+    /// The forces of the current state outside a step, with the step parts this
+    /// simulation has.
     fn compute_forces<L: Real>(&mut self) {
+        let parts = self.step_switches();
+        crate::with_step_parts!(parts, S => self.compute_forces_with::<L, S>())
+    }
+
+    /// Zero forces, then add pair, wall (`S::WALLS`) and body (`S::GRAVITY`) forces; the
+    /// pair model's parts become a type once here, outside the loops.
+    fn compute_forces_with<L: Real, S: StepParts>(&mut self) {
         let t0 = Instant::now();
         // The pair scatter sets (not adds) forces and torques; walls and gravity add.
         self.stats = StepStats::default();
         self.contacts.clear();
         self.contacts_recorded = self.record_contacts;
-        let parts = self.config.parts;
+        let parts = self.pair_switches();
         self.times.scatter_s += t0.elapsed().as_secs_f64();
-        match (parts.friction, parts.damping) {
-            (true, true) => self.pair_forces::<L, true, true>(),
-            (true, false) => self.pair_forces::<L, true, false>(),
-            (false, true) => self.pair_forces::<L, false, true>(),
-            (false, false) => self.pair_forces::<L, false, false>(),
-        }
+        crate::with_pair_parts!(parts, P => self.pair_forces::<L, P>());
         let t1 = Instant::now();
-        if !self.walls.is_empty() {
-            match (parts.friction, parts.damping) {
-                (true, true) => self.wall_forces::<true, true>(),
-                (true, false) => self.wall_forces::<true, false>(),
-                (false, true) => self.wall_forces::<false, true>(),
-                (false, false) => self.wall_forces::<false, false>(),
+        if S::WALLS && !self.walls.is_empty() {
+            if self.record_contacts {
+                crate::with_pair_parts!(parts, P => self.wall_forces::<P, true>());
+            } else {
+                crate::with_pair_parts!(parts, P => self.wall_forces::<P, false>());
             }
         }
-        if let Some(g) = self.config.gravity {
+        if let (true, Some(g)) = (S::GRAVITY, self.config.gravity) {
             let (h, c) = (&mut self.particles.hot, &self.particles.cold);
             for i in 0..c.mass.len() {
                 if c.kind[i] == Kind::Free {

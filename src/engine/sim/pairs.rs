@@ -4,14 +4,21 @@
 
 use std::time::Instant;
 
+use super::ledger::ContactRecord;
 use super::Simulation;
+use crate::engine::domain::Domain;
+use crate::engine::kernel::force::geometry;
+use crate::engine::kernel::{lane3, PairForces};
+use crate::engine::store::Vec3Cols;
+use crate::engine::kernel::parts::PairParts;
 use crate::engine::kernel::scatter::scatter;
 use crate::engine::kernel::{self, PairView};
 use crate::engine::real::Real;
 
 impl Simulation {
-    /// Pair forces of the current state, with lane type `L` and the law's parts fixed.
-    pub(super) fn pair_forces<L: Real, const FRICTION: bool, const DAMPING: bool>(&mut self) {
+    /// Pair forces of the current state, with lane type `L` and the model's parts `P`
+    /// fixed (the step picks them, see `Simulation::compute_forces`).
+    pub(super) fn pair_forces<L: Real, P: PairParts>(&mut self) {
         let Simulation {
             particles,
             nlist,
@@ -46,43 +53,35 @@ impl Simulation {
             table,
             domain: *domain,
             dt: config.dt,
-            rotation: config.rotation,
             parallel_min: config.parallel_min,
         };
         let pm = config.parallel_min;
         kernel::filter::<L>(nlist, &h.pos, &c.radius, domain, pm, touching);
         let tb = Instant::now();
         hist_src.clear();
-        if FRICTION {
+        if P::FRICTION {
             hist.sources(touching, hist_src);
         }
-        let record = *record_contacts;
-        kernel::forces::<L, FRICTION, DAMPING>(
-            &view,
-            nlist,
-            &hist.states,
-            hist_src,
-            touching,
-            record,
-            pair_out,
-        );
+        kernel::forces::<L, P>(&view, nlist, &hist.states, hist_src, touching, pair_out);
         let tc = Instant::now();
         times.filter_s += (tb - ta).as_secs_f64();
         times.force_s += (tc - tb).as_secs_f64();
+        let record = *record_contacts;
         let h = &mut particles.hot;
         let h_len = h.pos.len();
-        let (force, torque) = (&mut h.force, &mut h.torque);
-        let torques = FRICTION && config.rotation;
+        let (force, torque, pos) = (&mut h.force, &mut h.torque, &h.pos);
+        let (radius, domain) = (&particles.cold.radius, &*domain);
         let out = &*pair_out;
         let mut scatter_pass = || {
-            if torques {
+            // A constant: one of the two scatters is compiled into this pass.
+            if P::FRICTION && P::ROTATION {
                 scatter::<true>(out, force, torque, pm);
             } else {
                 scatter::<false>(out, force, torque, pm);
             }
         };
         let mut bookkeeping = || {
-            if FRICTION {
+            if P::FRICTION {
                 // This step's histories replace last step's: pairs that stopped touching
                 // lose theirs. The ones this pass read are kept aside (an edit between
                 // steps recomputes this pass from them), their buffers reused.
@@ -91,7 +90,10 @@ impl Simulation {
                 hist.pairs.clear();
                 hist.pairs.extend_from_slice(touching);
             }
-            stats.add_pairs(out, record.then_some(contacts));
+            stats.add_pairs::<P>(out);
+            if record {
+                contact_records(out, pos, radius, domain, contacts);
+            }
         };
         if h_len >= pm {
             // The scatter (parallel over particle ranges) beside the serial bookkeeping;
@@ -103,5 +105,32 @@ impl Simulation {
             bookkeeping();
         }
         times.scatter_s += tc.elapsed().as_secs_f64();
+    }
+}
+
+/// The contact records of a force pass `out` (the measurement's), in pair order: the
+/// force from the pass, the contact point and branch vector from the same geometry the
+/// law used ([`geometry`] at `f64`, the same bits as its lanes). A pass of its own, run
+/// only on the steps that record, so the law is compiled without it.
+fn contact_records(
+    out: &PairForces,
+    pos: &Vec3Cols,
+    radius: &[f64],
+    dom: &Domain,
+    records: &mut Vec<ContactRecord>,
+) {
+    records.reserve(out.len());
+    for (c, &[i, j]) in out.ends.iter().enumerate() {
+        let (a, b) = (i as usize, j as usize);
+        let pos_i = pos.get(a);
+        let g = geometry(dom, pos_i, pos.get(b), radius[a], radius[b]);
+        let (o, l) = out.at(c);
+        records.push(ContactRecord {
+            i,
+            j,
+            force: lane3(&o.force, l),
+            point: g.point(pos_i),
+            branch: g.d,
+        });
     }
 }

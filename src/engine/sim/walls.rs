@@ -3,7 +3,8 @@
 
 use super::ledger::ContactRecord;
 use super::Simulation;
-use crate::engine::contact::hertz_mindlin::{hertz_mindlin, ContactInput, ShearState};
+use crate::engine::contact::hertz_mindlin::{law, ContactInput, LawCoeffs, ShearState};
+use crate::engine::kernel::parts::PairParts;
 use crate::engine::real::{add, cross, dot, scale, sub};
 
 /// An infinite rigid flat wall. `normal` points into the half-space the particles live in.
@@ -20,11 +21,12 @@ pub struct Wall {
 }
 
 impl Simulation {
-    /// Sphere–wall contacts: the wall as a body of infinite mass and radius (R* = R, m* = m).
-    pub(super) fn wall_forces<const FRICTION: bool, const DAMPING: bool>(&mut self) {
+    /// Sphere–wall contacts: the wall as a body of infinite mass and radius (R* = R, m* = m),
+    /// with the model's parts `P` compiled in (as the pair pass's), and the contact
+    /// records when `RECORD`.
+    pub(super) fn wall_forces<P: PairParts, const RECORD: bool>(&mut self) {
         let dt = self.config.dt;
-        let rotation = self.config.rotation;
-        if FRICTION {
+        if P::FRICTION {
             // The histories this pass reads are kept aside (as the pairs' are).
             std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_prev);
         }
@@ -43,7 +45,7 @@ impl Simulation {
                 let gap = dot(sub(h.pos.get(i), w.point), n);
                 let r = c.radius[i];
                 if gap >= r {
-                    if FRICTION {
+                    if P::FRICTION {
                         hist.set(i, ShearState::default());
                     }
                     continue;
@@ -52,7 +54,7 @@ impl Simulation {
                 // The contact point lies on the wall plane.
                 let a = gap;
                 let mut vrel = sub(vel.get(i), w.velocity);
-                if rotation {
+                if P::ROTATION {
                     vrel = sub(vrel, cross(scale(omega.get(i), a), n));
                 }
                 let inp = ContactInput {
@@ -64,25 +66,30 @@ impl Simulation {
                     dt,
                 };
                 let coeffs = self.table.get(c.material[i], w.material);
-                let out = hertz_mindlin::<FRICTION, DAMPING>(coeffs, &inp, prev.get(i));
-                if FRICTION {
+                let out = law::<f64, P>(&LawCoeffs::splat(coeffs), &inp, prev.get(i));
+                if P::FRICTION {
                     hist.set(i, out.history);
                 }
                 let f = out.force;
                 h.force.add(i, f);
                 total = add(total, f);
-                if FRICTION && rotation {
+                if P::FRICTION && P::ROTATION {
                     h.torque.add(i, scale(cross(n, f), -a));
                 }
-                self.stats.add(
-                    overlap / r,
-                    out.elastic_energy,
-                    out.damping_power_n,
-                    out.damping_power_t,
-                    out.slip_energy,
-                    out.stiffness_energy,
-                );
-                if self.record_contacts {
+                if P::LEDGER {
+                    self.stats.add(
+                        overlap / r,
+                        out.elastic_energy,
+                        out.damping_power_n,
+                        out.damping_power_t,
+                        out.slip_energy,
+                        out.stiffness_energy,
+                    );
+                } else {
+                    self.stats.contacts += 1;
+                    self.stats.max_overlap_ratio = self.stats.max_overlap_ratio.max(overlap / r);
+                }
+                if RECORD {
                     let p = sub(h.pos.get(i), scale(n, a));
                     self.contacts.push(ContactRecord {
                         i: i as u32,
