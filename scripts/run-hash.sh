@@ -14,7 +14,9 @@ for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
     --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null 2>&1 \
     || [ $? = 4 ]  # stopped at max_strain: not converged, results written
-  echo "$p summary    $(strip "$tmp/$p/summary.json" | sha256sum | cut -c1-16)"
+  # ingredients: the list of the model's parts a run switched on, added to the summary
+  # with the [model] section (not a physics value).
+  echo "$p summary    $(strip "$tmp/$p/summary.json" ingredients | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
 done
 for w in "" "--wall" "--angle-deg 40 --spin 30 --diameter2 0.03" "--wall --angle-deg 40"; do

@@ -159,7 +159,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     println!(
         "{name}: e = {:.4} ± {:.4}, γ̇ = {:.4} ± {:.4} /s, γ̇d = {:.4} m/s, σn = {:.1} ± {:.1} Pa \
          (lid {:.1}, target {:.1}), I = {:.3}, {} at strain {:.1}, energy closure {:.2e}, \
-         {:.1} s, {:.3e} particle-steps/s -> {}",
+         {:.1} s, {:.3e} particle-steps/s, model: {} -> {}",
         summary.void_ratio,
         summary.void_ratio_stderr,
         summary.shear_rate_per_s,
@@ -175,6 +175,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         summary.energy_closure_rel,
         summary.wall_s,
         summary.particle_steps_per_s,
+        summary.ingredients.join(" "),
         out.display()
     );
     // Over a steady window only: a window of a few samples has next to no work in, and

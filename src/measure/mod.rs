@@ -87,9 +87,10 @@ pub struct Sample {
     pub particles_in_sphere: usize,
 }
 
-/// Measure the cell now. The last step must have recorded its contacts
-/// (`cell.sim.record_contacts = true` before it).
-pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
+/// Measure the cell now, with the kinetic stress when `kinetic` (else the stress is the
+/// contact stress alone and `stress_kinetic_pa` is zero). The last step must have
+/// recorded its contacts (`cell.sim.record_contacts = true` before it).
+pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere, kinetic: bool) -> Result<Sample> {
     let sim = &cell.sim;
     let (h, c) = (&sim.particles.hot, &sim.particles.cold);
     let periodic = [Some(cell.lx), Some(cell.ly), None];
@@ -154,9 +155,12 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
     let vg_err = |e| Error::caused("measurement sphere velocity fit", e);
     let fit = velocity_gradient::fit_velocity_gradient(&pos, &vel, Some(&w), sphere.center)
         .map_err(vg_err)?;
-    let sk =
+    let sk = if kinetic {
         velocity_gradient::fluctuation_kinetic_stress(&pos, &vel, &mass, Some(&w), &fit, volume)
-            .map_err(vg_err)?;
+            .map_err(vg_err)?
+    } else {
+        [[0.0; 3]; 3]
+    };
     let total = |a: usize, b: usize| sc[a][b] + sk[a][b];
     Ok(Sample {
         time_s: sim.time,
@@ -221,7 +225,7 @@ impl ShearCell {
     pub fn measure(&mut self, placement: &SpherePlacement) -> Result<Sample> {
         self.sim.ensure_contacts()?;
         let sphere = placement.resolve(self);
-        sample(self, &sphere)
+        sample(self, &sphere, true)
     }
 
     /// The cell's state and the default measurement sphere's sample now (see

@@ -44,6 +44,9 @@ pub struct RunSettings {
     pub tol_void_ratio_rel: f64,
     /// Strain to stop at regardless.
     pub max_strain: f64,
+    /// Measure the kinetic stress (a profile's `model.kinetic_stress`); off, the
+    /// sphere's stress is the contact stress alone.
+    pub kinetic_stress: bool,
     /// Where the measurement sphere is.
     pub sphere: SpherePlacement,
 }
@@ -57,6 +60,7 @@ impl Default for RunSettings {
             tol_shear_rate_rel: 0.01,
             tol_void_ratio_rel: 0.005,
             max_strain: 40.0,
+            kinetic_stress: true,
             sphere: SpherePlacement::default(),
         }
     }
@@ -136,6 +140,10 @@ pub struct Summary {
     /// Energy created by the shear stiffness changing under stored forces (Eq. 1b's
     /// incremental law is not conservative).
     pub energy_mindlin_stiffness_j: f64,
+    /// The ingredients of the model the run switched on (`[model]`), in a fixed order
+    /// (`contact_records`: on the steps that sample).
+    #[serde(default)]
+    pub ingredients: Vec<String>,
     /// Wall time of the run (s).
     pub wall_s: f64,
     /// Throughput (particle-steps per second).
@@ -243,7 +251,7 @@ impl RunState {
         let samples = &mut self.samples;
         self.next += settings.sample_every_strain;
         let sphere = settings.sphere.resolve(cell);
-        let s = sample(cell, &sphere)?;
+        let s = sample(cell, &sphere, settings.kinetic_stress)?;
         samples.push(s);
         let k = samples.len() - 1;
         if self.start.is_none() && s.strain >= settings.min_strain {
@@ -408,6 +416,8 @@ fn summarize(
     let dissipated = (a1.damping - a0.damping) + (a1.friction - a0.friction);
     let closure = ((a1.energy - a0.energy) - work - stiffness + dissipated)
         / work.abs().max(f64::MIN_POSITIVE);
+    // Without the ledger there is nothing to report (NaN: null in the JSON).
+    let ledger = |x: f64| if cell.sim.config.ledger { x } else { f64::NAN };
     let d = cell.spec.d_m;
     let rho = cell.spec.material.density_kg_m3;
     let wall_s = state.wall_s();
@@ -430,7 +440,11 @@ fn summarize(
         shear_rate_per_s_stderr: g_e,
         gamma_dot_d_m_per_s: g * d,
         inertial_number: g * d / (sig / rho).sqrt(),
-        kinetic_stress_fraction: kin / sig,
+        kinetic_stress_fraction: if settings.kinetic_stress {
+            kin / sig
+        } else {
+            f64::NAN
+        },
         max_overlap_ratio: state.max_overlap,
         d_m: d,
         shear_velocity_m_per_s: cell.spec.shear_velocity_m_per_s,
@@ -442,14 +456,32 @@ fn summarize(
         samples_averaged: w.len(),
         steady: state.steady,
         stop_reason: stop_reason.into(),
-        energy_closure_rel: closure,
-        energy_work_in_j: work,
-        energy_dissipated_damping_j: a1.damping - a0.damping,
-        energy_dissipated_friction_j: a1.friction - a0.friction,
-        energy_mindlin_stiffness_j: stiffness,
+        energy_closure_rel: ledger(closure),
+        energy_work_in_j: ledger(work),
+        energy_dissipated_damping_j: ledger(a1.damping - a0.damping),
+        energy_dissipated_friction_j: ledger(a1.friction - a0.friction),
+        energy_mindlin_stiffness_j: ledger(stiffness),
+        ingredients: ingredients(cell, settings),
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
     }
+}
+
+/// The names of the ingredients a run of `cell` with `settings` switches on: the
+/// simulation's ([`crate::engine::sim::Ingredients::names_on`]), then the measurement's.
+pub fn ingredients(cell: &ShearCell, settings: &RunSettings) -> Vec<String> {
+    let mut v: Vec<String> = cell
+        .sim
+        .ingredients()
+        .names_on()
+        .into_iter()
+        .map(String::from)
+        .collect();
+    v.push("contact_records".into());
+    if settings.kinetic_stress {
+        v.push("kinetic_stress".into());
+    }
+    v
 }
 
 /// The time series of samples as CSV, one row per sample.

@@ -149,10 +149,28 @@ impl ShearCell {
         let tc = hertz_contact_time(0.5 * mmin, 0.5 * rmin, coeffs.e_star, v_imp);
         let dt = tc / s.steps_per_contact;
         let mut cfg = SimConfig::new(dt, s.skin_d * d);
+        let has_friction = s.material.friction > 0.0;
+        let has_damping = s.material.restitution < 1.0;
+        if s.model.friction == Some(true) && !has_friction {
+            return Err(Error::invalid(
+                "model.friction",
+                true,
+                "false or unset while the material's friction coefficient is 0",
+            ));
+        }
+        if s.model.damping == Some(true) && !has_damping {
+            return Err(Error::invalid(
+                "model.damping",
+                true,
+                "false or unset while the material's restitution is 1",
+            ));
+        }
         cfg.parts = LawParts {
-            friction: s.material.friction > 0.0,
-            damping: s.material.restitution < 1.0,
+            friction: s.model.friction.unwrap_or(has_friction),
+            damping: s.model.damping.unwrap_or(has_damping),
         };
+        cfg.rotation = s.model.rotation;
+        cfg.ledger = s.model.ledger;
         cfg.max_overlap_ratio = s.max_overlap_ratio;
         // The platforms inject energy all the time; the ledger is audited by the run.
         cfg.check_every = 0;

@@ -45,6 +45,38 @@ pub struct ShearCellSpec {
     pub skin_d: f64,
     /// Largest overlap over the smaller radius before the run stops.
     pub max_overlap_ratio: f64,
+    /// Which ingredients of the model the cell runs (a profile's `[model]`).
+    pub model: CellModel,
+}
+
+/// The ingredients of the model a cell switches on (the rest of the engine's are off in
+/// this scene: no gravity, no rigid walls; contacts are recorded on the steps the
+/// measurement samples).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CellModel {
+    /// Spins and torques.
+    pub rotation: bool,
+    /// Friction; `None`: on when the material's coefficient is > 0. `Some(true)` with a
+    /// coefficient of 0 is refused.
+    pub friction: Option<bool>,
+    /// Damping; `None`: on when the material's restitution is < 1. `Some(true)` with a
+    /// restitution of 1 is refused.
+    pub damping: Option<bool>,
+    /// The energy ledger.
+    pub ledger: bool,
+}
+
+impl Default for CellModel {
+    /// The seed paper's cell: rotation and the ledger on, friction and damping as the
+    /// material has them.
+    fn default() -> Self {
+        Self {
+            rotation: true,
+            friction: None,
+            damping: None,
+            ledger: true,
+        }
+    }
 }
 
 impl ShearCellSpec {
@@ -70,6 +102,7 @@ impl ShearCellSpec {
             impact_speed_m_per_s: None,
             skin_d: 0.15,
             max_overlap_ratio: 0.1,
+            model: CellModel::default(),
         }
     }
 }

@@ -162,6 +162,7 @@ impl Profile {
             check(ok, key, value, &allowed)?;
         }
         periodic_lengths(self)?;
+        model(self)?;
         if lo_n > hi_n.count {
             // The platforms alone would not fit: the cell is too large, whatever the count.
             let key = if c.lx_d >= c.ly_d {
@@ -208,6 +209,43 @@ impl Profile {
         }
         snapshots(self)
     }
+}
+
+/// `[model]` against the scene and the material: what the shear cell can switch on, and
+/// friction and damping only where the material has them.
+fn model(p: &Profile) -> Result<(), ProfileError> {
+    let (m, mat) = (&p.model, &p.material);
+    check(
+        !m.gravity,
+        "model.gravity",
+        m.gravity,
+        "false (the plane-shear cell runs without gravity, paper §2)",
+    )?;
+    check(
+        m.platforms == "particles",
+        "model.platforms",
+        format!("\"{}\"", m.platforms),
+        "\"particles\" (the paper's platforms of particles; rigid walls are the impact \
+         scene's, `bagnold collide --wall`)",
+    )?;
+    check(
+        m.friction != Some(true) || mat.friction > 0.0,
+        "model.friction",
+        true,
+        &format!(
+            "false or unset while material.friction = {} (friction needs a coefficient > 0)",
+            show(mat.friction)
+        ),
+    )?;
+    check(
+        m.damping != Some(true) || mat.restitution < 1.0,
+        "model.damping",
+        true,
+        &format!(
+            "false or unset while material.restitution = {} (damping needs a restitution < 1)",
+            show(mat.restitution)
+        ),
+    )
 }
 
 /// The platform lattice of a cell side, as `scene::shear_cell::build` lays it:

@@ -44,6 +44,12 @@ impl Profile {
             impact_speed_m_per_s: self.time.explicit_impact_speed_m_per_s(),
             skin_d: self.time.skin_d,
             max_overlap_ratio: self.time.max_overlap_ratio,
+            model: crate::scene::shear_cell::spec::CellModel {
+                rotation: self.model.rotation,
+                friction: self.model.friction,
+                damping: self.model.damping,
+                ledger: self.model.ledger,
+            },
         }
     }
 
@@ -57,6 +63,7 @@ impl Profile {
             tol_shear_rate_rel: m.tol_shear_rate_rel,
             tol_void_ratio_rel: m.tol_void_ratio_rel,
             max_strain: m.max_strain,
+            kinetic_stress: self.model.kinetic_stress,
             sphere: crate::measure::SpherePlacement {
                 center_d: m.sphere_center_d,
                 radius_d: m.sphere_radius_d,

@@ -31,8 +31,8 @@ mod tests;
 
 pub use error::ProfileError;
 pub use schema::{
-    CellSpec, CheckpointSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, OutputSpec,
-    ParticleSpec, PlatformLayer, SizeDistribution, TimeSpec,
+    CellSpec, CheckpointSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, ModelSpec,
+    OutputSpec, ParticleSpec, PlatformLayer, SizeDistribution, TimeSpec,
 };
 
 use overrides::apply_override;
@@ -65,6 +65,9 @@ pub struct Profile {
     /// `[time]`.
     pub time: TimeSpec,
     #[serde(default)]
+    /// `[model]`: the ingredients the run switches on.
+    pub model: ModelSpec,
+    #[serde(default)]
     /// `[measure]`.
     pub measure: MeasureSpec,
     #[serde(default)]
@@ -90,6 +93,7 @@ impl Profile {
                 seed: default_seed(),
             },
             cell: CellSpec::default(),
+            model: ModelSpec::default(),
             drive: DriveSpec {
                 sigma_n_pa,
                 shear_velocity_m_per_s,

@@ -317,6 +317,51 @@ impl Default for OutputSpec {
     }
 }
 
+/// Which ingredients of the model the run switches on (`[model]`): each off costs
+/// nothing (see `engine::sim::ingredients`). The defaults are the seed paper's cell, the
+/// behaviour of a profile without the section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Spins and torques (the surface speed ω × a in the contact's relative velocity).
+    pub rotation: bool,
+    /// Coulomb friction with the tangential spring (paper Eq. 1b–1c, 3b). Unset: on when
+    /// `material.friction` > 0; `true` needs `material.friction` > 0; `false` runs
+    /// frictionless spheres whatever the material's coefficient.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<bool>,
+    /// Viscous damping (paper Eq. 3). Unset: on when `material.restitution` < 1; `true`
+    /// needs `material.restitution` < 1; `false` runs elastic contacts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping: Option<bool>,
+    /// Gravity: the plane-shear cell runs without it (paper §2, after Da Cruz et al.
+    /// 2005), so only `false` is allowed.
+    pub gravity: bool,
+    /// What bounds the flow: `"particles"`, the paper's bumpy platforms of particles
+    /// (rigid walls are the impact scene's, `bagnold collide --wall`).
+    pub platforms: String,
+    /// Measure the kinetic stress in the sphere (σ = contact + kinetic); off, the
+    /// sphere's σn and τ are the contact stress alone and `kinetic_stress_fraction` is
+    /// not given.
+    pub kinetic_stress: bool,
+    /// Keep the energy ledger; off, the summary's `energy_*` values are not given.
+    pub ledger: bool,
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self {
+            rotation: true,
+            friction: None,
+            damping: None,
+            gravity: false,
+            platforms: "particles".into(),
+            kinetic_stress: true,
+            ledger: true,
+        }
+    }
+}
+
 /// When a run writes its checkpoint (`checkpoint.bagnold` in its output folder,
 /// [`crate::shear::checkpoint`]): every `every_steps` steps, every `every_minutes` of wall
 /// time, whichever comes first; 0 switches that trigger off, and both 0 switch periodic
