@@ -1,10 +1,11 @@
 //! `bagnold bench`: time the standard scenes outside criterion.
 
-use bagnold::shear::bench::{prepare, time_steps, SCENES};
+use bagnold::shear::bench::{prepare_scene, time_steps, SCENES};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// seed-dense, seed-collisional or tiled-100k (default: all).
+    /// seed-dense, seed-collisional or tiled-100k (default: all three), or gas-full or
+    /// gas-frictionless.
     #[arg(long)]
     scene: Option<String>,
     /// Worker threads (default: 1).
@@ -19,6 +20,10 @@ pub struct Args {
     /// Force the scalar reference kernel.
     #[arg(long)]
     scalar: bool,
+    /// Run the step with gravity, walls and the energy ledger compiled in, each off at
+    /// run time when the scene has none (the cost of compiled-in but unused parts).
+    #[arg(long)]
+    widest_step: bool,
 }
 
 pub fn run(a: Args) -> bagnold::Result<()> {
@@ -33,14 +38,15 @@ pub fn run(a: Args) -> bagnold::Result<()> {
     };
     for name in scenes {
         let r = pool.install(|| -> bagnold::Result<_> {
-            let mut cell = prepare(&name)?;
-            cell.set_simd(!a.scalar);
-            let steps = a.steps.unwrap_or(if cell.sim().particles().len() > 10_000 {
+            let mut scene = prepare_scene(&name)?;
+            scene.set_simd(!a.scalar);
+            scene.set_widest_step(a.widest_step);
+            let steps = a.steps.unwrap_or(if scene.sim().particles().len() > 10_000 {
                 1000
             } else {
                 20_000
             });
-            time_steps(&name, &mut cell, steps)
+            time_steps(&name, &mut scene, steps)
         })?;
         if a.json {
             println!(
@@ -49,9 +55,10 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             );
         } else {
             println!(
-                "{:<17} {:>7} particles  {} thread(s)  {:>7} steps  {:>8.3} s  {:.3e} particle-steps/s  ({:.2} contacts/particle, {} rebuilds)",
+                "{:<17} {:>7} particles  {} thread(s)  {:>7} steps  {:>8.3} s  {:.3e} particle-steps/s  ({:.2} contacts/particle, {} rebuilds; model: {}{})",
                 r.scene, r.particles, r.threads, r.steps, r.wall_s, r.particle_steps_per_s,
-                r.contacts_per_particle, r.neighbor_builds
+                r.contacts_per_particle, r.neighbor_builds, r.model,
+                if r.widest_step { ", widest step" } else { "" }
             );
             let s = &r.stages;
             println!(

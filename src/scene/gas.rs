@@ -2,8 +2,11 @@
 //! overlapping), random velocities with zero total momentum. Used by the conservation
 //! tests and as the dilute-regime scene.
 
+use crate::engine::contact::material::{Material, PairCoeffs};
+use crate::engine::contact::{hertz_contact_time, LawParts};
 use crate::engine::domain::Domain;
 use crate::engine::rng::Rng;
+use crate::engine::sim::{SimConfig, Simulation};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
 
@@ -35,6 +38,62 @@ impl GasSpec {
             seed,
         }
     }
+}
+
+/// Which ingredients a gas runs: the rest (gravity, walls, platforms) it never has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GasModel {
+    /// Spins and torques.
+    pub rotation: bool,
+    /// Coulomb friction and the tangential spring.
+    pub friction: bool,
+    /// Viscous damping.
+    pub damping: bool,
+}
+
+impl GasModel {
+    /// The full law of the seed paper's material: friction, damping, rotation.
+    pub fn full() -> Self {
+        Self {
+            rotation: true,
+            friction: true,
+            damping: true,
+        }
+    }
+
+    /// Frictionless, non-rotating spheres with damping: what a dissipative hard-sphere
+    /// gas needs of the law.
+    pub fn frictionless() -> Self {
+        Self {
+            rotation: false,
+            friction: false,
+            damping: true,
+        }
+    }
+}
+
+/// The gas of `spec` as a simulation of the seed paper's material (Table 1) with the
+/// ingredients of `model`: the time step is the Hertz contact time of two smallest
+/// spheres at 4 × the rms component speed over 50, the skin 0.15 d.
+pub fn gas_simulation(spec: &GasSpec, model: GasModel) -> Result<Simulation> {
+    let (p, dom) = periodic_gas(spec)?;
+    let m = Material {
+        density_kg_m3: spec.density,
+        ..Material::seed_polystyrene()
+    };
+    let c = PairCoeffs::mix(&m, &m)?;
+    let r = 0.5 * spec.dmin_ratio * spec.d_m;
+    let mass = m.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let dt = hertz_contact_time(0.5 * mass, 0.5 * r, c.e_star, 4.0 * spec.speed_rms) / 50.0;
+    let mut cfg = SimConfig::new(dt, 0.15 * spec.d_m);
+    cfg.rotation = model.rotation;
+    cfg.parts = LawParts {
+        friction: model.friction,
+        damping: model.damping,
+    };
+    // A cooling gas loses energy all the time; the ledger is kept, not checked.
+    cfg.check_every = 0;
+    Simulation::new(p, dom, vec![m], vec![], cfg)
 }
 
 pub fn periodic_gas(spec: &GasSpec) -> Result<(Particles, Domain)> {

@@ -15,9 +15,77 @@ use serde::Serialize;
 use crate::engine::contact::hertz_contact_time;
 use crate::engine::contact::material::PairCoeffs;
 use crate::error::{Error, Result};
+use crate::engine::sim::Simulation;
+use crate::scene::gas::{gas_simulation, GasModel, GasSpec};
 use crate::scene::shear_cell::ShearCell;
 
 pub const SCENES: [&str; 3] = ["seed-dense", "seed-collisional", "tiled-100k"];
+
+/// The gas scenes (not in the default set): 8000 spheres of the seed material at solid
+/// fraction 0.3 and 1 m/s rms, fresh from the lattice (not prepared), with the full law
+/// (`gas-full`) or frictionless and non-rotating (`gas-frictionless`): the same
+/// particles, so their ratio is what the ingredients cost.
+pub const GAS_SCENES: [&str; 2] = ["gas-full", "gas-frictionless"];
+
+/// A benchmark scene: a shear cell or a bare simulation (the gas).
+pub enum Scene {
+    Cell(Box<ShearCell>),
+    Gas(Box<Simulation>),
+}
+
+impl Scene {
+    /// The simulation inside.
+    pub fn sim(&self) -> &Simulation {
+        match self {
+            Scene::Cell(c) => c.sim(),
+            Scene::Gas(s) => s,
+        }
+    }
+
+    fn sim_mut(&mut self) -> &mut Simulation {
+        match self {
+            Scene::Cell(c) => c.sim_mut(),
+            Scene::Gas(s) => s,
+        }
+    }
+
+    /// Advance `steps` steps.
+    pub fn run(&mut self, steps: u64) -> Result<()> {
+        match self {
+            Scene::Cell(c) => c.run(steps),
+            Scene::Gas(s) => s.run(steps),
+        }
+    }
+
+    /// Use the SIMD kernels or the scalar reference.
+    pub fn set_simd(&mut self, on: bool) {
+        self.sim_mut().set_simd(on);
+    }
+
+    /// Run the step with gravity, walls and the ledger compiled in, each off at run time
+    /// when the scene has none (see `Simulation::set_widest_step`).
+    pub fn set_widest_step(&mut self, on: bool) {
+        self.sim_mut().set_widest_step(on);
+    }
+}
+
+/// Build and prepare any scene: [`SCENES`] through [`prepare`], or [`GAS_SCENES`].
+pub fn prepare_scene(name: &str) -> Result<Scene> {
+    let model = match name {
+        "gas-full" => GasModel::full(),
+        "gas-frictionless" => GasModel::frictionless(),
+        _ if SCENES.contains(&name) => return Ok(Scene::Cell(Box::new(prepare(name)?))),
+        _ => {
+            return Err(Error::invalid(
+                "--scene",
+                name,
+                "seed-dense, seed-collisional, tiled-100k, gas-full or gas-frictionless",
+            ))
+        }
+    };
+    let spec = GasSpec::seed(8000, 0.3, 1);
+    Ok(Scene::Gas(Box::new(gas_simulation(&spec, model)?)))
+}
 
 /// The scenes' profiles, compiled in so the benches run from any folder.
 const SEED_DENSE: &str = include_str!("../../profiles/bench-seed-dense.toml");
@@ -64,6 +132,10 @@ pub struct BenchResult {
     pub kernel: String,
     pub contacts_per_particle: f64,
     pub neighbor_builds: u64,
+    /// The ingredients the scene ran ([`crate::engine::sim::Ingredients::names_on`]).
+    pub model: String,
+    /// The step ran with every step part compiled in (`--widest-step`).
+    pub widest_step: bool,
     /// Share of the timed wall time per stage of the step.
     pub stages: StageShares,
 }
@@ -79,13 +151,14 @@ pub struct StageShares {
 }
 
 /// Time `steps` steps of a prepared scene on the current rayon pool.
-pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchResult> {
-    let builds0 = cell.sim.nlist.builds;
-    let t0 = cell.sim.times;
+pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResult> {
+    let builds0 = scene.sim().nlist.builds;
+    let t0 = scene.sim().times;
     let t = std::time::Instant::now();
-    cell.run(steps)?;
+    scene.run(steps)?;
     let wall_s = t.elapsed().as_secs_f64();
-    let t1 = cell.sim.times;
+    let sim = scene.sim();
+    let t1 = sim.times;
     let share = |a: f64, b: f64| (a - b) / wall_s;
     let staged = share(t1.integrate_s, t0.integrate_s)
         + share(t1.neighbor_s, t0.neighbor_s)
@@ -101,7 +174,7 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         // The rest of the wall time: walls, energy ledger, checks, the lid servo.
         servo_and_checks: 1.0 - staged,
     };
-    let n = cell.sim.particles.len();
+    let n = sim.particles.len();
     Ok(BenchResult {
         scene: name.into(),
         particles: n,
@@ -109,7 +182,7 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         steps,
         wall_s,
         particle_steps_per_s: n as f64 * steps as f64 / wall_s,
-        kernel: if cell.sim.config.simd {
+        kernel: if sim.config.simd {
             format!(
                 "simd filter and force ({} lanes)",
                 crate::engine::real::LANES
@@ -117,8 +190,10 @@ pub fn time_steps(name: &str, cell: &mut ShearCell, steps: u64) -> Result<BenchR
         } else {
             "scalar".into()
         },
-        contacts_per_particle: cell.sim.stats.contacts as f64 / n as f64,
-        neighbor_builds: cell.sim.nlist.builds - builds0,
+        contacts_per_particle: sim.stats.contacts as f64 / n as f64,
+        neighbor_builds: sim.nlist.builds - builds0,
+        model: sim.ingredients().names_on().join(" "),
+        widest_step: sim.widest_step,
         stages,
     })
 }

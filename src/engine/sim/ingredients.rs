@@ -44,8 +44,9 @@ impl<const G: bool, const W: bool, const E: bool> StepParts for Step<G, W, E> {
     const LEDGER: bool = E;
 }
 
-/// Every step part compiled in (each then still skipped when its run-time state is off:
-/// no gravity vector, no walls): what "compiled in but off" means in the bench.
+/// Every step part compiled in, each then still skipped when its run-time state is off
+/// (no gravity vector, no walls, the ledger off): what "compiled in but off" means in the
+/// bench. A step of any simulation with it gives the bits of the step compiled for it.
 pub type WidestStep = Step<true, true, true>;
 
 /// Run `$body` with `$S` the [`StepParts`] type of the run-time switches

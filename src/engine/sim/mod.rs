@@ -150,7 +150,7 @@ pub struct Simulation {
     /// for the bench that measures what compiled-in but unused parts cost. Bitwise the
     /// same results.
     #[serde(skip)]
-    widest_step: bool,
+    pub(crate) widest_step: bool,
 }
 
 impl Simulation {
@@ -424,7 +424,7 @@ impl Simulation {
         }
         let dt = self.config.dt;
         let t0 = Instant::now();
-        let p_before = if S::LEDGER {
+        let p_before = if S::LEDGER && self.config.ledger {
             self.external_power::<S>()
         } else {
             0.0
@@ -469,7 +469,7 @@ impl Simulation {
         let t3 = Instant::now();
         self.compute_forces_with::<L, S>();
         let t4 = Instant::now();
-        let p_after = if S::LEDGER {
+        let p_after = if S::LEDGER && self.config.ledger {
             self.external_power::<S>()
         } else {
             0.0
@@ -477,7 +477,7 @@ impl Simulation {
         let t5 = Instant::now();
         integrator::half_kick(&mut self.particles, dt, self.config.rotation, par);
         let t6 = Instant::now();
-        if S::LEDGER {
+        if S::LEDGER && self.config.ledger {
             self.ledger.book(p_before, p_after, &self.stats, dt);
         }
         self.steps += 1;
