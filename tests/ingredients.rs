@@ -102,7 +102,10 @@ fn the_ledger_off_leaves_the_trajectory_and_books_nothing() {
     let (on, ledger_on, elastic_on) = run(true);
     let (off, ledger_off, elastic_off) = run(false);
     assert_eq!(on, off, "the same trajectory");
-    assert!(ledger_on.damping_normal > 0.0 && elastic_on > 0.0, "{ledger_on:?}");
+    assert!(
+        ledger_on.damping_normal > 0.0 && elastic_on > 0.0,
+        "{ledger_on:?}"
+    );
     assert_eq!(
         (ledger_off.damping_normal, ledger_off.work_in, elastic_off),
         (0.0, 0.0, 0.0)
@@ -115,10 +118,14 @@ fn the_ledger_off_leaves_the_trajectory_and_books_nothing() {
     let err = Simulation::new(p, *sim.domain(), sim.materials().to_vec(), vec![], cfg)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("check_every") && err.contains("ledger"), "{err}");
+    assert!(
+        err.contains("check_every") && err.contains("ledger"),
+        "{err}"
+    );
 }
 
-const BASE: &str = "[particles]\nd_m = 0.04\n[drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 3.0\n";
+const BASE: &str =
+    "[particles]\nd_m = 0.04\n[drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 3.0\n";
 
 fn model_error(sets: &[&str]) -> String {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -128,19 +135,34 @@ fn model_error(sets: &[&str]) -> String {
 #[test]
 fn model_errors_name_the_key_the_value_and_what_is_allowed() {
     let e = model_error(&["model.gravity=true"]);
-    assert!(e.contains("model.gravity") && e.contains("true") && e.contains("false"), "{e}");
+    assert!(
+        e.contains("model.gravity") && e.contains("true") && e.contains("false"),
+        "{e}"
+    );
     let e = model_error(&["model.platforms=\"walls\""]);
-    assert!(e.contains("model.platforms") && e.contains("\"walls\"") && e.contains("\"particles\""), "{e}");
+    assert!(
+        e.contains("model.platforms") && e.contains("\"walls\"") && e.contains("\"particles\""),
+        "{e}"
+    );
     let e = model_error(&["material.friction=0", "model.friction=true"]);
-    assert!(e.contains("model.friction") && e.contains("material.friction = 0"), "{e}");
+    assert!(
+        e.contains("model.friction") && e.contains("material.friction = 0"),
+        "{e}"
+    );
     let e = model_error(&["material.restitution=1", "model.damping=true"]);
-    assert!(e.contains("model.damping") && e.contains("material.restitution = 1"), "{e}");
+    assert!(
+        e.contains("model.damping") && e.contains("material.restitution = 1"),
+        "{e}"
+    );
     let e = model_error(&["model.spin=true"]);
     assert!(e.contains("model.spin") && e.contains("rotation"), "{e}");
     // Switching off what the material has is allowed.
     let p = profile::parse(BASE, &["model.friction=false".into()]).unwrap();
     let cell = ShearCell::from_profile(&p).unwrap();
-    assert_eq!(cell.sim().ingredients().names_on(), ["rotation", "damping", "ledger"]);
+    assert_eq!(
+        cell.sim().ingredients().names_on(),
+        ["rotation", "damping", "ledger"]
+    );
 }
 
 #[test]

@@ -90,12 +90,7 @@ fn out_bits(out: &[PairResult<SimdReal>]) -> Vec<u64> {
     let mut v = Vec::new();
     for o in out {
         let mut put = |x: &SimdReal| v.extend(x.to_array().map(f64::to_bits));
-        for a in [
-            &o.force,
-            &o.torque_i,
-            &o.torque_j,
-            &o.history.shear,
-        ] {
+        for a in [&o.force, &o.torque_i, &o.torque_j, &o.history.shear] {
             a.iter().for_each(&mut put);
         }
         for x in [

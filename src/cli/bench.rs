@@ -41,11 +41,13 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             let mut scene = prepare_scene(&name)?;
             scene.set_simd(!a.scalar);
             scene.set_widest_step(a.widest_step);
-            let steps = a.steps.unwrap_or(if scene.sim().particles().len() > 10_000 {
-                1000
-            } else {
-                20_000
-            });
+            let steps = a
+                .steps
+                .unwrap_or(if scene.sim().particles().len() > 10_000 {
+                    1000
+                } else {
+                    20_000
+                });
             time_steps(&name, &mut scene, steps)
         })?;
         if a.json {

@@ -87,10 +87,16 @@ pub struct Sample {
     pub particles_in_sphere: usize,
 }
 
-/// Measure the cell now, with the kinetic stress when `kinetic` (else the stress is the
-/// contact stress alone and `stress_kinetic_pa` is zero). The last step must have
-/// recorded its contacts (`cell.sim.record_contacts = true` before it).
-pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere, kinetic: bool) -> Result<Sample> {
+/// Measure the cell now. The last step must have recorded its contacts
+/// (`cell.sim.record_contacts = true` before it).
+pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
+    sample_with(cell, sphere, true)
+}
+
+/// [`sample`], with the kinetic stress only when `kinetic` (a run's
+/// `model.kinetic_stress`; off, the stress is the contact stress alone and
+/// `stress_kinetic_pa` is zero).
+pub fn sample_with(cell: &ShearCell, sphere: &MeasurementSphere, kinetic: bool) -> Result<Sample> {
     let sim = &cell.sim;
     let (h, c) = (&sim.particles.hot, &sim.particles.cold);
     let periodic = [Some(cell.lx), Some(cell.ly), None];
@@ -225,7 +231,7 @@ impl ShearCell {
     pub fn measure(&mut self, placement: &SpherePlacement) -> Result<Sample> {
         self.sim.ensure_contacts()?;
         let sphere = placement.resolve(self);
-        sample(self, &sphere, true)
+        sample(self, &sphere)
     }
 
     /// The cell's state and the default measurement sphere's sample now (see

@@ -14,8 +14,8 @@ use serde::Serialize;
 
 use crate::engine::contact::hertz_contact_time;
 use crate::engine::contact::material::PairCoeffs;
-use crate::error::{Error, Result};
 use crate::engine::sim::Simulation;
+use crate::error::{Error, Result};
 use crate::scene::gas::{gas_simulation, GasModel, GasSpec};
 use crate::scene::shear_cell::ShearCell;
 
@@ -129,6 +129,13 @@ pub struct BenchResult {
     pub steps: u64,
     pub wall_s: f64,
     pub particle_steps_per_s: f64,
+    /// CPU time of the calling thread over the timed steps (s; Linux, from
+    /// `/proc/thread-self/schedstat`), without the time it waited for a core: on a shared
+    /// machine a steadier measure than the wall time. Counts only this thread, so it is
+    /// the whole cost only on one thread.
+    pub cpu_s: Option<f64>,
+    /// Particle-steps per CPU second of this thread.
+    pub particle_steps_per_cpu_s: Option<f64>,
     pub kernel: String,
     pub contacts_per_particle: f64,
     pub neighbor_builds: u64,
@@ -154,9 +161,13 @@ pub struct StageShares {
 pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResult> {
     let builds0 = scene.sim().nlist.builds;
     let t0 = scene.sim().times;
+    let cpu0 = thread_cpu_ns();
     let t = std::time::Instant::now();
     scene.run(steps)?;
     let wall_s = t.elapsed().as_secs_f64();
+    let cpu_s = cpu0
+        .zip(thread_cpu_ns())
+        .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-9);
     let sim = scene.sim();
     let t1 = sim.times;
     let share = |a: f64, b: f64| (a - b) / wall_s;
@@ -182,6 +193,8 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         steps,
         wall_s,
         particle_steps_per_s: n as f64 * steps as f64 / wall_s,
+        cpu_s,
+        particle_steps_per_cpu_s: cpu_s.map(|c| n as f64 * steps as f64 / c),
         kernel: if sim.config.simd {
             format!(
                 "simd filter and force ({} lanes)",
@@ -196,4 +209,11 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         widest_step: sim.widest_step,
         stages,
     })
+}
+
+/// CPU time this thread has run (ns), from `/proc/thread-self/schedstat` (its first
+/// field); `None` where that file does not exist.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
 }

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
-use crate::measure::{sample, Sample, SpherePlacement};
+use crate::measure::{sample_with, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
 pub use crate::shear::observe::Progress;
 use crate::shear::observe::{OnSample, RunObserver, Tracker, Window};
@@ -251,7 +251,7 @@ impl RunState {
         let samples = &mut self.samples;
         self.next += settings.sample_every_strain;
         let sphere = settings.sphere.resolve(cell);
-        let s = sample(cell, &sphere, settings.kinetic_stress)?;
+        let s = sample_with(cell, &sphere, settings.kinetic_stress)?;
         samples.push(s);
         let k = samples.len() - 1;
         if self.start.is_none() && s.strain >= settings.min_strain {

@@ -75,7 +75,9 @@ pub fn geometry<R: Real>(dom: &Domain, pos_i: V3<R>, pos_j: V3<R>, ri: R, rj: R)
 #[inline(always)]
 fn pair_law<R: Real, P: PairParts>(p: &PairIn<R>, v: &PairView) -> PairResult<R> {
     let (ri, rj) = (p.r_i, p.r_j);
-    let Geometry { n, overlap, ai, aj, .. } = geometry(&v.domain, p.pos_i, p.pos_j, ri, rj);
+    let Geometry {
+        n, overlap, ai, aj, ..
+    } = geometry(&v.domain, p.pos_i, p.pos_j, ri, rj);
     let mut vrel = sub(p.vel_i, p.vel_j);
     if P::ROTATION {
         let wsum = [

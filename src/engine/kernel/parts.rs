@@ -27,16 +27,19 @@ pub trait PairParts: LawSet + Copy + Send + Sync + 'static {
 
 /// The set with each switch given: `Parts<FRICTION, DAMPING, ROTATION, LEDGER>`.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Parts<const FRICTION: bool, const DAMPING: bool, const ROTATION: bool, const LEDGER: bool>;
+pub struct Parts<
+    const FRICTION: bool,
+    const DAMPING: bool,
+    const ROTATION: bool,
+    const LEDGER: bool,
+>;
 
-impl<const F: bool, const D: bool, const R: bool, const E: bool> LawSet for Parts<F, D, R, E>
-{
+impl<const F: bool, const D: bool, const R: bool, const E: bool> LawSet for Parts<F, D, R, E> {
     const FRICTION: bool = F;
     const DAMPING: bool = D;
 }
 
-impl<const F: bool, const D: bool, const R: bool, const E: bool> PairParts for Parts<F, D, R, E>
-{
+impl<const F: bool, const D: bool, const R: bool, const E: bool> PairParts for Parts<F, D, R, E> {
     const ROTATION: bool = R;
     const LEDGER: bool = E;
 }

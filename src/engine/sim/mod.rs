@@ -38,9 +38,9 @@ use crate::engine::kernel::parts::PairSwitches;
 use crate::engine::kernel::PairForces;
 use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::engine::real::{dot, scale, Real, SimdReal};
-use ingredients::{StepParts, WidestStep};
 use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
+use ingredients::{StepParts, WidestStep};
 
 /// Run `$body` with the lane type `$L` the configuration selects: the one place the
 /// SIMD kernels or the scalar reference are chosen.

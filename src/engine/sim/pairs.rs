@@ -8,12 +8,12 @@ use super::ledger::ContactRecord;
 use super::Simulation;
 use crate::engine::domain::Domain;
 use crate::engine::kernel::force::geometry;
-use crate::engine::kernel::{lane3, PairForces};
-use crate::engine::store::Vec3Cols;
 use crate::engine::kernel::parts::PairParts;
 use crate::engine::kernel::scatter::scatter;
 use crate::engine::kernel::{self, PairView};
+use crate::engine::kernel::{lane3, PairForces};
 use crate::engine::real::Real;
+use crate::engine::store::Vec3Cols;
 
 impl Simulation {
     /// Pair forces of the current state, with lane type `L` and the model's parts `P`

@@ -65,9 +65,6 @@ pub struct Profile {
     /// `[time]`.
     pub time: TimeSpec,
     #[serde(default)]
-    /// `[model]`: the ingredients the run switches on.
-    pub model: ModelSpec,
-    #[serde(default)]
     /// `[measure]`.
     pub measure: MeasureSpec,
     #[serde(default)]
@@ -75,6 +72,9 @@ pub struct Profile {
     pub output: OutputSpec,
     #[serde(default)]
     pub checkpoint: CheckpointSpec,
+    #[serde(default)]
+    /// `[model]`: the ingredients the run switches on.
+    pub model: ModelSpec,
 }
 
 impl Profile {

@@ -6,7 +6,8 @@ use toml::Table;
 const MINIMAL: &str = "[particles]\nd_m = 0.04\n\
                        [drive]\nsigma_n_pa = 950.0\nshear_velocity_m_per_s = 4.0\n";
 
-/// Every key at a value other than its default.
+/// Every key at a value other than its default (but `model.gravity` and
+/// `model.platforms`, which allow only theirs in this scene).
 const FULL: &str = r#"
 name = "table2-a"
 description = "4 cm beads at 950 Pa"
@@ -18,6 +19,7 @@ time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max
 measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
 output = { timeseries = false, progress = false, snapshots_every_strain = 0.5, snapshots_every_steps = 20000 }
 checkpoint = { every_steps = 100000, every_minutes = 0.0 }
+model = { rotation = false, friction = false, damping = false, gravity = false, platforms = "particles", kinetic_stress = false, ledger = false }
 "#;
 
 fn with(overrides: &[&str]) -> Result<Profile, ProfileError> {
@@ -96,7 +98,7 @@ fn allowed_keys_are_the_structs_fields() {
             sections += 1;
         }
     }
-    assert_eq!((sections, table.len()), (8, 10));
+    assert_eq!((sections, table.len()), (9, 11));
 }
 
 #[test]
@@ -117,7 +119,7 @@ fn unknown_keys_are_named_with_the_allowed_ones() {
     assert!(
         msg.contains("`drivee`")
             && msg.contains(
-                "allowed: name, description, material, particles, cell, drive, time, measure, output, checkpoint"
+                "allowed: name, description, material, particles, cell, drive, time, measure, output, checkpoint, model"
             ),
         "{msg}"
     );
