@@ -44,9 +44,6 @@ impl<const F: bool, const D: bool, const R: bool, const E: bool> PairParts for P
     const LEDGER: bool = E;
 }
 
-/// Every part on: the full law, as the paper's cell runs it.
-pub type Full = Parts<true, true, true, true>;
-
 /// The run-time form of a [`PairParts`] set: what a step asks for, before
 /// [`with_pair_parts!`](crate::with_pair_parts) turns it into a type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
