@@ -15,8 +15,10 @@ for p in seed-collisional seed-dense; do
   "$bin" run "profiles/$p.toml" --out "$tmp/$p" \
     --set measure.max_strain=1.5 --set measure.min_strain=0.5 --set output.progress=false >/dev/null 2>&1 \
     || [ $? = 4 ]  # stopped at max_strain: not converged, results written
-  # validity (the summary's validity section) and profiles: the profile-derived keys, added with profiles.csv (hashed on its own line).
-  echo "$p summary    $(strip "$tmp/$p/summary.json" validity profiles | sha256sum | cut -c1-16)"
+  # validity (the summary's validity section), profiles (the profile-derived keys, added
+  # with profiles.csv, hashed on its own line) and ingredients (the model's parts a run
+  # switched on, added with the [model] section): not physics values.
+  echo "$p summary    $(strip "$tmp/$p/summary.json" validity profiles ingredients | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
   echo "$p profiles   $(sha256sum < "$tmp/$p/profiles.csv" | cut -c1-16)"
 done

@@ -91,6 +91,13 @@ pub struct Sample {
 /// Measure the cell now. The last step must have recorded its contacts
 /// (`cell.sim.record_contacts = true` before it).
 pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
+    sample_with(cell, sphere, true)
+}
+
+/// [`sample`], with the kinetic stress only when `kinetic` (a run's
+/// `model.kinetic_stress`; off, the stress is the contact stress alone and
+/// `stress_kinetic_pa` is zero).
+pub fn sample_with(cell: &ShearCell, sphere: &MeasurementSphere, kinetic: bool) -> Result<Sample> {
     let sim = &cell.sim;
     let (h, c) = (&sim.particles.hot, &sim.particles.cold);
     let periodic = [Some(cell.lx), Some(cell.ly), None];
@@ -155,9 +162,12 @@ pub fn sample(cell: &ShearCell, sphere: &MeasurementSphere) -> Result<Sample> {
     let vg_err = |e| Error::caused("measurement sphere velocity fit", e);
     let fit = velocity_gradient::fit_velocity_gradient(&pos, &vel, Some(&w), sphere.center)
         .map_err(vg_err)?;
-    let sk =
+    let sk = if kinetic {
         velocity_gradient::fluctuation_kinetic_stress(&pos, &vel, &mass, Some(&w), &fit, volume)
-            .map_err(vg_err)?;
+            .map_err(vg_err)?
+    } else {
+        [[0.0; 3]; 3]
+    };
     let total = |a: usize, b: usize| sc[a][b] + sk[a][b];
     Ok(Sample {
         time_s: sim.time,

@@ -84,8 +84,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// The format version; raised with any change of the header or of the serialized structs
 /// (2: `Simulation` keeps the contact histories its last force pass read; 3: a run's
 /// `Summary`, which the paper's finished points keep, has its `validity` section and an
-/// optional energy closure; 4: the schema fingerprint in the header).
-pub const FORMAT_VERSION: u32 = 4;
+/// optional energy closure; 4: the schema fingerprint in the header; 5: `SimConfig` has
+/// the `ledger` switch, `RunSettings` the `kinetic_stress` one).
+pub const FORMAT_VERSION: u32 = 5;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

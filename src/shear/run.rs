@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::measure::batch_means::{self, SteadyStateCriteria};
 use crate::measure::profiles::{self, Derived, Profiles};
-use crate::measure::{sample, Sample, SpherePlacement};
+use crate::measure::{sample_with, Sample, SpherePlacement};
 use crate::scene::shear_cell::ShearCell;
 pub use crate::shear::observe::Progress;
 use crate::shear::observe::{OnSample, RunObserver, Tracker, Window};
@@ -46,6 +46,9 @@ pub struct RunSettings {
     pub tol_void_ratio_rel: f64,
     /// Strain to stop at regardless.
     pub max_strain: f64,
+    /// Measure the kinetic stress (a profile's `model.kinetic_stress`); off, the
+    /// sphere's stress is the contact stress alone.
+    pub kinetic_stress: bool,
     /// Where the measurement sphere is.
     pub sphere: SpherePlacement,
 }
@@ -59,6 +62,7 @@ impl Default for RunSettings {
             tol_shear_rate_rel: 0.01,
             tol_void_ratio_rel: 0.005,
             max_strain: 40.0,
+            kinetic_stress: true,
             sphere: SpherePlacement::default(),
         }
     }
@@ -139,6 +143,10 @@ pub struct Summary {
     /// Energy created by the shear stiffness changing under stored forces (Eq. 1b's
     /// incremental law is not conservative).
     pub energy_mindlin_stiffness_j: f64,
+    /// The ingredients of the model the run switched on (`[model]`), in a fixed order
+    /// (`contact_records`: on the steps that sample).
+    #[serde(default)]
+    pub ingredients: Vec<String>,
     /// Wall time of the run (s).
     pub wall_s: f64,
     /// Throughput (particle-steps per second).
@@ -308,7 +316,7 @@ impl RunState {
         // No NaN into a sample, hence none into the time series or the summary.
         cell.check_finite()?;
         let sphere = settings.sphere.resolve(cell);
-        let s = sample(cell, &sphere)?;
+        let s = sample_with(cell, &sphere, settings.kinetic_stress)?;
         samples.push(s);
         let k = samples.len() - 1;
         if self.start.is_none() && s.strain >= settings.min_strain {
@@ -478,11 +486,17 @@ fn summarize(
     let stiffness = a1.stiffness - a0.stiffness;
     let dissipated = (a1.damping - a0.damping) + (a1.friction - a0.friction);
     let residual = (a1.energy - a0.energy) - work - stiffness + dissipated;
-    let closure = validity::closure_rel(
-        residual,
-        work,
-        a0.energy.abs() + a1.energy.abs() + dissipated.abs(),
-    );
+    // Without the ledger there is nothing to report (NaN: null in the JSON).
+    let closure = if cell.sim.config.ledger {
+        validity::closure_rel(
+            residual,
+            work,
+            a0.energy.abs() + a1.energy.abs() + dissipated.abs(),
+        )
+    } else {
+        None
+    };
+    let ledger = |x: f64| if cell.sim.config.ledger { x } else { f64::NAN };
     let d = cell.spec.d_m;
     let rho = cell.spec.material.density_kg_m3;
     let wall_s = state.wall_s();
@@ -502,7 +516,8 @@ fn summarize(
         sigma_n: (sig, sig_e),
         lid_stress_time_avg_pa: lid_avg,
         target_pa: cell.target_sigma_pa,
-        closure_defined: closure.is_some(),
+        // Without the ledger nothing is booked: no closure, and nothing to warn of.
+        closure_defined: closure.is_some() || !cell.sim.config.ledger,
         dt_s: cell.sim.config.dt,
         stable_dt_s: cell.stable_dt_s(),
     });
@@ -523,7 +538,11 @@ fn summarize(
         shear_rate_per_s_stderr: g_e,
         gamma_dot_d_m_per_s: g * d,
         inertial_number: g * d / (sig / rho).sqrt(),
-        kinetic_stress_fraction: kin / sig,
+        kinetic_stress_fraction: if settings.kinetic_stress {
+            kin / sig
+        } else {
+            f64::NAN
+        },
         max_overlap_ratio: state.max_overlap,
         d_m: d,
         shear_velocity_m_per_s: cell.spec.shear_velocity_m_per_s,
@@ -536,15 +555,33 @@ fn summarize(
         steady: state.steady,
         stop_reason: stop_reason.into(),
         energy_closure_rel: closure,
-        energy_work_in_j: work,
-        energy_dissipated_damping_j: a1.damping - a0.damping,
-        energy_dissipated_friction_j: a1.friction - a0.friction,
-        energy_mindlin_stiffness_j: stiffness,
+        energy_work_in_j: ledger(work),
+        energy_dissipated_damping_j: ledger(a1.damping - a0.damping),
+        energy_dissipated_friction_j: ledger(a1.friction - a0.friction),
+        energy_mindlin_stiffness_j: ledger(stiffness),
+        ingredients: ingredients(cell, settings),
         wall_s,
         particle_steps_per_s: steps as f64 * cell.sim.particles.len() as f64 / wall_s,
         validity,
         profiles: Some(state.profiles(cell, settings).derived),
     }
+}
+
+/// The names of the ingredients a run of `cell` with `settings` switches on: the
+/// simulation's ([`crate::engine::sim::Ingredients::names_on`]), then the measurement's.
+pub fn ingredients(cell: &ShearCell, settings: &RunSettings) -> Vec<String> {
+    let mut v: Vec<String> = cell
+        .sim
+        .ingredients()
+        .names_on()
+        .into_iter()
+        .map(String::from)
+        .collect();
+    v.push("contact_records".into());
+    if settings.kinetic_stress {
+        v.push("kinetic_stress".into());
+    }
+    v
 }
 
 /// The time series of samples as CSV, one row per sample.
