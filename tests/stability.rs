@@ -45,7 +45,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use bagnold::engine::contact::hertz_mindlin::{law, ContactInput, LawCoeffs, ShearState};
+use bagnold::engine::contact::hertz_mindlin::{law, ContactInput, Law, LawCoeffs, ShearState};
 use bagnold::engine::contact::material::{Material, PairCoeffs};
 use bagnold::engine::real::{Real, SimdReal};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec, SERVO_MAX_DRAG_PER_STEP};
@@ -453,7 +453,7 @@ fn force<R: Real>(
         dt: s(1e-6),
     };
     let old = ShearState::<R>::default();
-    law::<R, true, true>(&LawCoeffs::splat(c), &inp, old)
+    law::<R, Law<true, true>>(&LawCoeffs::splat(c), &inp, old)
         .force
         .map(|x| x.lane(0))
 }
