@@ -64,6 +64,26 @@ pub fn at(place: String) {
     *WHERE.lock().unwrap_or_else(|e| e.into_inner()) = place;
 }
 
+/// The checkpoint `--resume DIR` continues from, or the error saying there is none (and
+/// whether the `what` there — "run", "search" — is complete already).
+pub fn resume_checkpoint(dir: &std::path::Path, what: &str) -> bagnold::Result<std::path::PathBuf> {
+    let path = dir.join(bagnold::shear::checkpoint::FILE);
+    if path.exists() {
+        return Ok(path);
+    }
+    let done = dir.join(bagnold::io::MANIFEST).exists();
+    Err(bagnold::Error::Io(format!(
+        "--resume {}: no checkpoint {} to continue from{}",
+        dir.display(),
+        path.display(),
+        if done {
+            format!(" (the {what} there is complete: its manifest.json is written)")
+        } else {
+            String::new()
+        }
+    )))
+}
+
 /// Where the command is now (see [`at`]).
 pub fn place() -> String {
     WHERE.lock().map(|w| w.clone()).unwrap_or_default()

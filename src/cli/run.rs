@@ -256,20 +256,7 @@ fn fresh(a: &Args) -> bagnold::Result<Start> {
 
 /// The run whose checkpoint is in `dir`, as it was when the checkpoint was written.
 fn resumed(dir: &std::path::Path) -> bagnold::Result<Start> {
-    let path = dir.join(checkpoint::FILE);
-    if !path.exists() {
-        let done = dir.join(bagnold::io::MANIFEST).exists();
-        return Err(bagnold::Error::Io(format!(
-            "--resume {}: no checkpoint {} to continue from{}",
-            dir.display(),
-            path.display(),
-            if done {
-                " (the run there is complete: its manifest.json is written)"
-            } else {
-                ""
-            }
-        )));
-    }
+    let path = super::resume_checkpoint(dir, "run")?;
     let p: checkpoint::Payload<(RunContext, Option<Series>)> = checkpoint::read_run(&path, KIND)?;
     let (context, series) = p.context;
     let profile = bagnold::shear::profile::parse(&context.profile_toml, &[])?;

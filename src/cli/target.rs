@@ -284,20 +284,7 @@ fn fresh(a: &Args) -> bagnold::Result<Start> {
 
 /// The search whose checkpoint is in `dir`, as it was when the checkpoint was written.
 fn resumed(dir: &Path) -> bagnold::Result<Start> {
-    let path = dir.join(checkpoint::FILE);
-    if !path.exists() {
-        let done = dir.join(bagnold::io::MANIFEST).exists();
-        return Err(bagnold::Error::Io(format!(
-            "--resume {}: no checkpoint {} to continue from{}",
-            dir.display(),
-            path.display(),
-            if done {
-                " (the search there is complete: its manifest.json is written)"
-            } else {
-                ""
-            }
-        )));
-    }
+    let path = super::resume_checkpoint(dir, "search")?;
     let p: checkpoint::Payload<Context> = checkpoint::read_run(&path, KIND)?;
     let (fixed, search, settings, series) = p.context;
     Ok(Start {

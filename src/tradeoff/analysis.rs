@@ -303,24 +303,12 @@ pub fn analyse(plan: &TradeoffPlan, out: &std::path::Path) -> Result<Analysis> {
         }
         rows.extend(state_rows);
     }
-    // The impact's restitution error against resolution (the same for both states'
-    // material).
+    // The impact's restitution error against resolution, from the first state's rows (the
+    // impact is the same for both states' material).
     if let Some(st) = plan.states.first() {
-        let (e_ref, _) = impact_at(st, RESTITUTION_REFERENCE_STEPS)?;
-        let n: Vec<f64> = plan.grid.steps_per_contact.clone();
-        let err: Vec<f64> = n
-            .iter()
-            .map(|&k| impact_at(st, k).map(|(e, _)| ((e - e_ref) / e_ref).abs()))
-            .collect::<Result<_>>()?;
-        if let Ok(f) = crate::paper::figures::loglog_slope(&n, &err) {
-            orders.push(Order {
-                what: "restitution error".into(),
-                state: "impact".into(),
-                order: -f.slope,
-                ci95: f.slope_ci95,
-                points: f.points,
-            });
-        }
+        let pts = on_axis(&rows, st.name)
+            .map(|r| (r.setting.steps_per_contact, r.restitution_err_rel.abs()));
+        orders.extend(fit("restitution error", "impact", pts));
     }
     let recommended = recommend(plan, &rows);
     Ok(Analysis {
@@ -371,33 +359,36 @@ fn mark_pareto(rows: &mut [Row]) {
     }
 }
 
-/// The orders of the energy closure and the restitution error against the resolution,
-/// over the resolution axis (default skin, reference excluded).
-fn fit_orders(st: &StatePlan, rows: &[Row]) -> Vec<Order> {
-    let on_axis: Vec<&Row> = rows
-        .iter()
-        .filter(|r| r.setting.skin_d == super::DEFAULT_SKIN_D && !r.setting.reference)
-        .collect();
-    let mut out = Vec::new();
-    let (n, c): (Vec<f64>, Vec<f64>) = on_axis
-        .iter()
-        .filter_map(|r| {
-            r.run
-                .as_ref()
-                .map(|x| (r.setting.steps_per_contact, x.energy_closure_rel.abs()))
-        })
-        .filter(|(_, c)| c.is_finite() && *c > 0.0)
-        .unzip();
-    if let Ok(f) = crate::paper::figures::loglog_slope(&n, &c) {
-        out.push(Order {
-            what: "energy closure".into(),
-            state: st.name.into(),
+/// The rows of state `name` on the resolution axis (default skin, reference excluded).
+pub(super) fn on_axis<'a>(rows: &'a [Row], name: &'a str) -> impl Iterator<Item = &'a Row> {
+    rows.iter().filter(move |r| {
+        r.state == name && r.setting.skin_d == super::DEFAULT_SKIN_D && !r.setting.reference
+    })
+}
+
+/// The order of `what` (error ∝ N^(−order)) fitted to (steps per contact, |error|) points;
+/// none with fewer than three usable points.
+fn fit(what: &str, state: &str, pts: impl Iterator<Item = (f64, f64)>) -> Option<Order> {
+    let (n, e): (Vec<f64>, Vec<f64>) = pts.filter(|(_, e)| e.is_finite() && *e > 0.0).unzip();
+    crate::paper::figures::loglog_slope(&n, &e)
+        .ok()
+        .map(|f| Order {
+            what: what.into(),
+            state: state.into(),
             order: -f.slope,
             ci95: f.slope_ci95,
             points: f.points,
-        });
-    }
-    out
+        })
+}
+
+/// The order of the energy closure against the resolution, over the resolution axis.
+fn fit_orders(st: &StatePlan, rows: &[Row]) -> Vec<Order> {
+    let pts = on_axis(rows, st.name).filter_map(|r| {
+        r.run
+            .as_ref()
+            .map(|x| (r.setting.steps_per_contact, x.energy_closure_rel.abs()))
+    });
+    fit("energy closure", st.name, pts).into_iter().collect()
 }
 
 /// The setting that passes in every state at the least total cost.

@@ -8,7 +8,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::analysis::{Analysis, Row, TOLERANCE};
+use super::analysis::{on_axis, Analysis, Row, TOLERANCE};
 use crate::error::Result;
 use crate::io::ResultSet;
 use crate::paper::charts::{both, log_range, register_font, tick, Chart, Drawn};
@@ -151,20 +151,9 @@ impl Chart for Convergence<'_> {
                 })
         };
         let palette = [BLUE, GREEN, MAGENTA, CYAN];
-        let axis_rows = |name: &str| -> Vec<&Row> {
-            a.rows
-                .iter()
-                .filter(|r| {
-                    r.state == name
-                        && r.setting.skin_d == super::DEFAULT_SKIN_D
-                        && !r.setting.reference
-                })
-                .collect()
-        };
         let names = states(a);
         if let Some(first) = names.first() {
-            let pts: Vec<(f64, f64)> = axis_rows(first)
-                .iter()
+            let pts: Vec<(f64, f64)> = on_axis(&a.rows, first)
                 .map(|r| (r.setting.steps_per_contact, r.restitution_err_rel.abs()))
                 .collect();
             series.push((
@@ -177,8 +166,7 @@ impl Chart for Convergence<'_> {
             ));
         }
         for (k, name) in names.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = axis_rows(name)
-                .iter()
+            let pts: Vec<(f64, f64)> = on_axis(&a.rows, name)
                 .filter_map(|r| {
                     r.run
                         .as_ref()
