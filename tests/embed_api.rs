@@ -233,10 +233,18 @@ fn pinned_columns_keep_their_addresses_and_the_run() {
     b.set_pinned_columns(true);
     let addr = |c: &ShearCell| {
         let p = c.sim().particles();
-        [
-            p.positions().x().as_ptr() as usize,
-            p.radii().as_ptr() as usize,
-        ]
+        let v3 = |c: &bagnold::Vec3Cols| [c.x(), c.y(), c.z()].map(|s| s.as_ptr() as usize);
+        let mut at = vec![p.radii().as_ptr() as usize];
+        for c in [
+            p.positions(),
+            p.velocities(),
+            p.angular_velocities(),
+            p.forces(),
+            p.torques(),
+        ] {
+            at.extend(v3(c));
+        }
+        at
     };
     let before = addr(&b);
     let builds = b.sim().neighbor_builds();
@@ -244,6 +252,10 @@ fn pinned_columns_keep_their_addresses_and_the_run() {
     while b.sim().neighbor_builds() < builds + 2 {
         a.run(100).unwrap();
         b.run(100).unwrap();
+        // A measurement between steps records the contacts with a pass whose forces and
+        // torques are then put back: in place, not as new columns.
+        a.measure(&Default::default()).unwrap();
+        b.measure(&Default::default()).unwrap();
         assert!(b.sim().steps() < 50_000, "the run rebuilds its list");
     }
     assert_eq!(addr(&b), before);

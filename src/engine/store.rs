@@ -23,6 +23,13 @@ pub struct Vec3Cols {
 }
 
 impl Vec3Cols {
+    /// Overwrite every vector with `other`'s, in place (the columns keep their addresses).
+    pub(crate) fn copy_from(&mut self, other: &Vec3Cols) {
+        self.x.copy_from_slice(&other.x);
+        self.y.copy_from_slice(&other.y);
+        self.z.copy_from_slice(&other.z);
+    }
+
     /// `n` zero vectors.
     pub fn zeros(n: usize) -> Self {
         Self {

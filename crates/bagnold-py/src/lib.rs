@@ -115,6 +115,40 @@ impl ShearCell {
         Ok(d)
     }
 
+    /// The kernels the steps run: `"scalar"` (the reference) or a SIMD path
+    /// (`"avx512"`, `"avx2"`, `"baseline"`; see `simd_paths()`). Every choice gives the
+    /// same bits; setting a path this CPU cannot run raises `ValueError`.
+    #[getter]
+    fn simd(&self) -> &'static str {
+        if self.cell.sim().config().simd {
+            self.cell.sim().simd_path().name()
+        } else {
+            "scalar"
+        }
+    }
+
+    #[setter]
+    fn set_simd(&mut self, name: &str) -> PyResult<()> {
+        if name == "scalar" {
+            self.cell.set_simd(false);
+            return Ok(());
+        }
+        let path = bagnold::SimdPath::parse(name).map_err(|_| {
+            PyValueError::new_err(format!(
+                "simd: {name:?} is not a kernel; allowed: scalar, avx512, avx2, baseline"
+            ))
+        })?;
+        self.cell.set_simd_path(path).map_err(py_err)?;
+        self.cell.set_simd(true);
+        Ok(())
+    }
+
+    /// Passes over at least `items` particles or pairs run in parallel on rayon's pool
+    /// (bitwise the same results on any thread count; 1 forces every pass parallel).
+    fn set_parallel_min(&mut self, items: usize) {
+        self.cell.set_parallel_min(items);
+    }
+
     /// Number of particles, platforms included.
     fn __len__(&self) -> usize {
         self.cell.sim().particles().len()
@@ -184,10 +218,22 @@ impl ShearCell {
     }
 }
 
+/// The SIMD paths this CPU runs, narrowest first (`ShearCell.simd` takes these or
+/// `"scalar"`).
+#[pyfunction]
+fn simd_paths() -> Vec<&'static str> {
+    bagnold::SimdPath::ALL
+        .into_iter()
+        .filter(|p| p.available())
+        .map(bagnold::SimdPath::name)
+        .collect()
+}
+
 /// The bagnold DEM engine's shear cell.
 #[pymodule]
 #[pyo3(name = "bagnold")]
 fn bagnold_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ShearCell>()?;
+    m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
     Ok(())
 }

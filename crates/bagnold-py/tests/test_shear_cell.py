@@ -31,6 +31,14 @@ def test_columns_are_read_only_views_that_follow_the_run():
     assert np.all(np.isfinite(x))
     # The bottom platform moves at -V (2.6 m/s in this profile).
     assert np.isclose(vx[cell.groups == 1], -2.6).all()
+    # Forces too stay views of the live columns through a summary (which records the
+    # contacts with an extra pass and puts the forces back) and further steps.
+    fx, fy, fz = cell.forces
+    cell.summary()
+    cell.step(50)
+    for view, now in zip((fx, fy, fz), cell.forces):
+        assert view.tobytes() == now.tobytes()
+    assert np.any(fz != 0.0)
 
 
 def test_summary_and_sigma_n():

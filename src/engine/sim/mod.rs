@@ -802,7 +802,10 @@ impl Simulation {
         let out = with_lanes!(self.config.simd, self.simd_path, L => self.refresh::<L>(false));
         self.record_contacts = record;
         let h = &mut self.particles.hot;
-        (h.force, h.torque) = (kept.0, kept.1);
+        // Copied back, not swapped in: the columns stay at their addresses, which views a
+        // foreign runtime holds rely on (`set_pinned_columns`).
+        h.force.copy_from(&kept.0);
+        h.torque.copy_from(&kept.1);
         (self.hist, self.hist_prev) = (kept.2, kept.3);
         (self.wall_hist, self.wall_hist_prev) = (kept.4, kept.5);
         (self.stats, self.wall_force, self.forces_valid) = (kept.6, kept.7, kept.8);
