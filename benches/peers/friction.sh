@@ -15,7 +15,7 @@
 #   VSTRAIN=6            strain of each variant, started from the LAMMPS base's final state
 #   VWINDOW_FROM=1.5     the variants' window starts here (strain since their start)
 #   BLOCKS=5             batch means: this many equal-strain blocks per window
-#   NVARIANTS=5          run only the first N variants of the list below (per stress)
+#   NVARIANTS=6          run only the first N variants of the list below (per stress)
 #   BAGNOLD_BIN=path     default <repo>/target/release/bagnold;  LMP=cmd (default lmp)
 #   FRESH=1              redo runs whose results are already in work/friction/
 #
@@ -38,18 +38,21 @@ WINDOW_FROM=${WINDOW_FROM:-3}
 VSTRAIN=${VSTRAIN:-6}
 VWINDOW_FROM=${VWINDOW_FROM:-1.5}
 BLOCKS=${BLOCKS:-5}
-NVARIANTS=${NVARIANTS:-5}
+NVARIANTS=${NVARIANTS:-6}
 export OMP_NUM_THREADS=1
 # bagnold's tangential dashpot over its normal one: sqrt(8 G* / (2 E*)) = sqrt(2(1-nu)/(2-nu))
 XT_BAGNOLD=0.8917
-# name  tangential-model  x_gamma_t  platforms
-# (mindlin-force-damped repeats the base from its final state: the restart's own spread)
+# name  tangential-model  x_gamma_t  platforms  V-factor
+# (mindlin-force-damped repeats the base from its final state: the restart's own spread;
+# the rough platforms slip less, so at the same V they shear faster: the last case runs
+# them at 0.7 V, which brings I back to the single layer's)
 VARIANTS=(
-  "mindlin-damped         mindlin       $XT_BAGNOLD single"
-  "mindlin-force-undamped mindlin/force 0.0         single"
-  "mindlin-force-damped-rough mindlin/force $XT_BAGNOLD rough"
-  "mindlin-undamped       mindlin       0.0         single"
-  "mindlin-force-damped   mindlin/force $XT_BAGNOLD single"
+  "mindlin-damped         mindlin       $XT_BAGNOLD single 1"
+  "mindlin-force-undamped mindlin/force 0.0         single 1"
+  "mindlin-force-damped-rough mindlin/force $XT_BAGNOLD rough 1"
+  "mindlin-force-damped   mindlin/force $XT_BAGNOLD single 1"
+  "mindlin-force-damped-rough-slow mindlin/force $XT_BAGNOLD rough 0.7"
+  "mindlin-undamped       mindlin       0.0         single 1"
 )
 
 mkdir -p "$WORK"
@@ -94,13 +97,15 @@ print(repr(s["dt_s"]), round(per * a), round(per * b), max(10, round(per / 25)))
   base="s$sigma-base"
   lmp_run "$base" "$fresh" "$sigma" "$V" "$dt" "$steps" mindlin/force "$XT_BAGNOLD" "$nsamp" "$nout"
   for line in "${VARIANTS[@]:0:$NVARIANTS}"; do
-    read -r name tang xt plat <<<"$line"
+    read -r name tang xt plat vf <<<"$line"
+    # a slower platform keeps bagnold's dt (finer than its rule needs) and runs the same strain
+    read -r vrun vst < <(python3 -c 'import sys; V, f, n = map(float, sys.argv[1:]); print(repr(V * f), round(n / f))' "$V" "$vf" "$vsteps")
     start="$WORK/final_$base.data"
     if [ "$plat" = rough ]; then
-      python3 "$INC/refreeze.py" "$start" "$WORK/rough-$sigma.data" --V "$V" | sed 's/^/  /'
-      start="$WORK/rough-$sigma.data"
+      python3 "$INC/refreeze.py" "$start" "$WORK/rough-$sigma-$vf.data" --V "$vrun" | sed 's/^/  /'
+      start="$WORK/rough-$sigma-$vf.data"
     fi
-    lmp_run "s$sigma-$name" "$start" "$sigma" "$V" "$dt" "$vsteps" "$tang" "$xt" "$nsamp" "$nout"
+    lmp_run "s$sigma-$name" "$start" "$sigma" "$vrun" "$dt" "$vst" "$tang" "$xt" "$nsamp" "$nout"
   done
 done
 

@@ -30,6 +30,7 @@ CASES = [  # tag suffix, engine, tangential model, x_gamma_t, platforms, start
     ("mindlin-force-undamped", "LAMMPS", "mindlin/force", "0", "single", "base"),
     ("mindlin-undamped", "LAMMPS", "mindlin", "0", "single", "base"),
     ("mindlin-force-damped-rough", "LAMMPS", "mindlin/force", "0.8917", "rough", "base"),
+    ("mindlin-force-damped-rough-slow", "LAMMPS", "mindlin/force", "0.8917", "rough", "base"),
 ]
 
 
@@ -78,8 +79,9 @@ def bagnold_rows(path):
     return rows
 
 
-def lammps_rows(ts, log, V):
-    dt = float(re.search(r"^PARAM .* dt (\S+) s", open(log).read(), re.M).group(1))
+def lammps_rows(ts, log):
+    m = re.search(r"^PARAM sigma \S+ Pa V (\S+) m/s dt (\S+) s", open(log).read(), re.M)
+    V, dt = float(m.group(1)), float(m.group(2))
     rows, strain, step0 = [], 0.0, 0
     for line in open(ts):
         if line.startswith("#"):
@@ -91,7 +93,7 @@ def lammps_rows(ts, log, V):
         rows.append((strain, {
             "sig_bot": f[3], "tau_bot": f[4], "e": f[5], "gdot": f[6], "Rs": f[7],
             "sxz": f[8] + f[10], "szz": f[9] + f[11]}))
-    return rows
+    return rows, V
 
 
 def main():
@@ -112,21 +114,21 @@ def main():
                 p = os.path.join(a.work, f"bagnold-{sig}", "timeseries.csv")
                 if not os.path.exists(p):
                     continue
-                rows = bagnold_rows(p)
+                rows, vrun = bagnold_rows(p), V
             else:
                 ts = os.path.join(a.work, f"ts_s{sig}-{tag}.txt")
                 log = os.path.join(a.work, f"log_s{sig}-{tag}.txt")
                 if not (os.path.exists(ts) and os.path.exists(log)
                         and os.path.exists(os.path.join(a.work, f"final_s{sig}-{tag}.data"))):
                     continue
-                rows = lammps_rows(ts, log, V)
+                rows, vrun = lammps_rows(ts, log)
             if not rows:
                 continue
             s0 = a.window_from if start == "fresh" else a.vwindow_from
             s1 = rows[-1][0]
             bl = blocks(rows, s0, s1, a.blocks)
             st = summarise(bl, engine == "LAMMPS")
-            rec = {"sigma_target_pa": sigma, "V_m_per_s": V, "engine": engine, "case": tag,
+            rec = {"sigma_target_pa": sigma, "V_m_per_s": round(vrun, 6), "engine": engine, "case": tag,
                    "tangential": tang, "x_gamma_t": xt, "platforms": plat, "start": start,
                    "window_strain_from": s0, "window_strain_to": round(s1, 3), "blocks": len(bl)}
             for k, (m, se) in st.items():
@@ -151,6 +153,34 @@ def main():
               f"| {r['x_gamma_t']} | {r['platforms']} | {r['window_strain_from']:g}–{r['window_strain_to']:.1f}"
               f"{' (from fresh)' if r['start'] == 'fresh' else ''} | {fmt(r, 'mu', 3)} | {fmt(r, 'mu_platform', 3)} "
               f"| {fmt(r, 'e', 3)} | {fmt(r, 'gdot', 2)} | {fmt(r, 'gd', 4)} | {fmt(r, 'I', 3)} |")
+    # one line per ingredient: the difference of mu (and e, I) between two cases, in
+    # standard errors of the difference (the two block errors added in quadrature)
+    pairs = [
+        ("engine: bagnold Eq. 1b-1c vs LAMMPS mindlin/force (both from the fresh packing)", "bagnold", "base"),
+        ("restart: LAMMPS mindlin/force from its own final state vs from fresh", "mindlin-force-damped", "base"),
+        ("spring: mindlin (displacement history) vs mindlin/force (incremental force)", "mindlin-damped", "mindlin-force-damped"),
+        ("tangential damping: x_gamma_t 0 vs 0.8917, mindlin/force", "mindlin-force-undamped", "mindlin-force-damped"),
+        ("tangential damping: x_gamma_t 0 vs 0.8917, mindlin", "mindlin-undamped", "mindlin-damped"),
+        ("platforms: rough (two layers) vs single layer, mindlin/force, same V", "mindlin-force-damped-rough", "mindlin-force-damped"),
+        ("platforms: rough at 0.7 V vs single layer at V, mindlin/force", "mindlin-force-damped-rough-slow", "mindlin-force-damped"),
+    ]
+    print()
+    for sv in a.stresses.split():
+        sigma = float(sv.split(":")[0])
+        by = {r["case"]: r for r in out if r["sigma_target_pa"] == sigma}
+        for label, x, y in pairs:
+            if y == "mindlin-force-damped" and y not in by:
+                y = "base"  # the repeat is the last variant; the base is the same model
+            if x not in by or y not in by:
+                continue
+            parts = []
+            for k, p in (("mu", 3), ("mu_platform", 3), ("e", 3), ("I", 3)):
+                dv = by[x][k] - by[y][k]
+                se = math.hypot(by[x][k + "_se"], by[y][k + "_se"])
+                if math.isnan(dv):
+                    continue
+                parts.append(f"d{k} = {dv:+.{p}f} ± {se:.{p}f} ({abs(dv) / se:.1f} SE)")
+            print(f"{sigma:.0f} Pa, {label} [{x} - {y}]: " + ", ".join(parts))
 
 
 if __name__ == "__main__":
