@@ -10,7 +10,14 @@
 //!   stress over the following 2 strain units is within 3 % of the new target (3 %:
 //!   over a 2-strain window the boundary term above is ~1 % and the state is still
 //!   relaxing towards the new void ratio), and the packing never flies apart (the
-//!   platform gap stays within 0.5–2× its value before the step).
+//!   platform gap stays within 0.5–2× its value before the step);
+//! - the drag is max(σA/V, M·V/(s·h0)) (`servo_relaxation_strain` s, default 1): in a
+//!   dense state (950 Pa, V = 2.6 m/s, M V²/(σ A h0) ≈ 0.5) exactly the σA/V of before, so
+//!   the dense rows' law does not change; in a fast collisional one (25 kPa, V = 118 m/s,
+//!   M V²/(σ A h0) ≈ 32) the lid's momentum relaxes in one nominal strain unit
+//!   (M/c = h0/V to 1e-12), and a free lid sinks at V/32, below the speed limit 0.2 V, so
+//!   the limit takes no impulse and the lid law's budget holds over the compression of the
+//!   loose start (to 1e-3 of σ, as above).
 
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 
@@ -62,5 +69,33 @@ fn lid_holds_the_target_and_settles_after_a_step() {
     assert!(
         hmin > 0.5 * h0 && hmax < 2.0 * h0,
         "gap {hmin}..{hmax} vs {h0}"
+    );
+}
+
+#[test]
+fn the_drag_relaxes_a_fast_lid_within_one_strain_and_leaves_the_dense_law_alone() {
+    // Dense: the load's drag σA/V is the larger, bit for bit the law of before.
+    let dense = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 2.6)).unwrap();
+    let load = 950.0 * dense.area() / 2.6;
+    assert_eq!(dense.lid_damping().to_bits(), load.to_bits());
+
+    // Fast collisional: the relaxation's M·V/(s·h0) is the larger.
+    let mut spec = ShearCellSpec::seed(0.04, 25_000.0, 118.0);
+    spec.max_overlap_ratio = 0.2;
+    let mut cell = ShearCell::new(&spec).unwrap();
+    let h0 = spec.height_d * spec.d_m;
+    let relax_strain = cell.lid_mass() / cell.lid_damping() * 118.0 / h0;
+    assert!((relax_strain - 1.0).abs() < 1e-12, "{relax_strain}");
+    let free_speed = 25_000.0 * cell.area() / cell.lid_damping();
+    assert!(
+        free_speed < spec.servo_max_speed_ratio * 118.0,
+        "a free lid sinks at {free_speed} m/s"
+    );
+    // The budget over the loose start's compression: the speed limit took nothing.
+    cell.run_strain(1.0).unwrap();
+    let (mean, predicted) = window_mean(&mut cell, 2.0);
+    assert!(
+        (mean - predicted).abs() < 1e-3 * 25_000.0,
+        "mean {mean} vs lid-law prediction {predicted}"
     );
 }

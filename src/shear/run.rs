@@ -86,6 +86,11 @@ pub struct Summary {
     /// mean vertical stress is the same at every height (momentum balance), so this is
     /// the steady σn with no sampling noise beyond the window's finite length.
     pub lid_stress_time_avg_pa: f64,
+    /// `lid_stress_time_avg_pa` over the target, minus 1: how far the servo held σn over
+    /// the window (`validity` flags more than [`validity::MAX_LID_STRESS_DEVIATION`]).
+    /// `None` in summaries from before it was reported.
+    #[serde(default)]
+    pub lid_stress_deviation_rel: Option<f64>,
     /// Mean |σxz| (Pa).
     pub tau_pa: f64,
     /// Its standard error (Pa).
@@ -528,6 +533,7 @@ fn summarize(
         lid_stress_pa: lid,
         lid_stress_pa_stderr: lid_e,
         lid_stress_time_avg_pa: lid_avg,
+        lid_stress_deviation_rel: Some(lid_avg / cell.target_sigma_pa - 1.0),
         tau_pa: tau,
         tau_pa_stderr: tau_e,
         stress_ratio: tau / sig,

@@ -35,11 +35,14 @@ pub const MAX_REL_STDERR: f64 = 0.1;
 pub const MIN_SAMPLES_PER_BATCH: usize = 2;
 
 /// Largest deviation of the window's time-averaged lid stress from the target, relative.
-/// The servo holds it to 1 % over 8 strain and 3 % over 2 strain after a step in the
-/// target (`tests/servo.rs`); beyond 5 % the lid did not hold σn (a speed limit
-/// `drive.servo_max_speed_ratio` too low for the gap to follow the flow, or a window too
-/// short for the lid's boundary term), and the state is not the one at the target.
-pub const MAX_LID_STRESS_DEVIATION: f64 = 0.05;
+/// The servo holds it to 1 % over every steady window of the paper's plan (table2-*,
+/// table3-* and the 75 kPa point: docs/validation.md) and over 8 strain of a dense state
+/// (`tests/servo.rs`); beyond 1 % the lid did not hold σn (a speed limit
+/// `drive.servo_max_speed_ratio` too low for the gap to follow the flow, a
+/// `drive.servo_relaxation_strain` too long for the window, or a window too short for the
+/// lid's boundary term, which falls like 1/T), and the state is not the one at the target
+/// to the accuracy the paper's rows are compared at.
+pub const MAX_LID_STRESS_DEVIATION: f64 = 0.01;
 
 /// Smallest |work in| over the window, relative to the energies it is compared with
 /// (|E| at both ends plus what was dissipated): below 1e-9 the work is round-off of those
@@ -145,8 +148,9 @@ pub fn assess(ev: &Evidence) -> Validity {
     if dev.is_nan() || dev > MAX_LID_STRESS_DEVIATION {
         w.push(format!(
             "the lid's time-averaged stress {:.1} Pa is {:.1} % off the target {:.1} Pa \
-             (more than {} %): the servo did not hold σn over the window (too short, or \
-             drive.servo_max_speed_ratio too low for the gap to follow)",
+             (more than {} %): the servo did not hold σn over the window (too short, \
+             drive.servo_max_speed_ratio too low for the gap to follow, or \
+             drive.servo_relaxation_strain too long)",
             ev.lid_stress_time_avg_pa,
             100.0 * dev,
             ev.target_pa,
@@ -244,6 +248,14 @@ mod tests {
                     ..good()
                 },
                 "20.0 % off",
+            ),
+            (
+                // Just past the 1 % the servo holds over the plan's windows.
+                Evidence {
+                    lid_stress_time_avg_pa: 25_375.0,
+                    ..good()
+                },
+                "1.5 % off",
             ),
             (
                 Evidence {

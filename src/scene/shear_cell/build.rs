@@ -3,6 +3,7 @@
 //! from the Hertz contact time.
 
 use super::packing::{draw_ratio, random_sequential};
+use super::servo::servo_drag;
 use super::{ShearCell, ShearCellSpec, BOTTOM, FLOW, TOP};
 use crate::engine::contact::material::PairCoeffs;
 use crate::engine::contact::{hertz_contact_time, LawParts};
@@ -190,7 +191,7 @@ impl ShearCell {
             .map(|i| sim.particles.cold.mass[i])
             .sum();
         let servo_w_max = s.servo_max_speed_ratio * v;
-        let lid_damping = s.sigma_n_pa * area / v;
+        let lid_damping = servo_drag(s, area, lid_mass, s.sigma_n_pa, v);
         let cell = Self {
             sim,
             spec: s.clone(),

@@ -31,7 +31,7 @@ impl ShearCell {
             }
         }
         self.servo_w_max = self.spec.servo_max_speed_ratio * v;
-        self.lid_damping = self.target_sigma_pa * self.area() / v;
+        self.lid_damping = self.drag_for(self.target_sigma_pa, v);
         let h = self.height();
         if let Some(f) = &mut self.sim.reference_flow {
             f.u0[0] = -v;

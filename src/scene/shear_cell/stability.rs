@@ -7,11 +7,13 @@ use crate::engine::contact::material::PairCoeffs;
 use crate::engine::contact::verlet_stable_dt;
 use crate::error::{Error, Result};
 
-/// The largest drag the explicit lid update takes per step, c·dt/M (c = σn·A/V the lid's
-/// drag, M its mass): the update w ← w(1 − c·dt/M) + … decays monotonically below 1,
-/// oscillates in sign between 1 and 2 and grows beyond 2. At the paper's states it is
-/// 1e-5–1e-4 (seed cell: 6e-5 at 950 Pa and V = 2.6 m/s); it reaches 1 only as V → 0
-/// (c grows as 1/V), at ~1e-5 m/s for the seed cell at 75 kPa.
+/// The largest drag the explicit lid update takes per step, c·dt/M (c the lid's drag,
+/// max(σn·A/V, M·V/(s·h0)), M its mass): the update w ← w(1 − c·dt/M) + … decays
+/// monotonically below 1, oscillates in sign between 1 and 2 and grows beyond 2. At the
+/// paper's states it is 1e-5–1e-3 (seed cell: 6e-5 at 950 Pa and V = 2.6 m/s; the
+/// relaxation term V·dt/(s·h0) ≈ 2.6e-3/s per step at 25 kPa and V = 118 m/s, one strain
+/// unit in ~390 steps); it reaches 1 only as V → 0 (σn·A/V grows as 1/V), at ~1e-5 m/s
+/// for the seed cell at 75 kPa, or for a relaxation strain s below one step's strain.
 pub const SERVO_MAX_DRAG_PER_STEP: f64 = 1.0;
 
 impl ShearCell {
@@ -81,15 +83,32 @@ impl ShearCell {
 
     /// The lid's drag per step, c·dt/M, for a target σn and shear velocity V.
     pub(super) fn servo_drag_per_step(&self, sigma_n_pa: f64, v: f64, dt: f64) -> f64 {
-        sigma_n_pa * self.area() / v * dt / self.lid_mass
+        self.drag_for(sigma_n_pa, v) * dt / self.lid_mass
     }
 
-    /// Refuse a drive whose servo drag per step reaches [`SERVO_MAX_DRAG_PER_STEP`], naming
-    /// the shear velocity and the smallest one the servo stands at this σn.
+    /// Refuse a drive whose servo drag per step reaches [`SERVO_MAX_DRAG_PER_STEP`]: when
+    /// the load's drag σn·A/V is the larger, naming the shear velocity and the smallest
+    /// one the servo stands at this σn; when the relaxation's M·V/(s·h0) is, naming
+    /// `drive.servo_relaxation_strain` and the smallest s it stands (one step's strain).
     pub(super) fn check_servo(&self, sigma_n_pa: f64, v: f64, dt: f64) -> Result<()> {
         let g = self.servo_drag_per_step(sigma_n_pa, v, dt);
         if g < SERVO_MAX_DRAG_PER_STEP {
             return Ok(());
+        }
+        let load = sigma_n_pa * self.area() / v * dt / self.lid_mass;
+        if load < g {
+            let s = self.spec.servo_relaxation_strain;
+            let s_min = s * g / SERVO_MAX_DRAG_PER_STEP;
+            return Err(Error::invalid(
+                "drive.servo_relaxation_strain",
+                s,
+                &format!(
+                    "more than {s_min:.3e} (the strain of one step, V·dt/h0 at V = {v} m/s, \
+                     dt = {dt:.3e} s): the lid's drag M·V/(s·h0) over its mass is {g:.3e} \
+                     per step, and its explicit update is stable and monotone only below \
+                     {SERVO_MAX_DRAG_PER_STEP}"
+                ),
+            ));
         }
         // g ∝ 1/V at a fixed time step, ∝ V^(-6/5) when dt follows V (tc ∝ V^(-1/5)).
         let p = if self.spec.impact_speed_m_per_s.is_none() {

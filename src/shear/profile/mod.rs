@@ -36,7 +36,10 @@ pub use schema::{
 };
 
 use overrides::apply_override;
-use schema::{default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio};
+use schema::{
+    default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio,
+    default_servo_relaxation_strain,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use toml::Table;
@@ -98,6 +101,7 @@ impl Profile {
                 sigma_n_pa,
                 shear_velocity_m_per_s,
                 servo_max_speed_ratio: default_servo_max_speed_ratio(),
+                servo_relaxation_strain: default_servo_relaxation_strain(),
             },
             time: TimeSpec::default(),
             measure: MeasureSpec::default(),

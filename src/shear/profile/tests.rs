@@ -193,7 +193,8 @@ fn errors_carry_key_value_and_allowed_as_fields() {
             allowed: strings(&[
                 "drive.sigma_n_pa",
                 "drive.shear_velocity_m_per_s",
-                "drive.servo_max_speed_ratio"
+                "drive.servo_max_speed_ratio",
+                "drive.servo_relaxation_strain"
             ]),
             suggestion: None,
             set_by: Some("drive.nosuch=1".into()),
@@ -331,6 +332,8 @@ fn each_range_check_names_key_and_value() {
         ("time.impact_speed_m_per_s=327", "time.impact_speed_m_per_s", "327"),
         ("drive.servo_max_speed_ratio=1.5", "drive.servo_max_speed_ratio", "1.5"),
         ("drive.servo_max_speed_ratio=0", "drive.servo_max_speed_ratio", "0"),
+        ("drive.servo_relaxation_strain=0", "drive.servo_relaxation_strain", "0"),
+        ("drive.servo_relaxation_strain=2e3", "drive.servo_relaxation_strain", "2000"),
         ("time.steps_per_contact=4.9", "time.steps_per_contact", "4.9"),
         ("time.impact_speed_m_per_s=-1", "time.impact_speed_m_per_s", "-1"),
         ("time.skin_d=0", "time.skin_d", "0"),
@@ -458,7 +461,8 @@ fn misspelt_keys_and_sections_suggest_the_nearest() {
         msg,
         "profile error: unknown key `drive.sigma_npa` in override `drive.sigma_npa=1` \
          (did you mean `drive.sigma_n_pa`?); allowed: drive.sigma_n_pa, \
-         drive.shear_velocity_m_per_s, drive.servo_max_speed_ratio"
+         drive.shear_velocity_m_per_s, drive.servo_max_speed_ratio, \
+         drive.servo_relaxation_strain"
     );
     let msg = message(parse(
         &format!("{MINIMAL}[outptu]\ntimeseries = false\n"),
