@@ -11,13 +11,13 @@
 //!   over a 2-strain window the boundary term above is ~1 % and the state is still
 //!   relaxing towards the new void ratio), and the packing never flies apart (the
 //!   platform gap stays within 0.5–2× its value before the step);
-//! - the drag is max(σA/V, M·V/(s·h0)) (`servo_relaxation_strain` s, default 1): in a
-//!   dense state (950 Pa, V = 2.6 m/s, M V²/(σ A h0) ≈ 0.5) exactly the σA/V of before, so
-//!   the dense rows' law does not change; in a fast collisional one (25 kPa, V = 118 m/s,
-//!   M V²/(σ A h0) ≈ 32) the lid's momentum relaxes in one nominal strain unit
-//!   (M/c = h0/V to 1e-12), and a free lid sinks at V/32, below the speed limit 0.2 V, so
-//!   the limit takes no impulse and the lid law's budget holds over the compression of the
-//!   loose start (to 1e-3 of σ, as above).
+//! - unset, `drive.servo_relaxation_strain` leaves the drag σA/V bit for bit; set to s, the
+//!   drag is max(σA/V, M·V/(s·h0)): in a dense state (950 Pa, V = 2.6 m/s,
+//!   M V²/(σ A h0) ≈ 0.5) still σA/V at s = 1; in a fast collisional one (25 kPa,
+//!   V = 118 m/s, M V²/(σ A h0) ≈ 32) the lid's momentum relaxes in one nominal strain unit
+//!   (M/c = h0/V to 1e-12), a free lid sinks at V/32, below the speed limit 0.2 V, and the
+//!   lid law's budget holds over the compression of the loose start (to 1e-3 of σ, as
+//!   above: the limit took no impulse there).
 
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 
@@ -74,14 +74,19 @@ fn lid_holds_the_target_and_settles_after_a_step() {
 
 #[test]
 fn the_drag_relaxes_a_fast_lid_within_one_strain_and_leaves_the_dense_law_alone() {
-    // Dense: the load's drag σA/V is the larger, bit for bit the law of before.
-    let dense = ShearCell::new(&ShearCellSpec::seed(0.04, 950.0, 2.6)).unwrap();
+    // Unset, and dense with s = 1: the load's drag σA/V, bit for bit the law of before.
+    let mut dense_spec = ShearCellSpec::seed(0.04, 950.0, 2.6);
+    let dense = ShearCell::new(&dense_spec).unwrap();
     let load = 950.0 * dense.area() / 2.6;
     assert_eq!(dense.lid_damping().to_bits(), load.to_bits());
+    dense_spec.servo_relaxation_strain = Some(1.0);
+    let dense = ShearCell::new(&dense_spec).unwrap();
+    assert_eq!(dense.lid_damping().to_bits(), load.to_bits());
 
-    // Fast collisional: the relaxation's M·V/(s·h0) is the larger.
+    // Fast collisional with s = 1: the relaxation's M·V/(s·h0) is the larger.
     let mut spec = ShearCellSpec::seed(0.04, 25_000.0, 118.0);
     spec.max_overlap_ratio = 0.2;
+    spec.servo_relaxation_strain = Some(1.0);
     let mut cell = ShearCell::new(&spec).unwrap();
     let h0 = spec.height_d * spec.d_m;
     let relax_strain = cell.lid_mass() / cell.lid_damping() * 118.0 / h0;

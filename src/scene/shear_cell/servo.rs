@@ -3,41 +3,40 @@
 //! Servo law: the top platform is a damped rigid body under a constant load,
 //!   M dw/dt = F_flow − σ_target A − c w,   |w| ≤ w_max,
 //! with M the platform's own mass, A = Lx Ly, F_flow the vertical force the flow exerts on
-//! it, the drag
-//!   c = max(σ_target A / V, M V / (s h0)),
-//! and the speed limit w_max = `servo_max_speed_ratio` · V, which keeps the start-up
-//! compression gentle. The first term is a lid that meets nothing sinking at V; the second
-//! relaxes the lid's momentum within s nominal strain units (s =
-//! `servo_relaxation_strain`, h0 = `height_d` · d the nominal height, h0/V one strain unit).
+//! it, the drag c = σ_target A / V (a lid that meets nothing would sink at V) and the speed
+//! limit w_max = `servo_max_speed_ratio` · V, which keeps the start-up compression gentle.
+//! With `servo_relaxation_strain` = s set, the drag is c = max(σ_target A / V, M V / (s h0))
+//! (h0 = `height_d` · d, h0/V one nominal strain unit): the lid's momentum relaxes within
+//! s strain units.
 //!
 //! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz + J)/(A T), J
-//! the impulse the speed limit removed (none once the lid is below w_max): a boundary
-//! term, so ⟨F_flow⟩/A → σ_target like 1/T. Its size is set by how far the lid's momentum
-//! M w and the drag's c z wander. For a lid on a flow of stiffness K = −dF/dz driven by
-//! impacts of force noise S, var(M w + c z) = S (M/(2c) + c/(2K)): least at c ≈ √(M K),
-//! near critical damping. With c = σA/V alone a lid on a fast collisional flow is far below
-//! that: M V²/(σ A h0) ≈ 32 in every loose state of the paper (≈ 0.5 in the dense ones),
-//! the lid rings on the flow with period ~2π√(M h/(10 σ A)) and decays over 2MV/(σA) ≈ 1 s
-//! at 950 Pa, comparable to the steady windows (2–3 s), and the window's mean lid stress
-//! strayed by 2 % (`profiles/table2-a.toml`, strain 321–400). The second term makes the
-//! lid's momentum relax within s = 1 strain unit: near critical damping in the loose
-//! states (ζ ≈ √(M V²/(40 σ A h0))/s ≈ 0.9 with K ≈ 10 σA/h, the collisional pressure's
-//! steep fall with the gap), and below σA/V in the dense ones (M V²/(σ A h0) < 1), whose
-//! law and results are unchanged. A heavier lid under the same load only raises M/(2c);
-//! an integral (PI) term on the running mean changes the spectrum of the wander, not its
-//! variance S/(2 K G_P), and would bias nothing that this law does not already hold.
+//! the impulse the speed limit removed: a boundary term, so ⟨F_flow⟩/A → σ_target like
+//! 1/T. Its size is set by how far M w, c z and J wander over the window. With
+//! c = σA/V a lid on a fast collisional flow (M V²/(σ A h0) ≈ 32 in every loose state of
+//! the paper, ≈ 0.5 in the dense ones) relaxes over M V/(σ A) ≈ 0.1–0.6 s, a fifth of a
+//! steady window, and the window's mean strayed by +1.9 % at 950 Pa (`profiles/table2-a.toml`,
+//! strain 321–400), +0.9 % at 75 kPa and +0.1 % at 25 kPa (`profiles/table3-a.toml`), the
+//! dense row by −0.1 % (`profiles/table2-e.toml`). The relaxation drag (s = 1, near critical
+//! damping if the flow's stiffness is K ≈ 10 σA/h) was measured and is not the default:
+//! at 25 kPa the window's mean strayed by +5.7 % (strain 318–400, trend test failed) and
+//! at 75 kPa by +1.1 %, while the gap's drift there (from the nominal strain rate V/h)
+//! gave c Δz/(σ A T) ≈ +0.2 % only; the rest, M Δw + J, was not separated, and the
+//! sphere's σn fell 5 % below the lid's (docs/validation.md). A heavier lid under the same
+//! load lengthens M/c; neither it nor an integral (PI) term on the running mean has been
+//! measured yet.
 //!
 //! History: a velocity servo reacting to the instantaneous stress with PFC's
 //! stiffness-based gain shook a static packing (kinetic energy stayed near the elastic
 //! energy); a drag of 2√(M k), k the stiffness of one contact layer, made the lid crawl; a
 //! drag of σA/w_max biased the mean stress by ±2 % over 4 strain units while the gap
-//! breathed; c = σA/V alone held the dense states to 1 % but not the loose ones.
+//! breathed.
 
 use super::{ShearCell, ShearCellSpec, TOP};
 use crate::error::{Error, Result};
 
-/// The lid's drag c (N s/m) for a target σn and shear velocity V:
-/// max(σn·A/V, M·V/(s·h0)) (see the module's law), A the cell's area and M the lid mass.
+/// The lid's drag c (N s/m) for a target σn and shear velocity V: σn·A/V, or with a
+/// relaxation strain s set max(σn·A/V, M·V/(s·h0)) (the module's law), A the cell's area
+/// and M the lid mass.
 pub(super) fn servo_drag(
     spec: &ShearCellSpec,
     area: f64,
@@ -45,10 +44,14 @@ pub(super) fn servo_drag(
     sigma_n_pa: f64,
     v: f64,
 ) -> f64 {
-    let h0 = spec.height_d * spec.d_m;
     let load = sigma_n_pa * area / v;
-    let relax = lid_mass * v / (spec.servo_relaxation_strain * h0);
-    load.max(relax)
+    match spec.servo_relaxation_strain {
+        None => load,
+        Some(s) => {
+            let h0 = spec.height_d * spec.d_m;
+            load.max(lid_mass * v / (s * h0))
+        }
+    }
 }
 
 impl ShearCell {
@@ -91,7 +94,7 @@ impl ShearCell {
     }
 
     /// Change the target stress (a servo step); the lid drag follows (a free lid's terminal
-    /// speed stays V, or the momentum's relaxation strain s, whichever drag is larger).
+    /// speed stays V; with a relaxation strain s set, the larger of that drag and s's).
     pub fn set_target_stress(&mut self, sigma_n_pa: f64) -> Result<()> {
         if !(sigma_n_pa.is_finite() && sigma_n_pa > 0.0) {
             return Err(Error::invalid(

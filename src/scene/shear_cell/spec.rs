@@ -36,10 +36,10 @@ pub struct ShearCellSpec {
     pub shear_velocity_m_per_s: f64,
     /// The lid's speed limit over V.
     pub servo_max_speed_ratio: f64,
-    /// The longest the lid's momentum takes to relax, in nominal strain s: the servo's
-    /// drag is at least M·V/(s·h0) (M the lid mass, h0 = `height_d`·d), see
-    /// [`crate::scene::shear_cell::servo`].
-    pub servo_relaxation_strain: f64,
+    /// The longest the lid's momentum may take to relax, in nominal strain s: the servo's
+    /// drag is then at least M·V/(s·h0) (M the lid mass, h0 = `height_d`·d); `None` (the
+    /// default): the drag is σn·A/V alone. See [`crate::scene::shear_cell::servo`].
+    pub servo_relaxation_strain: Option<f64>,
     /// Time steps per Hertz contact time.
     pub steps_per_contact: f64,
     /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
@@ -102,7 +102,7 @@ impl ShearCellSpec {
             sigma_n_pa,
             shear_velocity_m_per_s,
             servo_max_speed_ratio: 0.2,
-            servo_relaxation_strain: 1.0,
+            servo_relaxation_strain: None,
             steps_per_contact: 50.0,
             impact_speed_m_per_s: None,
             skin_d: 0.15,

@@ -97,7 +97,7 @@ impl ShearCell {
         }
         let load = sigma_n_pa * self.area() / v * dt / self.lid_mass;
         if load < g {
-            let s = self.spec.servo_relaxation_strain;
+            let s = self.spec.servo_relaxation_strain.unwrap_or(f64::NAN);
             let s_min = s * g / SERVO_MAX_DRAG_PER_STEP;
             return Err(Error::invalid(
                 "drive.servo_relaxation_strain",

@@ -100,9 +100,10 @@ impl Profile {
                 "fraction", "of the shear velocity"),
             // Below V·dt/h0 (~4e-4 strain, one step) the lid's drag per step reaches 1 and the
             // cell refuses it, naming this key; above ~1e3 the drag is σn·A/V at every state of
-            // the paper (M·V²/(σn·A·h0) ≤ 40), so a larger value is a typo.
-            ("drive.servo_relaxation_strain", d.servo_relaxation_strain, OpenClosed(0.0, 1.0e3),
-                "strain", "(nominal strain over which the lid's momentum relaxes)"),
+            // the paper (M·V²/(σn·A·h0) ≤ 40), as unset, so a larger value is a typo.
+            ("drive.servo_relaxation_strain", d.servo_relaxation_strain.unwrap_or(1.0),
+                OpenClosed(0.0, 1.0e3), "strain",
+                "(nominal strain over which the lid's momentum relaxes), or unset"),
             ("time.steps_per_contact", t.steps_per_contact, AtLeast(5.0), "step count", ""),
             ("time.impact_speed_m_per_s", t.impact_speed_m_per_s, AtLeast(0.0), "speed",
                 "m/s (0: the shear velocity)"),

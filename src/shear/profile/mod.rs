@@ -36,10 +36,7 @@ pub use schema::{
 };
 
 use overrides::apply_override;
-use schema::{
-    default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio,
-    default_servo_relaxation_strain,
-};
+use schema::{default_dmax_ratio, default_dmin_ratio, default_seed, default_servo_max_speed_ratio};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use toml::Table;
@@ -101,7 +98,7 @@ impl Profile {
                 sigma_n_pa,
                 shear_velocity_m_per_s,
                 servo_max_speed_ratio: default_servo_max_speed_ratio(),
-                servo_relaxation_strain: default_servo_relaxation_strain(),
+                servo_relaxation_strain: None,
             },
             time: TimeSpec::default(),
             measure: MeasureSpec::default(),

@@ -206,18 +206,15 @@ pub struct DriveSpec {
     /// Largest lid speed as a fraction of V.
     #[serde(default = "default_servo_max_speed_ratio")]
     pub servo_max_speed_ratio: f64,
-    /// The longest the lid's momentum takes to relax, in nominal strain: the lid's drag
-    /// is the larger of σn·A/V and M·V/(s·h0) (docs/engine.md, the plane-shear cell).
-    #[serde(default = "default_servo_relaxation_strain")]
-    pub servo_relaxation_strain: f64,
+    /// The longest the lid's momentum may take to relax, in nominal strain: when set, the
+    /// lid's drag is the larger of σn·A/V and M·V/(s·h0) (docs/engine.md, the plane-shear
+    /// cell); unset, σn·A/V.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo_relaxation_strain: Option<f64>,
 }
 
 pub(super) fn default_servo_max_speed_ratio() -> f64 {
     0.2
-}
-
-pub(super) fn default_servo_relaxation_strain() -> f64 {
-    1.0
 }
 
 /// Time stepping and neighbour-list settings.

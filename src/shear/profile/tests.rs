@@ -333,6 +333,7 @@ fn each_range_check_names_key_and_value() {
         ("drive.servo_max_speed_ratio=1.5", "drive.servo_max_speed_ratio", "1.5"),
         ("drive.servo_max_speed_ratio=0", "drive.servo_max_speed_ratio", "0"),
         ("drive.servo_relaxation_strain=0", "drive.servo_relaxation_strain", "0"),
+        ("drive.servo_relaxation_strain=nan", "drive.servo_relaxation_strain", "NaN"),
         ("drive.servo_relaxation_strain=2e3", "drive.servo_relaxation_strain", "2000"),
         ("time.steps_per_contact=4.9", "time.steps_per_contact", "4.9"),
         ("time.impact_speed_m_per_s=-1", "time.impact_speed_m_per_s", "-1"),
