@@ -3,17 +3,56 @@
 //! Servo law: the top platform is a damped rigid body under a constant load,
 //!   M dw/dt = F_flow − σ_target A − c w,   |w| ≤ w_max,
 //! with M the platform's own mass, A = Lx Ly, F_flow the vertical force the flow exerts on
-//! it, c = σ_target A / V (a lid that meets nothing would sink at V) and the speed limit
-//! w_max = `servo_max_speed_ratio` · V, which keeps the start-up compression gentle.
-//! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz)/(A T): the
-//! drag term is the mean lid speed over V, so ⟨F_flow⟩/A → σ_target like 1/T. History:
-//! a velocity servo reacting to the instantaneous stress with PFC's stiffness-based gain
-//! shook a static packing (kinetic energy stayed near the elastic energy); a drag of
-//! 2√(M k), k the stiffness of one contact layer, made the lid crawl; a drag of σA/w_max
-//! biased the mean stress by ±2 % over 4 strain units while the gap breathed.
+//! it, the drag c = σ_target A / V (a lid that meets nothing would sink at V) and the speed
+//! limit w_max = `servo_max_speed_ratio` · V, which keeps the start-up compression gentle.
+//! With `servo_relaxation_strain` = s set, the drag is c = max(σ_target A / V, M V / (s h0))
+//! (h0 = `height_d` · d, h0/V one nominal strain unit): the lid's momentum relaxes within
+//! s strain units.
+//!
+//! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz + J)/(A T), J
+//! the impulse the speed limit removed: a boundary term, so ⟨F_flow⟩/A → σ_target like
+//! 1/T. Its size is set by how far M w, c z and J wander over the window. With
+//! c = σA/V a lid on a fast collisional flow (M V²/(σ A h0) ≈ 32 in every loose state of
+//! the paper, ≈ 0.5 in the dense ones) relaxes over M V/(σ A) ≈ 0.1–0.6 s, a fifth of a
+//! steady window, and the window's mean strayed by +1.9 % at 950 Pa (`profiles/table2-a.toml`,
+//! strain 321–400), +0.9 % at 75 kPa and +0.1 % at 25 kPa (`profiles/table3-a.toml`), the
+//! dense row by −0.1 % (`profiles/table2-e.toml`). The relaxation drag (s = 1, near critical
+//! damping if the flow's stiffness is K ≈ 10 σA/h) was measured and is not the default:
+//! at 25 kPa the window's mean strayed by +5.7 % (strain 318–400, trend test failed) and
+//! at 75 kPa by +1.1 %, while the gap's drift there (from the nominal strain rate V/h)
+//! gave c Δz/(σ A T) ≈ +0.2 % only; the rest, M Δw + J, was not separated, and the
+//! sphere's σn fell 5 % below the lid's (docs/validation.md). A heavier lid under the same
+//! load lengthens M/c; neither it nor an integral (PI) term on the running mean has been
+//! measured yet.
+//!
+//! History: a velocity servo reacting to the instantaneous stress with PFC's
+//! stiffness-based gain shook a static packing (kinetic energy stayed near the elastic
+//! energy); a drag of 2√(M k), k the stiffness of one contact layer, made the lid crawl; a
+//! drag of σA/w_max biased the mean stress by ±2 % over 4 strain units while the gap
+//! breathed.
 
-use super::{ShearCell, TOP};
+use super::{ShearCell, ShearCellSpec, TOP};
 use crate::error::{Error, Result};
+
+/// The lid's drag c (N s/m) for a target σn and shear velocity V: σn·A/V, or with a
+/// relaxation strain s set max(σn·A/V, M·V/(s·h0)) (the module's law), A the cell's area
+/// and M the lid mass.
+pub(super) fn servo_drag(
+    spec: &ShearCellSpec,
+    area: f64,
+    lid_mass: f64,
+    sigma_n_pa: f64,
+    v: f64,
+) -> f64 {
+    let load = sigma_n_pa * area / v;
+    match spec.servo_relaxation_strain {
+        None => load,
+        Some(s) => {
+            let h0 = spec.height_d * spec.d_m;
+            load.max(lid_mass * v / (s * h0))
+        }
+    }
+}
 
 impl ShearCell {
     /// One step: the simulation, then the servo sets the lid velocity for the next one.
@@ -54,8 +93,8 @@ impl ShearCell {
         Ok(())
     }
 
-    /// Change the target stress (a servo step); the lid drag follows so that the free
-    /// terminal speed stays V.
+    /// Change the target stress (a servo step); the lid drag follows (a free lid's terminal
+    /// speed stays V; with a relaxation strain s set, the larger of that drag and s's).
     pub fn set_target_stress(&mut self, sigma_n_pa: f64) -> Result<()> {
         if !(sigma_n_pa.is_finite() && sigma_n_pa > 0.0) {
             return Err(Error::invalid(
@@ -67,7 +106,12 @@ impl ShearCell {
         let (v, dt) = (self.spec.shear_velocity_m_per_s, self.sim.config.dt);
         self.check_servo(sigma_n_pa, v, dt)?;
         self.target_sigma_pa = sigma_n_pa;
-        self.lid_damping = sigma_n_pa * self.area() / self.spec.shear_velocity_m_per_s;
+        self.lid_damping = self.drag_for(sigma_n_pa, v);
         Ok(())
+    }
+
+    /// The lid's drag at a target σn and shear velocity V ([`servo_drag`]).
+    pub(super) fn drag_for(&self, sigma_n_pa: f64, v: f64) -> f64 {
+        servo_drag(&self.spec, self.area(), self.lid_mass, sigma_n_pa, v)
     }
 }

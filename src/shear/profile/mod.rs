@@ -98,6 +98,7 @@ impl Profile {
                 sigma_n_pa,
                 shear_velocity_m_per_s,
                 servo_max_speed_ratio: default_servo_max_speed_ratio(),
+                servo_relaxation_strain: None,
             },
             time: TimeSpec::default(),
             measure: MeasureSpec::default(),
