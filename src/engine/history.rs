@@ -8,15 +8,17 @@
 
 use crate::engine::contact::hertz_mindlin::ShearState;
 use crate::engine::neighbor::NeighborList;
-use crate::engine::real::scale;
 use crate::engine::store::Vec3Cols;
 
 /// History columns aligned with a list of contacts (neighbour pairs, or particles for a
-/// wall).
+/// wall). `damping` (the dashpot forces the ledger keeps, see [`ShearState::damping`]) is
+/// either empty, meaning zero everywhere (the ledger off: nothing is stored or copied), or
+/// as long as `ks`; the first nonzero entry set or pushed fills it in.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HistoryCols {
     pub shear: Vec3Cols,
     pub ks: Vec<f64>,
+    pub damping: Vec3Cols,
 }
 
 impl HistoryCols {
@@ -24,6 +26,7 @@ impl HistoryCols {
         Self {
             shear: Vec3Cols::zeros(n),
             ks: vec![0.0; n],
+            damping: Vec3Cols::default(),
         }
     }
 
@@ -35,11 +38,29 @@ impl HistoryCols {
         self.ks.is_empty()
     }
 
+    /// Whether the dashpot forces are stored (else they are all zero).
+    #[inline]
+    pub fn has_damping(&self) -> bool {
+        !self.damping.is_empty()
+    }
+
+    /// Store the dashpot forces from now on (zero where none was stored).
+    pub fn keep_damping(&mut self) {
+        if !self.has_damping() {
+            self.damping = Vec3Cols::zeros(self.len());
+        }
+    }
+
     #[inline]
     pub fn get(&self, k: usize) -> ShearState {
         ShearState {
             shear: self.shear.get(k),
             ks: self.ks[k],
+            damping: if self.has_damping() {
+                self.damping.get(k)
+            } else {
+                [0.0; 3]
+            },
         }
     }
 
@@ -47,9 +68,17 @@ impl HistoryCols {
     pub fn set(&mut self, k: usize, s: ShearState) {
         self.shear.set(k, s.shear);
         self.ks[k] = s.ks;
+        if self.has_damping() || s.damping != [0.0; 3] {
+            self.keep_damping();
+            self.damping.set(k, s.damping);
+        }
     }
 
     pub fn push(&mut self, s: ShearState) {
+        if self.has_damping() || s.damping != [0.0; 3] {
+            self.keep_damping();
+            self.damping.push(s.damping);
+        }
         self.shear.push(s.shear);
         self.ks.push(s.ks);
     }
@@ -60,6 +89,11 @@ impl HistoryCols {
             col.truncate(n);
         }
         self.ks.truncate(n);
+        if self.has_damping() {
+            for col in self.damping.cols_vec_mut() {
+                col.truncate(n);
+            }
+        }
     }
 
     /// Grow (with zero entries) or cut to `n` entries.
@@ -68,6 +102,11 @@ impl HistoryCols {
             col.resize(n, 0.0);
         }
         self.ks.resize(n, 0.0);
+        if self.has_damping() {
+            for col in self.damping.cols_vec_mut() {
+                col.resize(n, 0.0);
+            }
+        }
     }
 
     /// New index k takes old entry `order[k]`.
@@ -152,7 +191,7 @@ impl PairHistory {
             }
             let (i, j) = (nl.i[k as usize], nl.j[k as usize]);
             if i > j {
-                s.shear = scale(s.shear, -1.0);
+                s = s.flipped();
             }
             keyed.push((i.min(j), i.max(j), s));
         }
@@ -186,7 +225,7 @@ impl PairHistory {
                 if let Some(&(_, s)) = bucket[b0..b1].iter().find(|e| e.0 == hi) {
                     let mut s = s;
                     if i > j {
-                        s.shear = scale(s.shear, -1.0);
+                        s = s.flipped();
                     }
                     self.states.push(s);
                     self.pairs.push(k as u32);

@@ -85,8 +85,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// (2: `Simulation` keeps the contact histories its last force pass read; 3: a run's
 /// `Summary`, which the paper's finished points keep, has its `validity` section and an
 /// optional energy closure; 4: the schema fingerprint in the header; 5: `SimConfig` has
-/// the `ledger` switch, `RunSettings` the `kinetic_stress` one).
-pub const FORMAT_VERSION: u32 = 5;
+/// the `ledger` switch, `RunSettings` the `kinetic_stress` one; 6: the contact histories
+/// keep the dashpot forces, `HistoryCols::damping`, for the ledger's trapezoidal booking).
+pub const FORMAT_VERSION: u32 = 6;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

@@ -19,6 +19,23 @@ use crate::engine::real::{add, dot, norm, scale, select3, sub, Real, V3};
 pub struct ShearState<R: Real = f64> {
     pub shear: [R; 3],
     pub ks: R,
+    /// The dashpot force on i the last step applied (normal + shear, Eq. 3), kept only
+    /// when the energy ledger is on: the ledger books the dashpots' work over a step as
+    /// the trapezoid of the last and the current force (see [`ContactOutput`]); zero
+    /// otherwise and for a new contact. The law's force never reads it.
+    pub damping: [R; 3],
+}
+
+impl ShearState {
+    /// The same contact seen from the other body: the forces on it (the stored shear and
+    /// dashpot forces) reversed.
+    pub fn flipped(self) -> Self {
+        Self {
+            shear: scale(self.shear, -1.0),
+            damping: scale(self.damping, -1.0),
+            ..self
+        }
+    }
 }
 
 /// What the law needs of one touching pair (or of a lane of pairs). `n` points from body j
@@ -45,7 +62,14 @@ pub struct ContactOutput<R: Real = f64> {
     /// Total normal force magnitude (elastic + viscous), ≥ 0.
     pub fn_total: R,
     pub sliding: R::Mask,
-    /// Power dissipated by the normal and shear dashpots (W, ≥ 0 up to the no-tension cap).
+    /// Power dissipated by the normal and shear dashpots (W), as velocity Verlet applies
+    /// them: the step's relative displacement `vrel dt` (the drift's, at the half-step
+    /// velocities the law reads) times the mean of the dashpot force the last step applied
+    /// (`old.damping`) and this step's, −½(D_old + D)·vrel, so that with ΔE of the
+    /// kinetic energy the ledger's residual is the integrator's own second-order error
+    /// (the force-times-the-end-velocity −D·vrel is first order: closure ∝ 1/N). The
+    /// normal part is the one along the current normal; signed (a step's mean can be
+    /// negative where the dashpot force changes sign).
     pub damping_power_n: R,
     pub damping_power_t: R,
     /// Energy dissipated by Coulomb slip this step (J, ≥ 0).
@@ -159,10 +183,18 @@ pub fn law<R: Real, S: LawSet>(
 
     // Normal: Eq. 3a, limited so that the total is never attractive.
     let mut fn_tot = fn_el;
+    // The dashpot force the last step applied, split along the current normal (for the
+    // trapezoidal booking of the dashpots' work; zero when not kept).
+    let old_dn = dot(old.damping, n);
+    let old_dt = sub(old.damping, scale(n, old_dn));
     if damping {
         let dn = (-c.gamma_n * damp_scale * vn).max(-fn_el);
         fn_tot = fn_el + dn;
-        out.damping_power_n = -dn * vn;
+        out.damping_power_n = R::splat(-0.5) * (old_dn + dn) * vn;
+        out.history.damping = scale(n, dn);
+        // Without friction (or while sliding) no shear dashpot acts this step; last step's
+        // may have.
+        out.damping_power_t = R::splat(-0.5) * dot(old_dt, vt);
     }
     out.fn_total = fn_tot;
     let mut force = scale(n, fn_tot);
@@ -173,36 +205,43 @@ pub fn law<R: Real, S: LawSet>(
         let s_mag = norm(shear_old);
         let fs = sub(shear_old, scale(n, dot(shear_old, n)));
         let p_mag = norm(fs);
-        let fs = select3(p_mag.gt(zero), scale(fs, s_mag / p_mag), fs);
+        let fs_rot = select3(p_mag.gt(zero), scale(fs, s_mag / p_mag), fs);
         // Eq. 1b with Eq. 2b: ΔFs = −ks vt dt, ks = 8G*√(R*δ).
         let ks = c.kt_coef * sqrt_rd;
         let had_ks = R::and(old.ks.gt(zero), ks.gt(zero));
         let s_gain = R::splat(0.5) * s_mag * s_mag * (R::splat(1.0) / ks - R::splat(1.0) / old.ks);
         out.stiffness_energy = R::select(had_ks, s_gain, zero);
-        let fs = sub(fs, scale(vt, ks * inp.dt));
+        let trial = sub(fs_rot, scale(vt, ks * inp.dt));
         // Eq. 1c: Coulomb limit on the elastic normal force.
         let limit = c.mu * fn_el;
-        let f_mag = norm(fs);
+        let f_mag = norm(trial);
         let sliding = f_mag.gt(limit);
         out.sliding = sliding;
         let kept = R::select(f_mag.gt(zero), limit / f_mag, zero);
-        // Energy lost to slip: the friction force μFn times the slip (|Ft| − μFn)/ks.
-        // The force applied this step is the capped one, so in steady sliding this is
-        // exactly μFn vt dt; booking the spring's shed energy (|Ft|² − (μFn)²)/(2ks)
-        // instead over-counts by ks (vt dt)²/2 per step (energy closure 5e-2 at
-        // 50 steps per contact, measured).
-        out.slip_energy = R::select(sliding, limit * (f_mag - limit) / ks, zero);
-        let fs = select3(sliding, scale(fs, kept), fs);
+        let fs = select3(sliding, scale(trial, kept), trial);
+        // Energy lost to slip, as the integrator applies it: the slip this step,
+        // (trial − Fs)/ks, times the mean of the friction force before and after it
+        // ((Fs_rot + Fs)/2, the trapezoid the integrator's kicks apply). In steady sliding
+        // it is μFn vt dt; with μFn changing the end force alone, μFn(|Ft| − μFn)/ks, is
+        // first order (closure ∝ 1/N, 1.6e-3 at 50 steps per contact in the 40° impact,
+        // `bagnold collide --angle-deg 40`), and the spring's shed energy
+        // (|Ft|² − (μFn)²)/(2ks) over-counts by ks (vt dt)²/2 per step (5e-2, measured).
+        let slip = R::splat(0.5) * dot(add(fs_rot, fs), sub(trial, fs)) / ks;
+        out.slip_energy = R::select(sliding, slip, zero);
         let e = out.elastic_energy;
         out.elastic_energy = R::select(ks.gt(zero), e + R::splat(0.5) * dot(fs, fs) / ks, e);
-        out.history = ShearState { shear: fs, ks };
+        out.history.shear = fs;
+        out.history.ks = ks;
         force = add(force, fs);
         // Eq. 3b: shear dashpot only while the contact sticks.
         if damping {
             let sticks = R::not(sliding);
             let ct = c.gamma_t * damp_scale;
             force = select3(sticks, sub(force, scale(vt, ct)), force);
-            out.damping_power_t = R::select(sticks, ct * dot(vt, vt), zero);
+            // The shear dashpot's force, −ct vt while sticking, with last step's, on vt.
+            let ds = select3(sticks, scale(vt, -ct), [zero; 3]);
+            out.damping_power_t = R::splat(-0.5) * dot(add(old_dt, ds), vt);
+            out.history.damping = add(out.history.damping, ds);
         }
     }
     out.force = force;

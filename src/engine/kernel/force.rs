@@ -131,7 +131,8 @@ fn lane3<R: Real>(c: &Vec3Cols, g: &[u32]) -> V3<R> {
 }
 
 /// Gather the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes,
-/// once per block; their old histories at `src` of `hist` (unread without friction).
+/// once per block; their old histories at `src` of `hist` (unread without one: the
+/// shear state with friction, the dashpot forces when the parts keep them).
 /// `uniform`: the coefficients when every pair has the same (one material).
 #[inline(always)]
 fn gather_pairs<R: Real, P: PairParts>(
@@ -182,13 +183,22 @@ fn gather_pairs<R: Real, P: PairParts>(
         r_j: lane(v.radius, gj),
         m_i: lane(v.mass, gi),
         m_j: lane(v.mass, gj),
-        old: if P::FRICTION {
-            ShearState {
-                shear: lane3(&hist.shear, src),
-                ks: lane(&hist.ks, src),
-            }
-        } else {
-            ShearState::default()
+        old: ShearState {
+            shear: if P::FRICTION {
+                lane3(&hist.shear, src)
+            } else {
+                [R::splat(0.0); 3]
+            },
+            ks: if P::FRICTION {
+                lane(&hist.ks, src)
+            } else {
+                R::splat(0.0)
+            },
+            damping: if P::DAMPING_HISTORY {
+                lane3(&hist.damping, src)
+            } else {
+                [R::splat(0.0); 3]
+            },
         },
         coeffs,
     }
@@ -196,7 +206,7 @@ fn gather_pairs<R: Real, P: PairParts>(
 
 /// Store the results `r` into block `o` from lane `l` on: the fields the parts `P`
 /// produce and the step reads (torques with friction and rotation, histories with
-/// friction, energies for the ledger).
+/// friction, dashpot forces and energies for the ledger).
 #[inline(always)]
 fn store<R: Real, P: PairParts>(o: &mut PairResult<SimdReal>, l: usize, r: &PairResult<R>) {
     let put3 = |x: &mut V3<SimdReal>, v: V3<R>| {
@@ -213,6 +223,9 @@ fn store<R: Real, P: PairParts>(o: &mut PairResult<SimdReal>, l: usize, r: &Pair
         put3(&mut o.history.shear, r.history.shear);
         r.history.ks.store_into(&mut o.history.ks, l);
     }
+    if P::DAMPING_HISTORY {
+        put3(&mut o.history.damping, r.history.damping);
+    }
     r.overlap_ratio.store_into(&mut o.overlap_ratio, l);
     if P::LEDGER {
         r.elastic_energy.store_into(&mut o.elastic_energy, l);
@@ -224,7 +237,7 @@ fn store<R: Real, P: PairParts>(o: &mut PairResult<SimdReal>, l: usize, r: &Pair
 }
 
 /// The law for the `R::WIDTH` touching pairs of particles `ends` (their old histories
-/// at `src`, empty without friction), into block `o` from lane `l` on.
+/// at `src`, empty without history), into block `o` from lane `l` on.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn law_block<R: Real, P: PairParts>(
@@ -267,7 +280,7 @@ fn forces_range<L: Real, P: PairParts>(
     let (hist, src) = hist;
     let full = touching.len() / L::WIDTH * L::WIDTH;
     let lanes = one_material.map(|c| LawCoeffs::<L>::splat(&c));
-    let src_of = |c0: usize, n: usize| if P::FRICTION { &src[c0..c0 + n] } else { &[] };
+    let src_of = |c0: usize, n: usize| if P::HISTORY { &src[c0..c0 + n] } else { &[] };
     for (b, e) in ends[..full].chunks_exact(L::WIDTH).enumerate() {
         let c0 = b * L::WIDTH;
         let (o, l) = (&mut out[c0 / LANES], c0 % LANES);
@@ -313,7 +326,7 @@ impl<P: PairParts> Kernel for ForcesRange<'_, P> {
 /// Pass 2: the law for every touching pair, into `out` (see [`PairForces`]), in blocks
 /// of `L::WIDTH` lanes (`f64`: the scalar reference; the same bits either way). Pair `c`
 /// finds its old history at `src[c]` of `hist` (compact columns whose last entry is zero,
-/// for new contacts; `src` is empty without friction). `P` fixes the parts of the model
+/// for new contacts; `src` is empty without history, `P::HISTORY`). `P` fixes the parts of the model
 /// compiled in (see [`super::parts`]): fields of `out` a part that is off would write
 /// are left as they were.
 pub fn forces<L: Real, P: PairParts>(
@@ -344,7 +357,7 @@ pub fn forces<L: Real, P: PairParts>(
             .zip(touching.par_chunks(CHUNK))
             .enumerate()
             .for_each(|(c, ((o, e), t))| {
-                let src = if P::FRICTION {
+                let src = if P::HISTORY {
                     &src[c * CHUNK..c * CHUNK + t.len()]
                 } else {
                     &[]

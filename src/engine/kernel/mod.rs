@@ -27,6 +27,8 @@ pub mod scatter;
 pub use filter::filter;
 pub use force::forces;
 
+use parts::PairParts;
+
 use crate::engine::contact::hertz_mindlin::ShearState;
 use crate::engine::contact::material::PairTable;
 use crate::engine::domain::Domain;
@@ -98,8 +100,9 @@ impl PairForces {
     }
 
     /// The histories the force pass wrote, as compact columns in pair order, plus the
-    /// zero entry for pairs without history (see [`crate::engine::history::PairHistory`]).
-    pub fn collect_history(&self, cols: &mut HistoryCols) {
+    /// zero entry for pairs without history (see [`crate::engine::history::PairHistory`]):
+    /// the dashpot forces with the parts `P` that keep them, else none.
+    pub fn collect_history<P: PairParts>(&self, cols: &mut HistoryCols) {
         let n = self.len();
         let col = |get: &dyn Fn(&PairResult<SimdReal>) -> &SimdReal, dst: &mut Vec<f64>| {
             dst.clear();
@@ -110,6 +113,13 @@ impl PairForces {
         col(&|o| &o.history.shear[1], &mut cols.shear.y);
         col(&|o| &o.history.shear[2], &mut cols.shear.z);
         col(&|o| &o.history.ks, &mut cols.ks);
+        if P::DAMPING_HISTORY {
+            col(&|o| &o.history.damping[0], &mut cols.damping.x);
+            col(&|o| &o.history.damping[1], &mut cols.damping.y);
+            col(&|o| &o.history.damping[2], &mut cols.damping.z);
+        } else {
+            cols.damping = Vec3Cols::default();
+        }
     }
 }
 

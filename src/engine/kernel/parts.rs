@@ -23,6 +23,12 @@ pub trait PairParts: LawSet + Copy + Send + Sync + 'static {
     /// Book the energy terms (elastic energy, damping powers, slip and Mindlin energy)
     /// for the energy ledger.
     const LEDGER: bool;
+    /// Keep the dashpot forces in the contact history: the ledger books the dashpots'
+    /// work as the trapezoid of the last and the current force (see
+    /// [`ShearState::damping`](crate::engine::contact::hertz_mindlin::ShearState::damping)).
+    const DAMPING_HISTORY: bool = Self::LEDGER && Self::DAMPING;
+    /// Keep a contact history at all: the shear spring's (friction) or the dashpots'.
+    const HISTORY: bool = Self::FRICTION || Self::DAMPING_HISTORY;
 }
 
 /// The set with each switch given: `Parts<FRICTION, DAMPING, ROTATION, LEDGER>`.

@@ -813,7 +813,10 @@ impl Simulation {
     /// that pass instead of advancing the history again.
     fn rewind(&mut self) {
         if self.forces_valid {
-            if self.config.parts.friction {
+            let c = &self.config;
+            // The pairs keep a history with friction, or for the ledger's dashpot forces
+            // (as `PairParts::HISTORY`).
+            if c.parts.friction || (c.ledger && c.parts.damping) {
                 std::mem::swap(&mut self.hist, &mut self.hist_prev);
                 std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_prev);
             }

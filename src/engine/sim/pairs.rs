@@ -59,8 +59,12 @@ impl Simulation {
         kernel::filter::<L>(nlist, &h.pos, &c.radius, domain, pm, touching);
         let tb = Instant::now();
         hist_src.clear();
-        if P::FRICTION {
+        if P::HISTORY {
             hist.sources(touching, hist_src);
+        }
+        if P::DAMPING_HISTORY {
+            // The ledger's dashpot forces (zero where none was kept yet).
+            hist.states.keep_damping();
         }
         kernel::forces::<L, P>(&view, nlist, &hist.states, hist_src, touching, pair_out);
         let tc = Instant::now();
@@ -81,12 +85,12 @@ impl Simulation {
             }
         };
         let mut bookkeeping = || {
-            if P::FRICTION {
+            if P::HISTORY {
                 // This step's histories replace last step's: pairs that stopped touching
                 // lose theirs. The ones this pass read are kept aside (an edit between
                 // steps recomputes this pass from them), their buffers reused.
                 std::mem::swap(hist, hist_prev);
-                out.collect_history(&mut hist.states);
+                out.collect_history::<P>(&mut hist.states);
                 hist.pairs.clear();
                 hist.pairs.extend_from_slice(touching);
             }

@@ -26,7 +26,7 @@ impl Simulation {
     /// records when `RECORD`.
     pub(super) fn wall_forces<P: PairParts, const RECORD: bool>(&mut self) {
         let dt = self.config.dt;
-        if P::FRICTION {
+        if P::HISTORY {
             // The histories this pass reads are kept aside (as the pairs' are).
             std::mem::swap(&mut self.wall_hist, &mut self.wall_hist_prev);
         }
@@ -45,7 +45,7 @@ impl Simulation {
                 let gap = dot(sub(h.pos.get(i), w.point), n);
                 let r = c.radius[i];
                 if gap >= r {
-                    if P::FRICTION {
+                    if P::HISTORY {
                         hist.set(i, ShearState::default());
                     }
                     continue;
@@ -67,8 +67,12 @@ impl Simulation {
                 };
                 let coeffs = self.table.get(c.material[i], w.material);
                 let out = law::<f64, P>(&LawCoeffs::splat(coeffs), &inp, prev.get(i));
-                if P::FRICTION {
-                    hist.set(i, out.history);
+                if P::HISTORY {
+                    let mut s = out.history;
+                    if !P::DAMPING_HISTORY {
+                        s.damping = [0.0; 3];
+                    }
+                    hist.set(i, s);
                 }
                 let f = out.force;
                 h.force.add(i, f);
