@@ -1,24 +1,31 @@
-//! The energy audit of a sheared steady state.
+//! The energy audit: the ledger books every force's work as velocity Verlet applies it,
+//! so what is left is the integrator's own error, and it converges at its order.
 //!
-//! Contract: over a steady window of the 950 Pa dense cell, the energy ledger closes:
-//! |ΔE − W − S + D| < 1e-3 W, with E the kinetic + elastic energy, W the work of the
-//! platforms, S the energy the incremental Mindlin law creates when ks changes under a
-//! stored shear force, and D the damping and friction dissipation — at 800 steps per
-//! contact (at 400 it measured 6.4e-4 in one run and 1.16e-3 in another: the residual
-//! also fluctuates with the trajectory, so the test uses 800). What limits it is the
-//! first-order error of evaluating the dashpots and the shear increment with the half-step velocity, and the contact's non-smooth onset: the
-//! closure falls like 1/N, measured 5.9e-3 at N = 50, 1.6e-3 at 200, 6.4e-4 at 400
-//! (`bagnold run profiles/seed-dense.toml --set time.steps_per_contact=N
-//! --set measure.min_strain=3 --set measure.max_strain=6`). S is reported, not hidden:
-//! it is a few percent of W and must be booked for the audit to close at all.
+//! The ledger: |ΔE − W − S + D| against W, with E the kinetic + elastic energy, W the work
+//! of the platforms, S the energy the incremental Mindlin law creates when ks changes under
+//! a stored shear force, and D the damping and friction dissipation. The dashpots and the
+//! slider are booked as the trapezoid of the force the last step applied and this step's,
+//! times the step's relative displacement (vrel dt at the half-step velocities the drift
+//! used): velocity Verlet changes the kinetic energy by exactly that trapezoid of the total
+//! force (up to |F|² dt²/8m, which telescopes), so D and the slip are what the integrator
+//! dissipated, and the residual is the trapezoid error of the conservative Hertz spring and
+//! the contacts' non-smooth onset, second order. Booked with the end force alone (the
+//! ledger before), the closure fell like 1/N: 5.9e-3 at 50 steps per contact on this cell,
+//! 1.6e-3 at 200, 6.4e-4 at 400 (`bagnold run profiles/seed-dense.toml --set
+//! time.steps_per_contact=N --set measure.min_strain=3 --set measure.max_strain=6`).
 
+use bagnold::scene::impact::{simulate, Impact};
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 use bagnold::shear::run::{run_to_steady, RunSettings};
 
+/// Contract: over a steady window of the 950 Pa dense cell at the default resolution (50
+/// steps per contact), the ledger closes within 1e-3 of W. Measured −3.3e-4 (the old
+/// booking: 5.9e-3 at 50, 6.4e-4 only at 400); the bound leaves a factor 3 for the
+/// residual's fluctuation with the trajectory.
 #[test]
 fn ledger_closes_over_a_steady_window() {
     let mut spec = ShearCellSpec::seed(0.01, 950.0, 4.0);
-    spec.steps_per_contact = 800.0;
+    spec.steps_per_contact = 50.0;
     let mut cell = ShearCell::new(&spec).unwrap();
     let settings = RunSettings {
         min_strain: 3.0,
@@ -35,4 +42,46 @@ fn ledger_closes_over_a_steady_window() {
         s.energy_work_in_j,
         s.energy_mindlin_stiffness_j
     );
+}
+
+/// Contract: the closure of an impact with friction, damping and spin converges at the
+/// integrator's second order: from 25 to 100 steps per contact the fitted order is at
+/// least 1.8, for a head-on impact (dashpots only) and an oblique one that sticks, slips
+/// and spins (40°, 30 rad/s, unequal spheres). Measured 2.5 and 2.4
+/// (`bagnold collide [--angle-deg 40 --spin 30 --diameter2 0.03] --steps-per-contact N`:
+/// −2.4e-3, −4.5e-4, −8.3e-5 head-on; −1.0e-3, −1.8e-4, −3.1e-5 oblique). Booking the
+/// dashpots or the slip with the end force alone gives order 1.0 (head-on +2.9e-3,
+/// +1.2e-3, +5.2e-4 with both, oblique −1.6e-3, −8.0e-4 at 50, 100 with the slip alone),
+/// below the bound by far more than the fit's scatter (±0.2 between these two cases).
+#[test]
+fn impact_closure_converges_at_second_order() {
+    for (name, imp) in [
+        ("head-on", Impact::seed_default()),
+        (
+            "oblique",
+            Impact {
+                angle_deg: 40.0,
+                spin_rad_per_s: 30.0,
+                diameter2_m: Some(0.03),
+                ..Impact::seed_default()
+            },
+        ),
+    ] {
+        let at = |n: f64| {
+            simulate(&Impact {
+                steps_per_contact: n,
+                ..imp
+            })
+            .unwrap()
+            .energy_closure_rel
+            .abs()
+        };
+        let (coarse, fine) = (at(25.0), at(100.0));
+        let order = (coarse / fine).log2() / 2.0;
+        assert!(
+            order >= 1.8,
+            "{name}: closure {coarse:.3e} at 25, {fine:.3e} at 100 steps per contact: order \
+             {order:.2}"
+        );
+    }
 }

@@ -90,7 +90,13 @@ fn out_bits(out: &[PairResult<SimdReal>]) -> Vec<u64> {
     let mut v = Vec::new();
     for o in out {
         let mut put = |x: &SimdReal| v.extend(x.to_array().map(f64::to_bits));
-        for a in [&o.force, &o.torque_i, &o.torque_j, &o.history.shear] {
+        for a in [
+            &o.force,
+            &o.torque_i,
+            &o.torque_j,
+            &o.history.shear,
+            &o.history.damping,
+        ] {
             a.iter().for_each(&mut put);
         }
         for x in [
@@ -117,8 +123,10 @@ fn force_pass(
     simd: bool,
 ) -> Vec<u64> {
     let mut out = PairForces::default();
-    // Without friction the pass reads no history sources.
-    let src = if parts.friction { src } else { &[] };
+    // Without a history (friction, or the ledger's dashpot forces) the pass reads no
+    // history sources.
+    let keeps = parts.friction || (parts.ledger && parts.damping);
+    let src = if keeps { src } else { &[] };
     bagnold::with_pair_parts!(parts, P => if simd {
         forces::<SimdReal, P>(view, nl, hist, src, touching, &mut out);
     } else {
@@ -188,6 +196,15 @@ fn force_pass_matches_scalar_bitwise() {
             ],
         );
         cols.ks[c] = if c % 5 == 0 { 0.0 } else { rng.range(1e3, 1e5) };
+        // The ledger's last dashpot forces (zero for a new contact).
+        let d = if c % 5 == 0 { 0.0 } else { mag };
+        cols.set(
+            c,
+            bagnold::engine::contact::hertz_mindlin::ShearState {
+                damping: [rng.range(-d, d), rng.range(-d, d), rng.range(-d, d)],
+                ..cols.get(c)
+            },
+        );
     }
     let src: Vec<u32> = (0..nt as u32)
         .map(|c| if c % 7 == 0 { nt as u32 } else { c })

@@ -1,16 +1,18 @@
-//! `bagnold tradeoff --quick` end to end (about a minute on one core: 16 short runs of the
-//! 912-particle seed cell at both states).
+//! `bagnold tradeoff --quick` end to end (about two minutes on one core: 28 short runs of
+//! the 912-particle seed cell at both states).
 //!
 //! Contract:
 //! - the quick plan runs every setting of both states: the reference, four resolutions at
-//!   the default skin, three skins at the default resolution; every run is stable;
+//!   the default skin, three skins at the default resolution; every run is stable; each
+//!   setting is two realisations (packing seeds), its row says so and gives their spread;
 //! - the impact's restitution error falls strictly as the resolution grows (the explicit
 //!   integrator converges) and its measured order is between 1 and 2 (measured 1.37: the
 //!   velocity-Verlet positions are second order, the damping force is evaluated with the
 //!   half-step velocity, first order);
 //! - the energy closure falls with the resolution in both states, with a measured order
-//!   within [0.8, 1.4] in the dense one (first order, as the work is booked today;
-//!   measured 1.05 ± 0.07);
+//!   within [1.7, 2.8] in the dense one (second order: the ledger books the dashpots' and
+//!   the slider's work as velocity Verlet applies them; measured 2.20 ± 0.02 with one
+//!   realisation; booked with the end force alone it was first order, 1.05 ± 0.07);
 //! - the Pareto front marked in `tradeoff.csv` is the front recomputed here from its
 //!   columns (no front point dominated, every other point dominated);
 //! - the recommended setting passes in both states and no passing setting is cheaper in
@@ -84,6 +86,9 @@ fn quick_tradeoff_end_to_end() {
     assert_eq!(rows.len(), 14, "7 settings x 2 states");
     for r in &rows {
         assert_eq!(r["status"], "ok", "{r:?}");
+        assert_eq!(r["realisations"], "2", "{r:?}");
+        let spread = f(r, "spread_ratio");
+        assert!(spread.is_finite() && spread >= 0.0, "{r:?}");
     }
     for state in ["dense", "collisional"] {
         let mine: Vec<&Row> = rows.iter().filter(|r| r["state"] == state).collect();
@@ -138,7 +143,7 @@ fn quick_tradeoff_end_to_end() {
     assert!((1.0..=2.0).contains(&o_imp), "restitution order {o_imp}");
     let o_dense = order("energy closure", "dense");
     assert!(
-        (0.8..=1.4).contains(&o_dense),
+        (1.7..=2.8).contains(&o_dense),
         "dense closure order {o_dense}"
     );
     // The recommendation: passes everywhere, and the cheapest that does.
@@ -176,7 +181,7 @@ fn quick_tradeoff_end_to_end() {
     let o = bagnold(&["tradeoff", "--quick", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.matches("done before").count(), 14, "{}", text(&o));
+    assert_eq!(err.matches("done before").count(), 28, "{}", text(&o));
     assert_eq!(std::fs::read(out.join("tradeoff.csv")).unwrap(), before);
 }
 

@@ -61,7 +61,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             Err(e) => format!("failed: {e}"),
         };
         eprintln!(
-            "[{}/{}] {} {}{}: {what} ({:.0} s)",
+            "[{}/{}] {} {}{} realisation {}/{}: {what} ({:.0} s)",
             d.done,
             d.total,
             d.state,
@@ -71,6 +71,8 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             } else {
                 ""
             },
+            d.realisation + 1,
+            d.realisations,
             t0.elapsed().as_secs_f64()
         );
     })?;

@@ -3,6 +3,13 @@
 //! recommended setting, and the standard error against the averaging length.
 //!
 //! Rules, stated once:
+//! - **realisations**: a setting's X is the mean over its R runs (packings of different
+//!   seeds); its standard error is the larger of the pooled batch-means error
+//!   √(Σ se_i²)/R and the spread's, sd(X_i)/√R (R ≥ 2): batch means within one run miss
+//!   the scatter between realisations (the full plan with R = 1 showed it ≈ 1.4× theirs),
+//!   the spread of a few runs is itself uncertain, so neither alone is trusted to be the
+//!   smaller. `spread_ratio` in the table is sd(γ̇d_i)/√R over the pooled batch-means
+//!   error: above 1, realisation scatter dominates what one run's error bar says;
 //! - **error** of an observable X (γ̇d, e, τ/σn) at a setting: (X − X_ref)/X_ref, with the
 //!   standard error √(se² + se_ref²)/|X_ref| (the runs are independent realisations; for
 //!   τ/σn the relative errors of τ and σn add in quadrature, their correlation ignored);
@@ -16,9 +23,9 @@
 //! - **accuracy** of a setting: the largest of its resolved |errors|: the restitution
 //!   error, and each flow error that exceeds twice its standard error (below that a finite
 //!   run does not resolve it; the table gives its size and error all the same);
-//! - **cost**: the wall time to reach a 1 % standard error in γ̇d, from the run's own
-//!   error: the settling strain plus the window scaled by (se_rel / 1 %)², at the run's
-//!   wall time per strain;
+//! - **cost**: the wall time of one run to reach a 1 % standard error in γ̇d, from the
+//!   setting's error (as one run's, se √R): the settling strain plus the window scaled by
+//!   (se_rel √R / 1 %)², at the runs' mean wall time per strain;
 //! - **passes** ([`TOLERANCE`]): the run is stable, its restitution error is within 0.5 %,
 //!   and no observable is shown to be off by more than 0.5 %: |error| ≤ 0.5 % + 2 se.
 //!   Flow errors below their noise cannot be resolved by a finite run; the rule refuses
@@ -117,6 +124,11 @@ pub struct RunNumbers {
     pub window_strain: f64,
     /// Wall time to a 1 % standard error in γ̇d (s): the cost axis.
     pub wall_to_1pct_s: f64,
+    /// Realisations averaged (packings of different seeds).
+    pub realisations: usize,
+    /// The spread of γ̇d over the realisations as a standard error, sd/√R, over their
+    /// pooled batch-means error (NaN with one realisation; module doc).
+    pub spread_ratio: f64,
 }
 
 /// The standard error of γ̇ and e against the averaging length, from one run.
@@ -207,6 +219,72 @@ fn numbers(s: &Summary) -> RunNumbers {
         window_from_strain: s.steady_from_strain,
         window_strain: window,
         wall_to_1pct_s: wall_to,
+        realisations: 1,
+        spread_ratio: f64::NAN,
+    }
+}
+
+/// The mean over realisations of a value and its standard error (module doc): the larger
+/// of the pooled batch-means error and the spread's; and the ratio of the spread's to the
+/// pooled one.
+fn combine(xs: &[Est]) -> (Est, f64) {
+    let r = xs.len() as f64;
+    let mean = xs.iter().map(|x| x.value).sum::<f64>() / r;
+    let pooled = xs.iter().map(|x| x.se * x.se).sum::<f64>().sqrt() / r;
+    if xs.len() < 2 {
+        return (
+            Est {
+                value: mean,
+                se: pooled,
+            },
+            f64::NAN,
+        );
+    }
+    let var = xs.iter().map(|x| (x.value - mean).powi(2)).sum::<f64>() / (r - 1.0);
+    let spread = (var / r).sqrt();
+    (
+        Est {
+            value: mean,
+            se: pooled.max(spread),
+        },
+        spread / pooled,
+    )
+}
+
+/// One setting's numbers from its realisations' runs: means of the observables with the
+/// errors of [`combine`]; the closure and speed averaged, the overlap the largest, the cost
+/// from the combined error of γ̇d as one run's.
+fn numbers_of(runs: &[RunNumbers]) -> RunNumbers {
+    let r = runs.len() as f64;
+    let mean = |g: &dyn Fn(&RunNumbers) -> f64| runs.iter().map(g).sum::<f64>() / r;
+    let (gamma_dot_d, spread_ratio) =
+        combine(&runs.iter().map(|n| n.gamma_dot_d).collect::<Vec<_>>());
+    let (void_ratio, _) = combine(&runs.iter().map(|n| n.void_ratio).collect::<Vec<_>>());
+    let (stress_ratio, _) = combine(&runs.iter().map(|n| n.stress_ratio).collect::<Vec<_>>());
+    let wall_per_strain = mean(&|n| n.wall_s_per_strain);
+    let (from, window) = (mean(&|n| n.window_from_strain), mean(&|n| n.window_strain));
+    let g_rel = (gamma_dot_d.se * r.sqrt() / gamma_dot_d.value).abs();
+    let mut warnings: Vec<String> = runs.iter().flat_map(|n| n.warnings.clone()).collect();
+    warnings.dedup();
+    RunNumbers {
+        dt_s: mean(&|n| n.dt_s),
+        gamma_dot_d,
+        void_ratio,
+        stress_ratio,
+        err_gamma_dot_d: Est::default(),
+        err_void_ratio: Est::default(),
+        err_stress_ratio: Est::default(),
+        energy_closure_rel: mean(&|n| n.energy_closure_rel),
+        warnings,
+        max_overlap_ratio: runs.iter().map(|n| n.max_overlap_ratio).fold(0.0, f64::max),
+        particle_steps_per_s: mean(&|n| n.particle_steps_per_s),
+        wall_s: mean(&|n| n.wall_s),
+        wall_s_per_strain: wall_per_strain,
+        window_from_strain: from,
+        window_strain: window,
+        wall_to_1pct_s: wall_per_strain * (from + window * (g_rel / TARGET_REL_SE).powi(2)),
+        realisations: runs.len(),
+        spread_ratio,
     }
 }
 
@@ -240,26 +318,42 @@ pub fn analyse(plan: &TradeoffPlan, out: &std::path::Path) -> Result<Analysis> {
         let mut summaries = Vec::new();
         for (k, setting) in st.settings.iter().enumerate() {
             let (e_imp, closure_imp) = impact_at(st, setting.steps_per_contact)?;
-            let (status, error, summary) = match state(&dir, &folder.points[k]) {
-                PointState::Finished(json) => {
-                    let s: Summary = serde_json::from_value(json).map_err(|e| {
-                        Error::Io(format!(
-                            "{}: not a run summary: {e}",
-                            point_dir(&dir, k).join("summary.json").display()
-                        ))
-                    })?;
-                    ("ok", None, Some(s))
+            // The setting's realisations: all finished, or the first failure (or gap).
+            let mut runs = Vec::new();
+            let mut first = None;
+            let mut outcome = None;
+            for p in st.points_of(k) {
+                match state(&dir, &folder.points[p]) {
+                    PointState::Finished(json) => {
+                        let s: Summary = serde_json::from_value(json).map_err(|e| {
+                            Error::Io(format!(
+                                "{}: not a run summary: {e}",
+                                point_dir(&dir, p).join("summary.json").display()
+                            ))
+                        })?;
+                        runs.push(numbers(&s));
+                        first.get_or_insert(s);
+                    }
+                    PointState::Failed(r) => {
+                        outcome.get_or_insert(("failed", Some(r.error)));
+                    }
+                    PointState::Missing { .. } => {
+                        outcome.get_or_insert(("missing", None));
+                    }
                 }
-                PointState::Failed(r) => ("failed", Some(r.error), None),
-                PointState::Missing { .. } => ("missing", None, None),
+            }
+            let (status, error, summary) = match outcome {
+                None => ("ok", None, first),
+                Some((status, error)) => (status, error, None),
             };
+            let numbers_run = summary.as_ref().map(|_| numbers_of(&runs));
             summaries.push(summary.clone());
             state_rows.push(Row {
                 state: st.name.to_string(),
                 setting: *setting,
                 status: status.to_string(),
                 error,
-                run: summary.as_ref().map(numbers),
+                run: numbers_run,
                 restitution: e_imp,
                 restitution_err_rel: (e_imp - e_ref_impact) / e_ref_impact,
                 impact_energy_closure_rel: closure_imp,
@@ -297,9 +391,11 @@ pub fn analyse(plan: &TradeoffPlan, out: &std::path::Path) -> Result<Analysis> {
         }
         mark_pareto(&mut state_rows);
         orders.extend(fit_orders(st, &state_rows));
+        // From the default setting's first realisation.
         let avg_from = st.default_setting().unwrap_or(r);
         if let Some(s) = &summaries[avg_from] {
-            averaging.extend(averaging_rows(st, &dir, avg_from, s)?);
+            let p = st.points_of(avg_from).start;
+            averaging.extend(averaging_rows(st, &dir, p, s)?);
         }
         rows.extend(state_rows);
     }

@@ -14,6 +14,13 @@
 //!   like with like;
 //! - **the reference** is the finest resolution at the default skin, averaged over a
 //!   window twice as long (full plan); its own standard error enters every comparison;
+//! - **realisations**: every setting runs [`Grid::realisations`] times, from packings of
+//!   different seeds (`particles.seed` + 0, 1, …), so a setting's error is the mean over
+//!   independent realisations and its standard error comes from their spread as well as
+//!   from each run's batch means (the larger of the two, [`analysis`]): a setting's
+//!   systematic error is told apart from realisation scatter, which the batch means of one
+//!   run do not see (the full plan with one realisation showed skins, which cannot change
+//!   the physics, differing by 5.5 % in γ̇d at 2–7 of their batch-means errors);
 //! - every run is a point of a sweep folder (`OUT/dense/`, `OUT/collisional/`,
 //!   [`crate::shear::sweep::folder`]), so a re-run skips finished points and a failed
 //!   point (a resolution too coarse to be stable) is a result, recorded in its
@@ -106,6 +113,8 @@ pub struct Grid {
     /// The reference's window is this many times as long as the others' (it starts at the
     /// same strain).
     pub reference_window_factor: f64,
+    /// Runs of each setting, from packings of different seeds.
+    pub realisations: usize,
 }
 
 impl Grid {
@@ -115,6 +124,7 @@ impl Grid {
             steps_per_contact: vec![5.0, 10.0, 20.0, 35.0, 50.0, 100.0, 200.0],
             skin_d: vec![0.05, 0.1, 0.15, 0.25, 0.35, 0.5],
             reference_window_factor: 2.0,
+            realisations: 3,
         }
     }
 
@@ -125,6 +135,7 @@ impl Grid {
             steps_per_contact: vec![10.0, 25.0, 50.0, 100.0],
             skin_d: vec![0.1, 0.15, 0.3],
             reference_window_factor: 2.0,
+            realisations: 2,
         }
     }
 }
@@ -136,8 +147,11 @@ pub struct StatePlan {
     pub name: &'static str,
     /// The base profile, with the plan's window.
     pub base: Profile,
-    /// The settings run, in point order.
+    /// The settings run, in order.
     pub settings: Vec<Setting>,
+    /// Runs of each setting: setting `k`'s realisation `r` is the sweep's point
+    /// `k * realisations + r`.
+    pub realisations: usize,
     /// The sweep that runs them.
     pub sweep: Sweep,
 }
@@ -154,6 +168,11 @@ impl StatePlan {
             .iter()
             .position(|s| s.reference)
             .expect("a plan has a reference")
+    }
+
+    /// The sweep's points of setting `k`, one per realisation.
+    pub fn points_of(&self, k: usize) -> std::ops::Range<usize> {
+        k * self.realisations..(k + 1) * self.realisations
     }
 
     /// Index of the default setting, if it is run.
@@ -219,11 +238,13 @@ pub fn plan(quick: bool, only: &[Axis]) -> Result<TradeoffPlan> {
         }
         let base = profile::parse(text, &overrides).map_err(|e| Error::caused("tradeoff", e))?;
         let settings = settings(&grid, &axes);
-        let sweep = sweep_of(&base, &settings, grid.reference_window_factor)?;
+        let realisations = grid.realisations.max(1);
+        let sweep = sweep_of(&base, &settings, grid.reference_window_factor, realisations)?;
         states.push(StatePlan {
             name,
             base,
             settings,
+            realisations,
             sweep,
         });
     }
@@ -278,37 +299,56 @@ fn settings(grid: &Grid, axes: &[Axis]) -> Vec<Setting> {
     out
 }
 
-/// A sweep (in code, not from a `[sweep]` table) of `settings` on `base`.
-fn sweep_of(base: &Profile, settings: &[Setting], factor: f64) -> Result<Sweep> {
+/// A sweep (in code, not from a `[sweep]` table) of `settings` on `base`, each run
+/// `realisations` times (packing seeds `particles.seed` + 0, 1, …).
+fn sweep_of(
+    base: &Profile,
+    settings: &[Setting],
+    factor: f64,
+    realisations: usize,
+) -> Result<Sweep> {
     let text = base.to_toml_string();
     let m = &base.measure;
+    let seed0 = base.particles.seed;
     let keys = vec![
         "measure.max_strain".to_string(),
         "time.skin_d".to_string(),
         "time.steps_per_contact".to_string(),
+        "particles.seed".to_string(),
     ];
     let points = settings
         .iter()
+        .flat_map(|s| (0..realisations as u64).map(move |r| (s, r)))
         .enumerate()
-        .map(|(index, s)| {
+        .map(|(index, (s, r))| {
             let max_strain = if s.reference {
                 m.min_strain + factor * (m.max_strain - m.min_strain)
             } else {
                 m.max_strain
             };
-            let values = [max_strain, s.skin_d, s.steps_per_contact];
-            let overrides: Vec<String> = keys
-                .iter()
-                .zip(values)
-                .map(|(k, v)| format!("{k}={v:?}"))
-                .collect();
+            // A seed past i64::MAX is written as a string of digits (the profile's rule).
+            let seed = seed0.wrapping_add(r);
+            let seed_toml = if seed > i64::MAX as u64 {
+                format!("\"{seed}\"")
+            } else {
+                seed.to_string()
+            };
+            let overrides = vec![
+                format!("{}={max_strain:?}", keys[0]),
+                format!("{}={:?}", keys[1], s.skin_d),
+                format!("{}={:?}", keys[2], s.steps_per_contact),
+                format!("{}={seed_toml}", keys[3]),
+            ];
             let profile =
                 profile::parse(&text, &overrides).map_err(|e| Error::caused("tradeoff", e))?;
-            let values = keys
-                .iter()
-                .zip(values)
-                .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-                .collect();
+            let values = [
+                (keys[0].clone(), serde_json::json!(max_strain)),
+                (keys[1].clone(), serde_json::json!(s.skin_d)),
+                (keys[2].clone(), serde_json::json!(s.steps_per_contact)),
+                (keys[3].clone(), serde_json::json!(seed)),
+            ]
+            .into_iter()
+            .collect();
             Ok(Point {
                 index,
                 overrides,
@@ -331,6 +371,10 @@ pub struct Done<'a> {
     pub state: &'static str,
     /// The setting.
     pub setting: &'a Setting,
+    /// Which realisation of it (from 0), and how many the plan runs.
+    pub realisation: usize,
+    /// See `realisation`.
+    pub realisations: usize,
     /// Points done in all, and the plan's count.
     pub done: usize,
     /// See `done`.
@@ -348,13 +392,14 @@ pub fn execute(
     threads: usize,
     mut on_done: impl FnMut(&Done),
 ) -> Result<()> {
-    let total: usize = plan.states.iter().map(|s| s.settings.len()).sum();
+    let total: usize = plan.states.iter().map(|s| s.sweep.points.len()).sum();
     let mut done = 0;
     for st in &plan.states {
         let dir = st.dir(out);
         let folder = FolderPlan::of(&st.sweep, Path::new(st.name));
         folder.settle(&dir)?;
-        for (k, setting) in st.settings.iter().enumerate() {
+        for k in 0..st.sweep.points.len() {
+            let (setting, realisation) = (&st.settings[k / st.realisations], k % st.realisations);
             let r = run_point(&folder, &st.sweep, k, &dir, Some(threads), &mut ());
             // SIGINT or SIGTERM: the running point wrote its checkpoint; a re-run with the
             // same folder continues it.
@@ -384,6 +429,8 @@ pub fn execute(
             on_done(&Done {
                 state: st.name,
                 setting,
+                realisation,
+                realisations: st.realisations,
                 done,
                 total,
                 outcome,

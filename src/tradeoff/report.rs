@@ -17,7 +17,8 @@ gamma_dot_d_m_per_s,gamma_dot_d_se,void_ratio,void_ratio_se,stress_ratio,stress_
 err_gamma_dot_d_rel,err_gamma_dot_d_rel_se,err_void_ratio_rel,err_void_ratio_rel_se,\
 err_stress_ratio_rel,err_stress_ratio_rel_se,restitution,restitution_err_rel,\
 energy_closure_rel,impact_energy_closure_rel,max_overlap_ratio,particle_steps_per_s,wall_s,\
-wall_s_per_strain,window_from_strain,window_strain,wall_to_1pct_s,accuracy_rel,pareto,passes,meaningful";
+wall_s_per_strain,window_from_strain,window_strain,wall_to_1pct_s,accuracy_rel,pareto,passes,meaningful,\
+realisations,spread_ratio";
 
 fn num(x: f64) -> String {
     if x.is_finite() {
@@ -70,6 +71,8 @@ pub fn csv(a: &Analysis) -> String {
             r.pareto.to_string(),
             r.passes.to_string(),
             n.map_or(String::new(), |n| n.warnings.is_empty().to_string()),
+            n.map_or(String::new(), |n| n.realisations.to_string()),
+            f(&|n| n.spread_ratio),
         ];
         s.push_str(&cells.join(","));
         s.push('\n');
@@ -130,7 +133,12 @@ fn row_line(r: &Row) -> String {
             let e = |x: super::analysis::Est| format!("{} ± {:.2}", pct(x.value), 100.0 * x.se);
             let _ = write!(
                 line,
-                " {} | {} | {} | {} | {:.1e} | {:.3} | {:.3e} | {} | {} |",
+                " {} | {} | {} | {} | {} | {:.1e} | {:.3} | {:.3e} | {} | {} |",
+                if n.spread_ratio.is_finite() {
+                    format!("{:.2}", n.spread_ratio)
+                } else {
+                    String::new()
+                },
                 e(n.err_gamma_dot_d),
                 e(n.err_void_ratio),
                 e(n.err_stress_ratio),
@@ -151,7 +159,7 @@ fn row_line(r: &Row) -> String {
             let why = r.error.as_deref().unwrap_or("not run").replace('|', "/");
             let _ = write!(
                 line,
-                " {why} | | | {} | | | | | |",
+                " {why} | | | | {} | | | | | |",
                 pct(r.restitution_err_rel)
             );
         }
@@ -190,14 +198,19 @@ pub fn markdown(plan: &TradeoffPlan, a: &Analysis) -> String {
     }
     s.push_str(
         "Errors are relative to the reference (the finest resolution at the default skin), \
-         ± one standard error of the difference. Restitution: a head-on impact at the \
-         setting's resolution against 20 000 steps per contact. Cost: wall time to a 1 % \
-         standard error in γ̇d, settling included, on the threads the runs used.\n\n",
+         ± one standard error of the difference; each setting is the mean of its \
+         realisations (packings of different seeds), its standard error the larger of their \
+         pooled batch-means error and their spread's. Spread: the spread of γ̇d over the \
+         realisations as a standard error over the pooled batch-means one (above 1: the \
+         scatter between realisations exceeds what one run's error bar shows). Restitution: \
+         a head-on impact at the setting's resolution against 20 000 steps per contact. \
+         Cost: wall time of one run to a 1 % standard error in γ̇d, settling included, on \
+         the threads the runs used.\n\n",
     );
     s.push_str(
-        "| state | steps/contact | skin (d) | status | γ̇d error | e error | τ/σn error | \
+        "| state | steps/contact | skin (d) | status | spread | γ̇d error | e error | τ/σn error | \
          restitution error | energy closure | max overlap/r | particle-steps/s | wall to 1 % (s) | Pareto front, passes |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in &a.rows {
         s.push_str(&row_line(r));
@@ -230,10 +243,12 @@ pub fn markdown(plan: &TradeoffPlan, a: &Analysis) -> String {
     }
     let _ = writeln!(
         s,
-        "\nPlan: steps per contact {:?}, skin {:?} d, reference window × {}; states {}.",
+        "\nPlan: steps per contact {:?}, skin {:?} d, reference window × {}, {} realisations \
+         per setting; states {}.",
         plan.grid.steps_per_contact,
         plan.grid.skin_d,
         plan.grid.reference_window_factor,
+        plan.grid.realisations,
         plan.states
             .iter()
             .map(|st| st.name)

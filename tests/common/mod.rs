@@ -45,7 +45,14 @@ pub fn state_hash(cell: &ShearCell) -> u64 {
     for &k in pairs {
         hs.write_u32(k);
     }
-    for c in states.shear.cols().into_iter().chain([&states.ks[..]]) {
+    let damping = states.damping.cols();
+    for c in states
+        .shear
+        .cols()
+        .into_iter()
+        .chain([&states.ks[..]])
+        .chain(damping)
+    {
         for v in c {
             hs.write_u64(v.to_bits());
         }
