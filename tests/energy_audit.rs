@@ -47,12 +47,12 @@ fn ledger_closes_over_a_steady_window() {
 /// Contract: the closure of an impact with friction, damping and spin converges at the
 /// integrator's second order: from 25 to 100 steps per contact the fitted order is at
 /// least 1.8, for a head-on impact (dashpots only) and an oblique one that sticks, slips
-/// and spins (40°, 30 rad/s, unequal spheres). Measured 2.5 and 2.4
+/// and spins (40°, 30 rad/s, unequal spheres). Measured 2.4 and 2.5
 /// (`bagnold collide [--angle-deg 40 --spin 30 --diameter2 0.03] --steps-per-contact N`:
-/// −2.4e-3, −4.5e-4, −8.3e-5 head-on; −1.0e-3, −1.8e-4, −3.1e-5 oblique). Booking the
-/// dashpots or the slip with the end force alone gives order 1.0 (head-on +2.9e-3,
-/// +1.2e-3, +5.2e-4 with both, oblique −1.6e-3, −8.0e-4 at 50, 100 with the slip alone),
-/// below the bound by far more than the fit's scatter (±0.2 between these two cases).
+/// −2.4e-3, −4.5e-4, −8.3e-5 head-on; −1.0e-3, −1.8e-4, −3.1e-5 oblique). The old
+/// booking (dashpots and slip with the end force alone) measured orders 1.15 and 1.24
+/// (+6.5e-3 and +1.3e-3 head-on, +2.5e-3 and +4.5e-4 oblique, at 25 and 100), below
+/// the bound by far more than the fit's scatter (±0.1 between these two cases).
 #[test]
 fn impact_closure_converges_at_second_order() {
     for (name, imp) in [
