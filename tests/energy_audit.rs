@@ -19,8 +19,11 @@ use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 use bagnold::shear::run::{run_to_steady, RunSettings};
 
 /// Contract: over a steady window of the 950 Pa dense cell at the default resolution (50
-/// steps per contact), the ledger closes within 1e-3 of W. Measured −3.3e-4 (the old
-/// booking: 5.9e-3 at 50, 6.4e-4 only at 400); the bound leaves a factor 3 for the
+/// steps per contact), the ledger closes within 1e-3 of W (the goal at the
+/// default resolution). The old booking needed 800 steps per contact for it (5.9e-3 at
+/// 50, 6.4e-4 at 400 in one run and 1.16e-3 in another); with the trapezoid the dense
+/// state closes to −2.2e-4 at 50 over the quick tradeoff's window and −8.8e-5 over
+/// `profiles/table2-e.toml`'s strain 4–40, so the bound leaves a factor 4 or more for the
 /// residual's fluctuation with the trajectory.
 #[test]
 fn ledger_closes_over_a_steady_window() {
