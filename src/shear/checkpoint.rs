@@ -86,8 +86,10 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// `Summary`, which the paper's finished points keep, has its `validity` section and an
 /// optional energy closure; 4: the schema fingerprint in the header; 5: `SimConfig` has
 /// the `ledger` switch, `RunSettings` the `kinetic_stress` one; 6: `ShearCellSpec` has the
-/// servo's `servo_relaxation_strain`, `Summary` the `lid_stress_deviation_rel`).
-pub const FORMAT_VERSION: u32 = 6;
+/// servo's `servo_relaxation_strain`, `Summary` the `lid_stress_deviation_rel`; 7: the
+/// contact histories keep the dashpot forces, `HistoryCols::damping`, for the ledger's
+/// trapezoidal booking).
+pub const FORMAT_VERSION: u32 = 7;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 
