@@ -5,10 +5,10 @@
 use rayon::prelude::*;
 
 use super::grid::{interaction_range, Grid, BUILD_CHUNK};
-use super::within::{near, select_within};
-use super::NeighborList;
+use super::within::select_within;
+use super::{gap_class, NeighborList, GAP_CLASSES};
 use crate::engine::domain::Domain;
-use crate::engine::real::Real;
+use crate::engine::real::{dot, Real, SimdReal};
 use crate::engine::simd::Kernel;
 use crate::engine::store::{Kind, Vec3Cols};
 use crate::error::Result;
@@ -23,6 +23,8 @@ struct Bins {
     members: Vec<usize>,
     /// Per particle: its linear cell.
     cell_of: Vec<usize>,
+    /// Every coordinate is in [lo, hi) on the periodic axes.
+    wrapped: bool,
 }
 
 impl Bins {
@@ -48,10 +50,17 @@ impl Bins {
             members[fill[c]] = i;
             fill[c] += 1;
         }
+        let wrapped = (0..3).all(|k| {
+            !domain.periodic[k]
+                || pos.cols()[k]
+                    .iter()
+                    .all(|&x| x >= domain.lo[k] && x < domain.hi[k])
+        });
         Self {
             start,
             members,
             cell_of: cells,
+            wrapped,
         }
     }
 
@@ -145,13 +154,25 @@ struct Rows {
     /// Per particle: its cell's x and its row (`y + ny * z`).
     at: Vec<(u32, u32)>,
     /// Per row: the rows (y + 1, z), (y − 1, z + 1), (y, z + 1), (y + 1, z + 1), where they
-    /// exist (`u32::MAX` off an open edge).
-    forward: Vec<[u32; 4]>,
+    /// exist (`u32::MAX` off an open edge), each with the periodic image shift (y, z) of
+    /// its particles relative to the row's (±L across a periodic edge, else 0).
+    forward: Vec<[(u32, [f64; 2]); 4]>,
+    /// The box length along x: the image shift of a run across the periodic x edge.
+    len_x: f64,
 }
+
+/// A run of consecutive particles `s..e` of a particle's half stencil, and the image
+/// shift that takes their separation from the particle to its minimum image.
+type Run = (usize, usize, [f64; 3]);
 
 impl Rows {
     /// `None` unless the particles are in row order.
     fn new(grid: &Grid, bins: &Bins, domain: &Domain) -> Option<Self> {
+        // The image shifts assume the coordinates are in [lo, hi) on the periodic axes
+        // (the rebuild wraps them before the reorder).
+        if !bins.wrapped {
+            return None;
+        }
         let (nx, ny, nz) = (grid.n[0], grid.n[1], grid.n[2]);
         let mut order: Vec<(u64, usize, usize)> = (0..nz)
             .flat_map(|z| {
@@ -180,12 +201,22 @@ impl Rows {
             .iter()
             .map(|&c| ((c % nx) as u32, (c / nx) as u32))
             .collect();
-        let step = |v: usize, k: usize, d: i64| -> Option<usize> {
+        // The neighbouring cell coordinate along axis k, and the image shift of its
+        // particles: a particle of cell v sees one of cell v + d across the upper edge at
+        // separation ≈ +L (its minimum image subtracts L), across the lower edge at ≈ −L.
+        let step = |v: usize, k: usize, d: i64| -> Option<(usize, f64)> {
             let (w, nk) = (v as i64 + d, grid.n[k] as i64);
             if domain.periodic[k] {
-                Some(w.rem_euclid(nk) as usize)
+                let shift = if w >= nk {
+                    domain.length(k)
+                } else if w < 0 {
+                    -domain.length(k)
+                } else {
+                    0.0
+                };
+                Some((w.rem_euclid(nk) as usize, shift))
             } else {
-                (0..nk).contains(&w).then_some(w as usize)
+                (0..nk).contains(&w).then_some((w as usize, 0.0))
             }
         };
         let forward = (0..ny * nz)
@@ -193,8 +224,8 @@ impl Rows {
                 let (y, z) = (row % ny, row / ny);
                 [(1, 0), (-1, 1), (0, 1), (1, 1)].map(|(dy, dz)| {
                     match (step(y, 1, dy), step(z, 2, dz)) {
-                        (Some(yy), Some(zz)) => (yy + ny * zz) as u32,
-                        _ => u32::MAX,
+                        (Some((yy, sy)), Some((zz, sz))) => ((yy + ny * zz) as u32, [sy, sz]),
+                        _ => (u32::MAX, [0.0; 2]),
                     }
                 })
             })
@@ -206,6 +237,7 @@ impl Rows {
             end,
             at,
             forward,
+            len_x: domain.length(0),
         })
     }
 
@@ -220,44 +252,57 @@ impl Rows {
     /// many. The half stencil: the rest of its own cell and the cell at x + 1, then the
     /// cells x − 1 ..= x + 1 of the rows (y + 1, z), (y − 1, z + 1), (y, z + 1),
     /// (y + 1, z + 1): every pair once, as the 13 forward neighbours of a cell give it.
-    /// Across a periodic x edge a row's cells are two runs.
+    /// Across a periodic x edge a row's cells are two runs. Each run carries the image
+    /// shift of its cells (see [`Search::scan`]).
     #[inline(always)]
-    fn runs(&self, i: usize, out: &mut [(usize, usize); 10]) -> usize {
+    fn runs(&self, i: usize, out: &mut [Run; 10]) -> usize {
         let (x, row) = (self.at[i].0 as usize, self.at[i].1 as usize);
         let nx = self.nx;
+        let lx = self.len_x;
         let mut n = 0;
-        let mut push = |r: (usize, usize)| {
-            out[n] = r;
+        let mut push = |r: (usize, usize), s: [f64; 3]| {
+            out[n] = (r.0, r.1, s);
             n += usize::from(r.0 < r.1);
         };
         // Own row: after i in its cell, then the cell at x + 1.
         if x + 1 < nx {
-            push((i + 1, self.span(row, x, x + 1).1));
+            push((i + 1, self.span(row, x, x + 1).1), [0.0; 3]);
         } else {
-            push((i + 1, self.span(row, x, x).1));
+            push((i + 1, self.span(row, x, x).1), [0.0; 3]);
             if self.periodic_x {
-                push(self.span(row, 0, 0));
+                push(self.span(row, 0, 0), [lx, 0.0, 0.0]);
             }
         }
-        for &r in &self.forward[row] {
+        for &(r, [sy, sz]) in &self.forward[row] {
             if r == u32::MAX {
                 continue;
             }
             let r = r as usize;
             if !self.periodic_x {
-                push(self.span(r, x.saturating_sub(1), (x + 1).min(nx - 1)));
+                push(
+                    self.span(r, x.saturating_sub(1), (x + 1).min(nx - 1)),
+                    [0.0, sy, sz],
+                );
             } else if x == 0 {
-                push(self.span(r, nx - 1, nx - 1));
-                push(self.span(r, 0, 1));
+                push(self.span(r, nx - 1, nx - 1), [-lx, sy, sz]);
+                push(self.span(r, 0, 1), [0.0, sy, sz]);
             } else if x == nx - 1 {
-                push(self.span(r, nx - 2, nx - 1));
-                push(self.span(r, 0, 0));
+                push(self.span(r, nx - 2, nx - 1), [0.0, sy, sz]);
+                push(self.span(r, 0, 0), [lx, sy, sz]);
             } else {
-                push(self.span(r, x - 1, x + 1));
+                push(self.span(r, x - 1, x + 1), [0.0, sy, sz]);
             }
         }
         n
     }
+}
+
+/// The pairs of a build sorted into the classes of their gap at the build (see
+/// `NeighborList::limit_to`), each class in visiting order.
+#[derive(Default)]
+pub(super) struct Classed {
+    pub i: [Vec<u32>; GAP_CLASSES],
+    pub j: [Vec<u32>; GAP_CLASSES],
 }
 
 /// What every part of a build reads.
@@ -344,81 +389,89 @@ impl Search<'_> {
     /// The pairs of particles `i0..i1` when the particles are in row order (see
     /// [`Rows`]): each particle is tested against the runs of consecutive particles its
     /// half stencil covers, a block of lanes at a time, loaded directly (no index buffer,
-    /// no gathers). Pairs come out by `i`, then run, then `j`.
+    /// no gathers). Pairs come out by `i`, then run, then `j`, each into its gap class.
     #[inline(always)]
-    fn particle_range<L: Real>(
-        &self,
-        rows: &Rows,
-        (i0, i1): (usize, usize),
-        out_i: &mut Vec<u32>,
-        out_j: &mut Vec<u32>,
-    ) {
-        let mut runs = [(0usize, 0usize); 10];
+    fn particle_range<L: Real>(&self, rows: &Rows, (i0, i1): (usize, usize), out: &mut Classed) {
+        let mut runs = [(0usize, 0usize, [0.0; 3]); 10];
         for i in i0..i1 {
             let n = rows.runs(i, &mut runs);
             for &run in &runs[..n] {
-                self.scan::<L>(i, run, out_i, out_j);
+                self.scan::<L>(i, run, out);
             }
         }
     }
 
     /// Append `(i, j)` for each `j` in `s..e`, ascending, within range of `i` (pairs of
-    /// two kinematic particles left out).
+    /// two kinematic particles left out), into the class of its gap.
+    ///
+    /// No minimum image per pair: the run's cells are the neighbours of `i`'s cell in
+    /// one image, whose shift `shift` (0 or ±L per axis) is what the minimum image
+    /// subtracts for every pair of the run that can be in range. With at least three
+    /// cells along a periodic axis, a pair within range (closer than one cell width)
+    /// has that one image within half a box length, where the minimum image rounds
+    /// d/L to exactly the shift's multiple of L; so d − shift is the minimum image's
+    /// separation bit for bit, and a pair it leaves out of range is out of range in
+    /// every image. The test and the gap are then those of [`super::within::near`] and
+    /// `NeighborList::sort_by_gap`, the same bits.
     #[inline(always)]
-    fn scan<L: Real>(
-        &self,
-        i: usize,
-        (s, e): (usize, usize),
-        out_i: &mut Vec<u32>,
-        out_j: &mut Vec<u32>,
-    ) {
+    fn scan<L: Real>(&self, i: usize, (s, e, shift): Run, out: &mut Classed) {
         let p = self.pos;
         let np = p.len();
         let w = L::WIDTH;
         let xi = [L::splat(p.x[i]), L::splat(p.y[i]), L::splat(p.z[i])];
+        let sh = shift.map(L::splat);
         let ri = L::splat(self.radius[i]);
+        let skin = L::splat(self.skin);
         let skip_kinematic = self.kinematic.get(i);
         let mut b = s;
         while b < e {
             let n = e - b;
-            let mut mask = if b + w <= np {
-                let xj = [L::load(&p.x, b), L::load(&p.y, b), L::load(&p.z, b)];
-                let m = L::bitmask(near(
-                    self.domain,
-                    self.skin,
-                    xi,
-                    ri,
-                    xj,
-                    L::load(self.radius, b),
-                ));
-                if n < w {
-                    m & ((1u32 << n) - 1)
-                } else {
-                    m
+            let (mut mask, d2, rsum) = if b + w <= np {
+                let d = [
+                    (xi[0] - L::load(&p.x, b)) - sh[0],
+                    (xi[1] - L::load(&p.y, b)) - sh[1],
+                    (xi[2] - L::load(&p.z, b)) - sh[2],
+                ];
+                let d2 = dot(d, d);
+                let rsum = ri + L::load(self.radius, b);
+                let cut = rsum + skin;
+                let m = L::bitmask(d2.lt(cut * cut));
+                let m = if n < w { m & ((1u32 << n) - 1) } else { m };
+                let (mut a2, mut ar) = (SimdReal::default(), SimdReal::default());
+                if m != 0 {
+                    d2.store_into(&mut a2, 0);
+                    rsum.store_into(&mut ar, 0);
                 }
+                (m, a2, ar)
             } else {
                 // The last particles of the store, fewer than a block: one at a time.
-                let xi = [p.x[i], p.y[i], p.z[i]];
-                (0..n.min(w)).fold(0u32, |m, l| {
+                let (mut a2, mut ar) = (SimdReal::default(), SimdReal::default());
+                let mut m = 0u32;
+                for l in 0..n.min(w) {
                     let j = b + l;
-                    let xj = [p.x[j], p.y[j], p.z[j]];
-                    let hit = near(
-                        self.domain,
-                        self.skin,
-                        xi,
-                        self.radius[i],
-                        xj,
-                        self.radius[j],
-                    );
-                    m | (u32::from(hit) << l)
-                })
+                    let d = [
+                        (p.x[i] - p.x[j]) - shift[0],
+                        (p.y[i] - p.y[j]) - shift[1],
+                        (p.z[i] - p.z[j]) - shift[2],
+                    ];
+                    let d2 = dot(d, d);
+                    let rsum = self.radius[i] + self.radius[j];
+                    let cut = rsum + self.skin;
+                    m |= u32::from(d2 < cut * cut) << l;
+                    d2.store_into(&mut a2, l);
+                    rsum.store_into(&mut ar, l);
+                }
+                (m, a2, ar)
             };
             if skip_kinematic {
                 mask &= !self.kinematic.block(b);
             }
+            let (d2, rsum) = (d2.as_array(), rsum.as_array());
             while mask != 0 {
-                out_i.push(i as u32);
-                out_j.push((b + mask.trailing_zeros() as usize) as u32);
+                let l = mask.trailing_zeros() as usize;
+                let k = gap_class(d2[l].sqrt() - rsum[l], self.skin);
+                out.i[k].push(i as u32);
+                out.j[k].push((b + l) as u32);
                 mask &= mask - 1;
             }
             b += w;
@@ -446,13 +499,20 @@ impl Search<'_> {
     }
 }
 
-/// How a build's work is split: particles in row order, cells, or (a box too small for the
-/// half stencil) every particle's full stencil.
+/// How a build's work is split: particles in row order (into gap classes), cells, or
+/// (a box too small for the half stencil) every particle's full stencil.
 #[derive(Clone, Copy)]
 enum Units<'a> {
     Rows(&'a Rows),
     Cells(&'a HalfStencil),
     Full,
+}
+
+/// Where a part of a build goes: the row path sorts its pairs into gap classes as it
+/// finds them, the others append them in visiting order.
+enum Out<'a> {
+    Classed(&'a mut Classed),
+    Flat(&'a mut Vec<u32>, &'a mut Vec<u32>),
 }
 
 /// One task's part of a build (`span` of its units), appended to `out`: the inner loop
@@ -461,18 +521,21 @@ struct Part<'a, 's> {
     search: &'a Search<'s>,
     units: Units<'a>,
     span: (usize, usize),
-    out: (&'a mut Vec<u32>, &'a mut Vec<u32>),
+    out: Out<'a>,
 }
 
 impl Kernel for Part<'_, '_> {
     type Out = ();
     #[inline(always)]
     fn run<L: Real>(self) {
-        let (s, (vi, vj)) = (self.search, self.out);
-        match self.units {
-            Units::Rows(rows) => s.particle_range::<L>(rows, self.span, vi, vj),
-            Units::Cells(stencil) => s.cell_range::<L>(stencil, self.span, vi, vj),
-            Units::Full => s.full_stencil::<L>(vi, vj),
+        let s = self.search;
+        match (self.units, self.out) {
+            (Units::Rows(rows), Out::Classed(c)) => s.particle_range::<L>(rows, self.span, c),
+            (Units::Cells(stencil), Out::Flat(vi, vj)) => {
+                s.cell_range::<L>(stencil, self.span, vi, vj)
+            }
+            (Units::Full, Out::Flat(vi, vj)) => s.full_stencil::<L>(vi, vj),
+            _ => unreachable!("the row path writes classes, the others flat lists"),
         }
     }
 }
@@ -482,9 +545,9 @@ impl NeighborList {
     /// (their relative motion is prescribed, so they exert nothing the scene uses).
     ///
     /// Candidates are tested in blocks of `L::WIDTH` lanes (`f64`: the scalar reference).
-    /// From `parallel_min` particles the cells are split into ranges built in parallel and
-    /// concatenated in cell order. Lanes give the scalar answers and the ranges keep the
-    /// order, so the list is the same pair for pair on every path.
+    /// From `parallel_min` particles the particles (or cells) are split into ranges built
+    /// in parallel and concatenated in order. Lanes give the scalar answers and the
+    /// ranges keep the order, so the list is the same pair for pair on every path.
     pub fn build<L: Real>(
         &mut self,
         pos: &Vec3Cols,
@@ -510,66 +573,84 @@ impl NeighborList {
         self.i.clear();
         self.j.clear();
         let half_ok = (0..3).all(|k| !domain.periodic[k] || search.grid.n[k] >= 3);
-        if !half_ok {
-            L::launch(Part {
-                search: &search,
-                units: Units::Full,
-                span: (0, np),
-                out: (&mut self.i, &mut self.j),
-            });
+        let rows = if half_ok {
+            Rows::new(&search.grid, &search.bins, domain)
         } else {
-            // Units of work: particles in row order, or cells otherwise (e.g. the first
-            // build, before any reorder, or with the reorder off).
-            let rows = Rows::new(&search.grid, &search.bins, domain);
-            let stencil = match rows {
-                Some(_) => None,
-                None => Some(HalfStencil::new(&search.grid, domain)),
-            };
-            let (units, per_task) = match rows {
-                Some(_) => (np, BUILD_CHUNK),
-                None => {
-                    let ncell = search.grid.cells();
-                    (ncell, (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1))
-                }
-            };
-            let how = match (&rows, &stencil) {
-                (Some(rows), _) => Units::Rows(rows),
-                (None, Some(stencil)) => Units::Cells(stencil),
-                (None, None) => unreachable!("a stencil without rows"),
-            };
-            let range = |span, vi: &mut Vec<u32>, vj: &mut Vec<u32>| {
+            None
+        };
+        if let Some(rows) = &rows {
+            // Particles in row order: runs loaded into lanes, pairs into gap classes.
+            let range = |span, c: &mut Classed| {
                 L::launch(Part {
                     search: &search,
-                    units: how,
+                    units: Units::Rows(rows),
                     span,
-                    out: (vi, vj),
+                    out: Out::Classed(c),
                 })
             };
-            if par {
-                let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..units.div_ceil(per_task))
+            let parts: Vec<Classed> = if par {
+                (0..np.div_ceil(BUILD_CHUNK))
                     .into_par_iter()
                     .map(|t| {
-                        let (mut vi, mut vj) = (Vec::new(), Vec::new());
-                        range(
-                            (t * per_task, ((t + 1) * per_task).min(units)),
-                            &mut vi,
-                            &mut vj,
-                        );
-                        (vi, vj)
+                        let mut c = Classed::default();
+                        range((t * BUILD_CHUNK, ((t + 1) * BUILD_CHUNK).min(np)), &mut c);
+                        c
                     })
-                    .collect();
-                let total = parts.iter().map(|p| p.0.len()).sum();
-                self.i.reserve(total);
-                self.j.reserve(total);
-                for (vi, vj) in parts {
-                    self.i.extend_from_slice(&vi);
-                    self.j.extend_from_slice(&vj);
-                }
+                    .collect()
             } else {
-                range((0, units), &mut self.i, &mut self.j);
+                let mut c = Classed::default();
+                range((0, np), &mut c);
+                vec![c]
+            };
+            self.set_classed(&parts);
+        } else {
+            if !half_ok {
+                L::launch(Part {
+                    search: &search,
+                    units: Units::Full,
+                    span: (0, np),
+                    out: Out::Flat(&mut self.i, &mut self.j),
+                });
+            } else {
+                // Cells as units (e.g. the first build, before any reorder, or with the
+                // reorder off).
+                let stencil = HalfStencil::new(&search.grid, domain);
+                let ncell = search.grid.cells();
+                let per_task = (ncell * BUILD_CHUNK).div_ceil(np.max(1)).max(1);
+                let range = |span, vi: &mut Vec<u32>, vj: &mut Vec<u32>| {
+                    L::launch(Part {
+                        search: &search,
+                        units: Units::Cells(&stencil),
+                        span,
+                        out: Out::Flat(vi, vj),
+                    })
+                };
+                if par {
+                    let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..ncell.div_ceil(per_task))
+                        .into_par_iter()
+                        .map(|t| {
+                            let (mut vi, mut vj) = (Vec::new(), Vec::new());
+                            range(
+                                (t * per_task, ((t + 1) * per_task).min(ncell)),
+                                &mut vi,
+                                &mut vj,
+                            );
+                            (vi, vj)
+                        })
+                        .collect();
+                    let total = parts.iter().map(|p| p.0.len()).sum();
+                    self.i.reserve(total);
+                    self.j.reserve(total);
+                    for (vi, vj) in parts {
+                        self.i.extend_from_slice(&vi);
+                        self.j.extend_from_slice(&vj);
+                    }
+                } else {
+                    range((0, ncell), &mut self.i, &mut self.j);
+                }
             }
+            self.sort_by_gap(pos, radius, domain);
         }
-        self.sort_by_gap(pos, radius, domain);
         self.ref_pos = pos.clone();
         self.rmax = radius.iter().cloned().fold(0.0, f64::max);
         self.builds += 1;

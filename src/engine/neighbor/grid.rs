@@ -128,6 +128,10 @@ pub(super) fn interaction_range(radius: &[f64], skin: f64) -> f64 {
 /// close in the Morton order are close in space, and the cells of a row are consecutive,
 /// so a particle's neighbour cells are a few runs of consecutive particles (the build
 /// loads them into lanes directly).
+///
+/// A counting sort over the cells ranked in that order (stable, so ties keep the index
+/// order): O(particles + cells), the same permutation as sorting the keys
+/// (Morton code of (y, z), x, index).
 pub fn morton_order(
     pos: &Vec3Cols,
     radius: &[f64],
@@ -136,18 +140,37 @@ pub fn morton_order(
 ) -> Result<Vec<usize>> {
     let range = interaction_range(radius, skin);
     let grid = Grid::new(pos, domain, range)?;
-    let key = |i: usize| {
-        let c = grid.cell_of(pos.get(i), domain);
-        (morton::encode(c[1] as u32, c[2] as u32, 0), c[0], i)
-    };
-    // The keys are distinct (index tie-break), so any sort gives the one order.
-    let mut keys: Vec<(u64, usize, usize)>;
-    if pos.len() >= BUILD_CHUNK * 4 {
-        keys = (0..pos.len()).into_par_iter().map(key).collect();
-        keys.par_sort_unstable();
-    } else {
-        keys = (0..pos.len()).map(key).collect();
-        keys.sort_unstable();
+    let (nx, ny, nz) = (grid.n[0], grid.n[1], grid.n[2]);
+    // Rank of each row (y + ny z) in the Morton order of (y, z): the codes are distinct.
+    let mut rows: Vec<(u64, usize)> = (0..ny * nz)
+        .map(|r| (morton::encode((r % ny) as u32, (r / ny) as u32, 0), r))
+        .collect();
+    rows.sort_unstable();
+    let mut row_rank = vec![0usize; ny * nz];
+    for (k, &(_, r)) in rows.iter().enumerate() {
+        row_rank[r] = k;
     }
-    Ok(keys.into_iter().map(|(_, _, i)| i).collect())
+    let rank = |i: usize| {
+        let c = grid.cell_of(pos.get(i), domain);
+        row_rank[c[1] + ny * c[2]] * nx + c[0]
+    };
+    let n = pos.len();
+    let ranks: Vec<usize> = if n >= BUILD_CHUNK * 4 {
+        (0..n).into_par_iter().map(rank).collect()
+    } else {
+        (0..n).map(rank).collect()
+    };
+    let mut start = vec![0usize; grid.cells() + 1];
+    for &r in &ranks {
+        start[r + 1] += 1;
+    }
+    for c in 0..grid.cells() {
+        start[c + 1] += start[c];
+    }
+    let mut order = vec![0usize; n];
+    for (i, &r) in ranks.iter().enumerate() {
+        order[start[r]] = i;
+        start[r] += 1;
+    }
+    Ok(order)
 }

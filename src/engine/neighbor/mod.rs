@@ -44,6 +44,18 @@ pub struct NeighborList {
 /// Classes of the gap at the build that the pairs are sorted into.
 pub const GAP_CLASSES: usize = 8;
 
+/// The class of a pair whose gap |d| − rᵢ − rⱼ at the build is `gap`, with classes of
+/// `skin / GAP_CLASSES` (touching pairs in the first, the last holds the rest).
+#[inline(always)]
+fn gap_class(gap: f64, skin: f64) -> usize {
+    let step = skin / GAP_CLASSES as f64;
+    if step > 0.0 && gap > 0.0 {
+        ((gap / step) as usize).min(GAP_CLASSES - 1)
+    } else {
+        0
+    }
+}
+
 impl NeighborList {
     pub fn new(skin: f64) -> Self {
         Self {
@@ -90,17 +102,14 @@ impl NeighborList {
         radius: &[f64],
         domain: &crate::engine::domain::Domain,
     ) {
-        let step = self.skin / GAP_CLASSES as f64;
         let class = |k: usize| -> usize {
             let (i, j) = (self.i[k] as usize, self.j[k] as usize);
             let (a, b) = (pos.get(i), pos.get(j));
             let d = domain.min_image([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
-            let gap = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - (radius[i] + radius[j]);
-            if step > 0.0 && gap > 0.0 {
-                ((gap / step) as usize).min(GAP_CLASSES - 1)
-            } else {
-                0
-            }
+            gap_class(
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - (radius[i] + radius[j]),
+                self.skin,
+            )
         };
         let classes: Vec<u8> = (0..self.i.len()).map(|k| class(k) as u8).collect();
         let mut end = [0u32; GAP_CLASSES];
@@ -123,6 +132,30 @@ impl NeighborList {
         self.i = si;
         self.j = sj;
         self.gap_end = end.to_vec();
+        self.live = self.i.len();
+    }
+
+    /// Take the pairs of `parts` (each already in gap classes, see `build::Classed`),
+    /// class by class and, within a class, part by part: the order a stable sort by
+    /// class of the parts' concatenation gives ([`Self::sort_by_gap`]).
+    fn set_classed(&mut self, parts: &[build::Classed]) {
+        self.i.clear();
+        self.j.clear();
+        let total: usize = parts
+            .iter()
+            .map(|p| p.i.iter().map(Vec::len).sum::<usize>())
+            .sum();
+        self.i.reserve(total);
+        self.j.reserve(total);
+        let mut end = vec![0u32; GAP_CLASSES];
+        for (c, e) in end.iter_mut().enumerate() {
+            for p in parts {
+                self.i.extend_from_slice(&p.i[c]);
+                self.j.extend_from_slice(&p.j[c]);
+            }
+            *e = self.i.len() as u32;
+        }
+        self.gap_end = end;
         self.live = self.i.len();
     }
 
