@@ -174,3 +174,42 @@ pub fn morton_order(
     }
     Ok(order)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::rng::Rng;
+
+    /// The counting sort gives the permutation of its definition: the keys (Morton code
+    /// of the cell's (y, z), the cell's x, the index) sorted, on boxes periodic along
+    /// every axis, along x and y (an open z, as the shear cell), and along none, with
+    /// more particles than the parallel threshold in one of them. Exact equality.
+    #[test]
+    fn counting_sort_is_the_key_sort() {
+        for (seed, n, periodic) in [
+            (1u64, 3000usize, [true, true, true]),
+            (2, 10_000, [true, true, false]),
+            (3, 2000, [false, false, false]),
+        ] {
+            let mut rng = Rng::new(seed);
+            let (l, skin) = (0.4, 0.003);
+            let dom = Domain::new([0.0; 3], [l; 3], periodic).unwrap();
+            let mut pos = Vec3Cols::zeros(0);
+            let mut radius = Vec::new();
+            for _ in 0..n {
+                pos.push([rng.range(0.0, l), rng.range(0.0, l), rng.range(0.0, l)]);
+                radius.push(rng.range(0.004, 0.01));
+            }
+            let grid = Grid::new(&pos, &dom, interaction_range(&radius, skin)).unwrap();
+            let mut keys: Vec<(u64, usize, usize)> = (0..n)
+                .map(|i| {
+                    let c = grid.cell_of(pos.get(i), &dom);
+                    (morton::encode(c[1] as u32, c[2] as u32, 0), c[0], i)
+                })
+                .collect();
+            keys.sort_unstable();
+            let want: Vec<usize> = keys.into_iter().map(|k| k.2).collect();
+            assert_eq!(morton_order(&pos, &radius, &dom, skin).unwrap(), want);
+        }
+    }
+}
