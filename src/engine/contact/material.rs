@@ -266,6 +266,28 @@ impl PairTable {
             .expect("rigid-rigid pair")
     }
 
+    /// Switch the dashpots of the pair (a, b) off, both orders (β = γn = γt = 0): those
+    /// contacts are elastic, the rest keep their damping. For a scene's variant (the shear
+    /// cell's undamped platforms); an index out of range is refused by name.
+    pub fn undamp(&mut self, a: u16, b: u16) -> Result<()> {
+        for (x, y) in [(a, b), (b, a)] {
+            let (x, y) = (x as usize, y as usize);
+            if x >= self.n || y >= self.n {
+                return Err(Error::invalid(
+                    "material pair",
+                    format!("({x}, {y})"),
+                    &format!("indices below the {} materials", self.n),
+                ));
+            }
+            if let Some(c) = self.coeffs[x * self.n + y].as_mut() {
+                c.beta = 0.0;
+                c.gamma_n = 0.0;
+                c.gamma_t = 0.0;
+            }
+        }
+        Ok(())
+    }
+
     /// Number of materials.
     pub fn len(&self) -> usize {
         self.n

@@ -260,6 +260,11 @@ impl Simulation {
         &self.table
     }
 
+    /// Contacts between materials `a` and `b` without dashpots ([`PairTable::undamp`]).
+    pub fn undamp_pair(&mut self, a: u16, b: u16) -> Result<()> {
+        self.table.undamp(a, b)
+    }
+
     /// Free kinetic energy (translation + rotation) plus elastic energy of the contacts.
     pub fn system_energy(&self) -> f64 {
         let (h, c) = (&self.particles.hot, &self.particles.cold);

@@ -44,8 +44,17 @@ impl ShearCell {
         let lx = s.lx_d * d;
         let ly = s.ly_d * d;
         let mut rng = Rng::new(s.seed);
-        let nx = s.lx_d.round().max(1.0) as usize;
-        let ny = s.ly_d.round().max(1.0) as usize;
+        let [nx, ny] = s.platforms.lattice.unwrap_or([
+            s.lx_d.round().max(1.0) as usize,
+            s.ly_d.round().max(1.0) as usize,
+        ]);
+        if nx == 0 || ny == 0 {
+            return Err(Error::invalid(
+                "cell.platform_lattice",
+                format!("[{nx}, {ny}]"),
+                "at least one particle per side in x and in y",
+            ));
+        }
         let n_plat = nx * ny;
         if s.particles <= 2 * n_plat {
             return Err(Error::invalid(
@@ -98,13 +107,16 @@ impl ShearCell {
                         x += rng.range(-0.25, 0.25) * lx / nx as f64;
                         y += rng.range(-0.25, 0.25) * ly / ny as f64;
                     }
+                    // Drawn even when monodisperse, so the flow's packing stays the same.
+                    let ratio = draw_ratio(&mut rng, s.dmin_ratio, s.dmax_ratio, s.by_mass);
                     p.push(ParticleInit {
                         pos: [x, y, z],
                         vel,
-                        radius: 0.5
-                            * d
-                            * draw_ratio(&mut rng, s.dmin_ratio, s.dmax_ratio, s.by_mass),
+                        radius: 0.5 * d * if s.platforms.monodisperse { 1.0 } else { ratio },
                         group,
+                        // Undamped platforms: the same material under another index, whose
+                        // pair with the flow's has no dashpots (below).
+                        material: u16::from(s.platforms.undamped),
                         ..base
                     });
                 }
@@ -175,7 +187,15 @@ impl ShearCell {
         // The platforms inject energy all the time; the ledger is audited by the run.
         cfg.check_every = 0;
         let dom = Domain::new([0.0, 0.0, 0.0], [lx, ly, 0.0], [true, true, false])?;
-        let mut sim = Simulation::new(p, dom, vec![s.material], vec![], cfg)?;
+        let materials = if s.platforms.undamped {
+            vec![s.material, s.material]
+        } else {
+            vec![s.material]
+        };
+        let mut sim = Simulation::new(p, dom, materials, vec![], cfg)?;
+        if s.platforms.undamped {
+            sim.undamp_pair(0, 1)?;
+        }
         // The platforms impose u = −V at the bottom and 0 at the lid; with it the
         // neighbour list is rebuilt for the flow's departures from that shear only.
         sim.reference_flow = Some(HorizontalFlow {

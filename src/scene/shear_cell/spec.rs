@@ -47,6 +47,25 @@ pub struct ShearCellSpec {
     pub max_overlap_ratio: f64,
     /// Which ingredients of the model the cell runs (a profile's `[model]`).
     pub model: CellModel,
+    /// How the platforms are made (a profile's `cell.platform_*`); the default is the
+    /// paper's cell as bagnold has always built it.
+    pub platforms: PlatformOptions,
+}
+
+/// Variants of the platforms, for the loose-row hypotheses (`bagnold paper --only
+/// loose-rows`). Each is decided when the cell is built (the lattice, the radii, one pair
+/// coefficient), so none costs anything in the step; all off is the paper's cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct PlatformOptions {
+    /// Every platform particle of diameter d (the flow's distribution is still drawn, so
+    /// the flow's packing is the same); false: diameters from the flow's distribution.
+    pub monodisperse: bool,
+    /// Particles per side of each platform's square lattice, (nx, ny); `None`:
+    /// (round(lx_d), round(ly_d)), a pitch of about d.
+    pub lattice: Option<[usize; 2]>,
+    /// Flow–platform contacts without damping (normal and tangential dashpots off for
+    /// those pairs only); false: damped as flow–flow contacts.
+    pub undamped: bool,
 }
 
 /// The ingredients of the model a cell switches on (the rest of the engine's are off in
@@ -103,6 +122,7 @@ impl ShearCellSpec {
             skin_d: 0.15,
             max_overlap_ratio: 0.1,
             model: CellModel::default(),
+            platforms: PlatformOptions::default(),
         }
     }
 }

@@ -194,6 +194,21 @@ impl Profile {
         }
         periodic_lengths(self)?;
         model(self)?;
+        if let Some([nx, ny]) = c.platform_lattice {
+            // The builder lays nx · ny sites a side; 1000 a row is far past any cell here.
+            check(
+                (1..=1000).contains(&nx)
+                    && (1..=1000).contains(&ny)
+                    && c.particles > 2 * nx * ny,
+                "cell.platform_lattice",
+                format!("[{nx}, {ny}]"),
+                &format!(
+                    "[nx, ny], each in 1..=1000, with cell.particles = {} more than the 2 nx ny \
+                     platform particles",
+                    c.particles
+                ),
+            )?;
+        }
         if lo_n > hi_n.count {
             // The platforms alone would not fit: the cell is too large, whatever the count.
             let key = if c.lx_d >= c.ly_d {

@@ -1,6 +1,6 @@
 //! A profile as the shear cell's spec and the run's sampling and stopping rules.
 
-use super::{DampingMode, PlatformLayer, Profile, SizeDistribution};
+use super::{DampingMode, PlatformLayer, PlatformSizes, Profile, SizeDistribution};
 
 impl Profile {
     /// The shear cell this profile describes.
@@ -49,6 +49,11 @@ impl Profile {
                 friction: self.model.friction,
                 damping: self.model.damping,
                 ledger: self.model.ledger,
+            },
+            platforms: crate::scene::shear_cell::spec::PlatformOptions {
+                monodisperse: self.cell.platform_sizes == PlatformSizes::Mono,
+                lattice: self.cell.platform_lattice,
+                undamped: !self.cell.platform_damping,
             },
         }
     }

@@ -32,7 +32,7 @@ mod tests;
 pub use error::ProfileError;
 pub use schema::{
     CellSpec, CheckpointSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, ModelSpec,
-    OutputSpec, ParticleSpec, PlatformLayer, SizeDistribution, TimeSpec,
+    OutputSpec, ParticleSpec, PlatformLayer, PlatformSizes, SizeDistribution, TimeSpec,
 };
 
 use overrides::apply_override;

@@ -38,6 +38,18 @@ pub enum PlatformLayer {
     Random,
 }
 
+/// The platform particles' diameters: the flow's distribution (the paper's "particles",
+/// bagnold's default) or all d.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlatformSizes {
+    #[default]
+    /// Drawn from the flow's size distribution.
+    Flow,
+    /// Every platform particle of diameter d.
+    Mono,
+}
+
 /// Particle material; the defaults are paper Table 1.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -178,6 +190,17 @@ pub struct CellSpec {
     pub particles: usize,
     /// The platforms' lattice.
     pub platform_layer: PlatformLayer,
+    /// The platform particles' diameters (`"flow"`, the default, or `"mono"`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub platform_sizes: PlatformSizes,
+    /// Particles per side of each platform's lattice, `[nx, ny]`; unset: round(lx_d) ×
+    /// round(ly_d). `cell.particles` counts them (2 nx ny of it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub platform_lattice: Option<[usize; 2]>,
+    /// Damped flow–platform contacts (true, the default); false: those contacts elastic,
+    /// flow–flow contacts damped as the material says.
+    #[serde(skip_serializing_if = "is_true")]
+    pub platform_damping: bool,
     /// Solid fraction of the random sequential packing the flow starts from.
     pub initial_solid_fraction: f64,
 }
@@ -190,9 +213,20 @@ impl Default for CellSpec {
             height_d: 10.0,
             particles: 912,
             platform_layer: PlatformLayer::Square,
+            platform_sizes: PlatformSizes::Flow,
+            platform_lattice: None,
+            platform_damping: true,
             initial_solid_fraction: 0.35,
         }
     }
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+fn is_true(v: &bool) -> bool {
+    *v
 }
 
 /// The drive; the target stress and the shear speed are required.
