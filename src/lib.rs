@@ -85,8 +85,8 @@ pub use shear::run::{
 pub mod profile {
     pub use crate::shear::profile::{
         folder_name, load, parse, CellSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec,
-        OutputSpec, ParticleSpec, PlatformLayer, PlatformSizes, Profile, ProfileError, SizeDistribution,
-        TimeSpec,
+        OutputSpec, ParticleSpec, PlatformLayer, PlatformSizes, Profile, ProfileError,
+        SizeDistribution, TimeSpec,
     };
 }
 

@@ -20,7 +20,8 @@ pub struct Args {
     #[arg(long, value_parser = super::thread_count)]
     threads: Option<usize>,
     /// Run only these parts (repeatable): table2, table3, figure3, figure4, cell-size;
-    /// the points they continue from run too.
+    /// the points they continue from run too. `loose-rows` (alone) runs the loose rows'
+    /// hypotheses instead (issue 13 §3; about 10 min on 2 cores, `--quick` seconds).
     #[arg(long, value_name = "PART")]
     only: Vec<String>,
     /// Redraw the report, CSVs and charts of DIR from its results.json (no simulation).
@@ -41,7 +42,7 @@ fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
             return Err(bagnold::Error::invalid(
                 "--only",
                 other,
-                "table2, table3, figure3, figure4, figure5 or cell-size",
+                "table2, table3, figure3, figure4, figure5, cell-size or loose-rows (alone)",
             ))
         }
     })
@@ -84,6 +85,16 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    if a.only.iter().any(|o| o == "loose-rows") {
+        if a.only.len() > 1 {
+            return Err(bagnold::Error::invalid(
+                "--only",
+                a.only.join(","),
+                "loose-rows alone (it is a plan of its own)",
+            ));
+        }
+        return loose_rows(a.out, a.quick, threads, a.threads);
+    }
     let figure4 = a.only.iter().any(|o| o == "figure4" || o == "figure5");
     let mut keep: Vec<Group> = Vec::new();
     for o in &a.only {
@@ -179,4 +190,56 @@ pub fn run(a: Args) -> bagnold::Result<()> {
         )));
     }
     Ok(())
+}
+
+/// `bagnold paper --only loose-rows`: the loose rows' variants, each a fresh packing, in
+/// parallel; `report.md`, `loose-rows.json` and the chart into the output folder.
+fn loose_rows(
+    out: Option<PathBuf>,
+    quick: bool,
+    threads: usize,
+    asked: Option<usize>,
+) -> bagnold::Result<()> {
+    let out = out.unwrap_or_else(|| {
+        PathBuf::from(if quick {
+            "out/loose-rows-quick"
+        } else {
+            "out/loose-rows"
+        })
+    });
+    let results = ResultSet::open(&out)?;
+    let variants = paper::loose::plan(quick);
+    println!(
+        "bagnold paper --only loose-rows{}: {} variants on {threads} threads -> {}",
+        if quick { " --quick" } else { "" },
+        variants.len(),
+        out.display()
+    );
+    super::warn_threads(asked);
+    let pool = bagnold::shear::threads::pool(threads, "--threads")?;
+    let wall = Instant::now();
+    let (rs, failed) = pool.install(|| paper::loose::execute(&variants));
+    let wall_s = wall.elapsed().as_secs_f64();
+    for (id, msg) in &failed {
+        eprintln!("variant {id} failed: {msg}");
+    }
+    paper::loose::write_outputs(results, &rs, &failed, quick, wall_s, threads)?;
+    for line in paper::loose::findings(&rs) {
+        println!("- {line}");
+    }
+    println!(
+        "wall time {:.1} s ({:.1} min); report: {}",
+        wall_s,
+        wall_s / 60.0,
+        out.join("report.md").display()
+    );
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(bagnold::Error::Unstable(format!(
+            "{} of {} variants failed (listed in the report)",
+            failed.len(),
+            variants.len()
+        )))
+    }
 }

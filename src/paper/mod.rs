@@ -37,6 +37,7 @@ pub mod charts;
 pub mod csv;
 pub mod execute;
 pub mod figures;
+pub mod loose;
 pub mod markdown;
 pub mod outputs;
 pub mod peers;

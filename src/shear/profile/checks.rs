@@ -197,9 +197,7 @@ impl Profile {
         if let Some([nx, ny]) = c.platform_lattice {
             // The builder lays nx · ny sites a side; 1000 a row is far past any cell here.
             check(
-                (1..=1000).contains(&nx)
-                    && (1..=1000).contains(&ny)
-                    && c.particles > 2 * nx * ny,
+                (1..=1000).contains(&nx) && (1..=1000).contains(&ny) && c.particles > 2 * nx * ny,
                 "cell.platform_lattice",
                 format!("[{nx}, {ny}]"),
                 &format!(
