@@ -840,12 +840,28 @@ impl super::charts::Chart for Chart<'_> {
     ) -> super::charts::Drawn<DB> {
         use plotters::prelude::*;
         root.fill(&WHITE)?;
+        // Every point in view: the paper's rows (I 0.26–0.56, e 0.82–1.20) and each
+        // variant's sphere and whole-gap values.
+        let (mut x_range, mut y_range) = (0.1f64..1.0, 0.75f64..1.35);
+        for r in self.0 {
+            let i = r.summary.inertial_number;
+            if i.is_finite() {
+                x_range.end = x_range.end.max(1.05 * i);
+            }
+            for e in std::iter::once(r.summary.void_ratio)
+                .chain(r.regions.iter().map(|g| g.void_ratio))
+                .filter(|e| e.is_finite())
+            {
+                y_range.start = y_range.start.min(e - 0.03);
+                y_range.end = y_range.end.max(e + 0.03);
+            }
+        }
         let mut c = ChartBuilder::on(root)
             .caption("Loose rows: e against I, every variant", ("sans-serif", 24))
             .margin(16)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.1f64..1.0, 0.75f64..1.35)?;
+            .build_cartesian_2d(x_range, y_range)?;
         c.configure_mesh()
             .x_desc("I = γ̇d / √(σn/ρp)")
             .y_desc("e")
