@@ -199,6 +199,9 @@ pub fn paper_row(row: &str) -> (f64, f64, f64, f64) {
     (r.1, r.2, r.4, r.5)
 }
 
+/// One region's sample: its name, void ratio and shear rate (1/s), as [`regions`] returns.
+pub type RegionSample = (String, f64, f64);
+
 /// A region's window average: e and γ̇ with batch-means errors.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RegionValue {
@@ -234,7 +237,7 @@ pub struct VariantResult {
 /// weighted alike), "ctr" PFC's (a particle counts whole when its centre is inside, the fit
 /// over those). The slabs count flow particles by exact slicing; their γ̇ is the slope of
 /// vx against z over the flow particles whose centres lie in them.
-pub fn regions(cell: &ShearCell) -> Result<Vec<(String, f64, f64)>> {
+pub fn regions(cell: &ShearCell) -> Result<Vec<RegionSample>> {
     let d = cell.spec.d_m;
     let largest = crate::measure::SpherePlacement::default().resolve(cell);
     let mut out = Vec::new();
@@ -338,7 +341,7 @@ pub fn run_variant(v: &Variant) -> Result<VariantResult> {
     let mut state = RunState::new(&cell, &settings);
     // (strain, regions) at every sample of the window.
     let mut seen = 0usize;
-    let mut rows: Vec<(f64, Vec<(String, f64, f64)>)> = Vec::new();
+    let mut rows: Vec<(f64, Vec<RegionSample>)> = Vec::new();
     let mut err: Option<Error> = None;
     let summary = run_from(
         &mut cell,
@@ -791,7 +794,8 @@ pub fn findings(rs: &[VariantResult]) -> Vec<String> {
         "**Other PFC3D v4 conventions**: Eq. 1–3 as printed are bagnold's law (Eq. 2c's \
          R̃ = 2R*, no viscous shear force while sliding, Dn ≥ −Fn), and Eq. 3c's only open \
          reading (secant against tangent k) is the 0.784 variant above; the servo \"relative \
-         to the green particles\" is the servo helper's and is not varied here."
+         to the green particles\" is not varied here (the lid servo's own tests are in \
+         docs/validation.md, \"The lid servo over the plan's windows\")."
             .into(),
     );
     out

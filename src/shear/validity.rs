@@ -206,7 +206,7 @@ mod tests {
     fn a_good_window_is_meaningful_and_each_failure_is_named() {
         assert_eq!(assess(&good()).warnings, Vec::<String>::new());
         assert!(assess(&good()).meaningful);
-        let cases: [(Evidence, &str); 8] = [
+        let cases: [(Evidence, &str); 9] = [
             (
                 Evidence {
                     steady: false,

@@ -293,6 +293,7 @@ mod tests {
         let big = ShearState {
             shear: [-1e6, 0.0, 0.0],
             ks: 0.0,
+            damping: [0.0; 3],
         };
         let out = hertz_mindlin::<true, true>(&c, &inp, big);
         assert!(out.sliding);
@@ -311,6 +312,7 @@ mod tests {
         let old = ShearState {
             shear: [1e-3, 0.0, 0.0],
             ks: 0.0,
+            damping: [0.0; 3],
         };
         let out = hertz_mindlin::<true, false>(&c, &inp, old);
         assert!(dot(out.history.shear, inp.n).abs() < 1e-18);
