@@ -36,8 +36,9 @@ impl RunObserver for PointProgress<'_> {
     }
 }
 
-/// Built-in starting profiles (the files of `profiles/`, compiled in).
-fn builtin(name: &str) -> Result<&'static str> {
+/// Built-in starting profiles (the files of `profiles/`, compiled in; the paper's plan and
+/// the loose rows' variants both start from them).
+pub(super) fn builtin(name: &str) -> Result<&'static str> {
     Ok(match name {
         "table2-a" => include_str!("../../profiles/table2-a.toml"),
         "table2-b" => include_str!("../../profiles/table2-b.toml"),

@@ -311,25 +311,12 @@ fn slab_rate(cell: &ShearCell, a: f64, b: f64) -> f64 {
     ((n * szu - sz * su) / (n * szz - sz * sz)).abs()
 }
 
-/// The built-in profile a variant starts from.
-fn builtin(name: &str) -> Result<&'static str> {
-    Ok(match name {
-        "table2-a" => include_str!("../../profiles/table2-a.toml"),
-        "table2-e" => include_str!("../../profiles/table2-e.toml"),
-        "table3-a" => include_str!("../../profiles/table3-a.toml"),
-        other => {
-            return Err(Error::invalid(
-                "loose-rows profile",
-                other,
-                "table2-a, table2-e or table3-a",
-            ))
-        }
-    })
-}
-
 /// The resolved profile of a variant.
 pub fn resolve(v: &Variant) -> Result<profile::Profile> {
-    Ok(profile::parse(builtin(&v.profile)?, &v.overrides)?)
+    Ok(profile::parse(
+        super::execute::builtin(&v.profile)?,
+        &v.overrides,
+    )?)
 }
 
 /// Run one variant (on the calling thread).
