@@ -104,3 +104,29 @@ fn the_drag_relaxes_a_fast_lid_within_one_strain_and_leaves_the_dense_law_alone(
         "mean {mean} vs lid-law prediction {predicted}"
     );
 }
+
+/// The summary's `lid_budget` splits the window's lid-stress deviation into the servo's
+/// terms, M Δw/A, c Δz/A and the speed limit's impulse J, each over σ T, exactly: the
+/// step sums them as the lid law applies them (z advances with the w the drag used), so
+/// only rounding separates their sum from the deviation (1e-9: ~10⁵ steps of sums of
+/// order σ dt). A window over a fresh packing's compression, where the lid sinks at its
+/// speed limit, has all three terms.
+#[test]
+fn the_lid_budget_adds_up_to_the_deviation() {
+    use bagnold::shear::run::run_to_steady;
+    let spec = ShearCellSpec::seed(0.01, 950.0, 4.0);
+    let mut cell = ShearCell::new(&spec).unwrap();
+    let (s, _) =
+        run_to_steady(&mut cell, &bagnold::paper::window(0.0, 2.0, 0.1), |_, _| {}).unwrap();
+    let b = s.lid_budget.expect("the budget is reported");
+    let dev = s.lid_stress_deviation_rel.unwrap();
+    let sum = b.momentum_rel + b.drag_rel + b.clamp_rel;
+    assert!(
+        (sum - dev).abs() < 1e-9,
+        "budget {b:?} sums to {sum}, deviation {dev}"
+    );
+    assert!(
+        b.clamp_rel.abs() > 1e-3 && b.drag_rel.abs() > 1e-3,
+        "the compression hits the speed limit and moves the lid: {b:?}"
+    );
+}

@@ -72,6 +72,11 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 100.0 * s.integrate, 100.0 * s.neighbor, 100.0 * s.filter, 100.0 * s.force,
                 100.0 * s.scatter, 100.0 * s.servo_and_checks
             );
+            println!(
+                "    neighbour: rebuilds {:.0} µs each (reorder {:.0} %, build {:.0} %, history {:.0} % of the step), the rest the motion test",
+                s.rebuild_us, 100.0 * s.rebuild_reorder, 100.0 * s.rebuild_build,
+                100.0 * s.rebuild_history
+            );
         }
     }
     Ok(())

@@ -311,9 +311,36 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         .legend(|(x, y)| {
             DashedPathElement::new([(x, y), (x + 20, y)], 3, 3, PAPER.stroke_width(2))
         });
+    // Batch-means errors: Ūd's from γ̇'s (at fixed H), H's from the sphere's σn (Eq. 4:
+    // H ∝ σn).
+    for p in &a.figure4 {
+        let (x, y) = (p.u_bar_d_m2_per_s, p.thickness_m);
+        let ex = x * p.shear_rate_per_s_stderr / p.shear_rate_per_s;
+        let ey = y * p.sigma_sphere_pa_stderr / p.sigma_sphere_pa;
+        if ex.is_finite() && ex > 0.0 {
+            chart.draw_series([ErrorBar::new_horizontal(
+                y,
+                (x - ex).max(x * 0.5),
+                x,
+                x + ex,
+                BLUE.stroke_width(1),
+                6,
+            )])?;
+        }
+        if ey.is_finite() && ey > 0.0 {
+            chart.draw_series([ErrorBar::new_vertical(
+                x,
+                (y - ey).max(y * 0.5),
+                y,
+                y + ey,
+                BLUE.stroke_width(1),
+                6,
+            )])?;
+        }
+    }
     chart
         .draw_series(pts.iter().map(|&p| Circle::new(p, 5, BLUE.filled())))?
-        .label("bagnold's Figure 4 points")
+        .label("bagnold's Figure 4 points (± batch-means errors)")
         .legend(|(x, y)| Circle::new((x, y), 5, BLUE.filled()));
     let transform = |sigma: f64, gd: f64| {
         let h = flow_thickness_m(sigma, RHO_P, E_LOOSE, G);

@@ -161,6 +161,14 @@ pub struct StageShares {
     pub force: f64,
     pub scatter: f64,
     pub servo_and_checks: f64,
+    /// Of `neighbor`: the rebuilds' wrap, Morton order and permutation of the columns.
+    pub rebuild_reorder: f64,
+    /// Of `neighbor`: the rebuilds' list build (grid, bins, candidate scan).
+    pub rebuild_build: f64,
+    /// Of `neighbor`: the rebuilds' contact-history save and restore.
+    pub rebuild_history: f64,
+    /// Wall time per rebuild (all three parts), µs.
+    pub rebuild_us: f64,
 }
 
 /// Time `steps` steps of a prepared scene on the current rayon pool.
@@ -190,6 +198,16 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         scatter: share(t1.scatter_s, t0.scatter_s),
         // The rest of the wall time: walls, energy ledger, checks, the lid servo.
         servo_and_checks: 1.0 - staged,
+        rebuild_reorder: share(t1.rebuild_reorder_s, t0.rebuild_reorder_s),
+        rebuild_build: share(t1.rebuild_build_s, t0.rebuild_build_s),
+        rebuild_history: share(t1.rebuild_history_s, t0.rebuild_history_s),
+        rebuild_us: {
+            let builds = (sim.nlist.builds - builds0).max(1) as f64;
+            let s = (t1.rebuild_reorder_s - t0.rebuild_reorder_s)
+                + (t1.rebuild_build_s - t0.rebuild_build_s)
+                + (t1.rebuild_history_s - t0.rebuild_history_s);
+            1e6 * s / builds
+        },
     };
     let n = sim.particles.len();
     Ok(BenchResult {

@@ -88,8 +88,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// the `ledger` switch, `RunSettings` the `kinetic_stress` one; 6: `ShearCellSpec` has the
 /// servo's `servo_relaxation_strain`, `Summary` the `lid_stress_deviation_rel`; 7: the
 /// contact histories keep the dashpot forces, `HistoryCols::damping`, for the ledger's
-/// trapezoidal booking).
-pub const FORMAT_VERSION: u32 = 7;
+/// trapezoidal booking; 8: `ShearCell` has the lid's speed-limit impulse
+/// `lid_clamp_integral`, `Summary` the `lid_budget`).
+pub const FORMAT_VERSION: u32 = 8;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

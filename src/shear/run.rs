@@ -91,6 +91,10 @@ pub struct Summary {
     /// `None` in summaries from before it was reported.
     #[serde(default)]
     pub lid_stress_deviation_rel: Option<f64>,
+    /// `lid_stress_deviation_rel` split into the servo's terms; `None` in summaries from
+    /// before it was reported.
+    #[serde(default)]
+    pub lid_budget: Option<LidBudget>,
     /// Mean |σxz| (Pa).
     pub tau_pa: f64,
     /// Its standard error (Pa).
@@ -166,6 +170,21 @@ pub struct Summary {
     pub profiles: Option<Derived>,
 }
 
+/// Where a window's mean lid stress departs from the target: the servo law
+/// M dw/dt = (σ_lid − σ_target) A − c w, summed over the window's steps, gives
+/// (⟨σ_lid⟩ − σ_target) / σ_target = (M Δw / A + c Δz / A + J) / (σ_target T) exactly (to
+/// rounding), each term over σ_target T (T the window's duration). Boundary terms: the
+/// deviation falls like 1/T unless the lid keeps drifting or keeps hitting its speed limit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LidBudget {
+    /// M Δw / (A σ_target T): the lid's momentum change over the window.
+    pub momentum_rel: f64,
+    /// c Δz / (A σ_target T): the drag over the lid's displacement (the gap's drift).
+    pub drag_rel: f64,
+    /// J / (σ_target T): the impulse per area the speed limit removed.
+    pub clamp_rel: f64,
+}
+
 /// Energy ledger snapshot for the audit of the steady window.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Audit {
@@ -175,6 +194,9 @@ struct Audit {
     friction: f64,
     stiffness: f64,
     lid_stress_integral: f64,
+    lid_clamp_integral: f64,
+    lid_velocity: f64,
+    lid_z: f64,
     time: f64,
 }
 
@@ -187,6 +209,9 @@ fn audit(cell: &ShearCell) -> Audit {
         friction: l.friction_slip,
         stiffness: l.mindlin_stiffness,
         lid_stress_integral: cell.lid_stress_integral,
+        lid_clamp_integral: cell.lid_clamp_integral,
+        lid_velocity: cell.lid_velocity,
+        lid_z: cell.lid_z,
         time: cell.sim.time,
     }
 }
@@ -506,8 +531,14 @@ fn summarize(
     let rho = cell.spec.material.density_kg_m3;
     let wall_s = state.wall_s();
     let steps = cell.sim.steps - state.steps0;
-    let lid_avg = (a1.lid_stress_integral - a0.lid_stress_integral)
-        / (a1.time - a0.time).max(f64::MIN_POSITIVE);
+    let span = (a1.time - a0.time).max(f64::MIN_POSITIVE);
+    let lid_avg = (a1.lid_stress_integral - a0.lid_stress_integral) / span;
+    let per = cell.area() * cell.target_sigma_pa * span;
+    let lid_budget = LidBudget {
+        momentum_rel: cell.lid_mass * (a1.lid_velocity - a0.lid_velocity) / per,
+        drag_rel: cell.lid_damping * (a1.lid_z - a0.lid_z) / per,
+        clamp_rel: (a1.lid_clamp_integral - a0.lid_clamp_integral) / (cell.target_sigma_pa * span),
+    };
     let validity = validity::assess(&Evidence {
         steady: state.steady,
         samples: w.len(),
@@ -534,6 +565,7 @@ fn summarize(
         lid_stress_pa_stderr: lid_e,
         lid_stress_time_avg_pa: lid_avg,
         lid_stress_deviation_rel: Some(lid_avg / cell.target_sigma_pa - 1.0),
+        lid_budget: Some(lid_budget),
         tau_pa: tau,
         tau_pa_stderr: tau_e,
         stress_ratio: tau / sig,

@@ -128,6 +128,14 @@ pub struct StageTimes {
     pub integrate_s: f64,
     /// Rebuild checks and rebuilds (Morton reorder, cell grid, history remap).
     pub neighbor_s: f64,
+    /// Of `neighbor_s`, inside rebuilds: the wrap, the Morton order and the permutation
+    /// of the particle columns and the old list.
+    pub rebuild_reorder_s: f64,
+    /// Of `neighbor_s`: the list build (cell grid, bins, the scan of candidates).
+    pub rebuild_build_s: f64,
+    /// Of `neighbor_s`: the contact history saved by particle pair and restored on the
+    /// new list.
+    pub rebuild_history_s: f64,
     /// Distance filter over candidate pairs.
     pub filter_s: f64,
     /// Contact law over touching pairs.

@@ -326,6 +326,7 @@ impl Simulation {
     /// list (between steps, where it is aligned with the old list and an edit may need it;
     /// inside a step it is stale and the next pass replaces it).
     fn rebuild_keeping<L: Real>(&mut self, keep_prev: bool) -> Result<()> {
+        let t0 = Instant::now();
         // Wrap positions into the periodic box.
         let dom = self.domain;
         for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
@@ -345,8 +346,10 @@ impl Simulation {
             // Relabels the old list too, so its pairs below are in the new order.
             self.apply_order(&order);
         }
+        let t1 = Instant::now();
         let saved = self.hist.save(&self.nlist, self.particles.len());
         let saved_prev = keep_prev.then(|| self.hist_prev.save(&self.nlist, self.particles.len()));
+        let t2 = Instant::now();
         let p = &self.particles;
         self.nlist.build::<L>(
             &p.hot.pos,
@@ -356,10 +359,15 @@ impl Simulation {
             self.config.parallel_min,
         )?;
         self.built_at = self.time;
+        let t3 = Instant::now();
         self.hist.restore(&self.nlist, &saved);
         if let Some(saved) = saved_prev {
             self.hist_prev.restore(&self.nlist, &saved);
         }
+        let tm = &mut self.times;
+        tm.rebuild_reorder_s += (t1 - t0).as_secs_f64();
+        tm.rebuild_build_s += (t3 - t2).as_secs_f64();
+        tm.rebuild_history_s += ((t2 - t1) + t3.elapsed()).as_secs_f64();
         Ok(())
     }
 

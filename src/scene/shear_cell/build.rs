@@ -227,6 +227,7 @@ impl ShearCell {
             strain: 0.0,
             target_sigma_pa: s.sigma_n_pa,
             lid_stress_integral: 0.0,
+            lid_clamp_integral: 0.0,
             lid: Vec::new(),
         };
         cell.check_servo(s.sigma_n_pa, v, cell.sim.config.dt)?;

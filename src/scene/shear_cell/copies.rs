@@ -113,6 +113,7 @@ impl ShearCell {
             lid_mass: self.lid_mass * s * s * s,
             lid_damping: self.lid_damping * s * s,
             lid_stress_integral: self.lid_stress_integral * s,
+            lid_clamp_integral: self.lid_clamp_integral * s,
             ..self.clone()
         })
     }

@@ -77,6 +77,12 @@ pub struct ShearCell {
     /// ∫ σ_lid dt since the start (Pa s): its differences give exact time averages of the
     /// stress the lid felt, every step counted.
     pub(crate) lid_stress_integral: f64,
+    /// Σ M (w_free − w)/A over the steps (Pa s): the impulse per area the lid's speed
+    /// limit removed (w_free the speed the servo law gave, w the clamped one). With it a
+    /// window's mean lid stress splits exactly into the servo's terms
+    /// ([`crate::shear::run::LidBudget`]).
+    #[serde(default)]
+    pub(crate) lid_clamp_integral: f64,
     /// Scratch: indices of the lid's particles in the current order, refreshed each step.
     #[serde(skip)]
     lid: Vec<u32>,
@@ -153,6 +159,12 @@ impl ShearCell {
     /// ∫ σ_lid dt since the start (Pa s).
     pub fn lid_stress_integral(&self) -> f64 {
         self.lid_stress_integral
+    }
+
+    /// Σ M (w_free − w)/A since the start (Pa s): the impulse per area the lid's speed
+    /// limit removed.
+    pub fn lid_clamp_integral(&self) -> f64 {
+        self.lid_clamp_integral
     }
 
     /// Nominal shear strain ∫ V/h dt since the start.

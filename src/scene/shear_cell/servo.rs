@@ -11,7 +11,8 @@
 //!
 //! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz + J)/(A T), J
 //! the impulse the speed limit removed: a boundary term, so ⟨F_flow⟩/A → σ_target like
-//! 1/T. Its size is set by how far M w, c z and J wander over the window. With
+//! 1/T. A run's summary reports the three terms (`lid_budget`); the step sums them so
+//! that the split is exact to rounding (z advances with the w the drag term used). Its size is set by how far M w, c z and J wander over the window. With
 //! c = σA/V a lid on a fast collisional flow (M V²/(σ A h0) ≈ 32 in every loose state of
 //! the paper, ≈ 0.5 in the dense ones) relaxes over M V/(σ A) ≈ 0.1–0.6 s, a fifth of a
 //! steady window, and the window's mean strayed by +1.9 % at 950 Pa (`profiles/table2-a.toml`,
@@ -85,7 +86,9 @@ impl ShearCell {
         let accel = ((self.lid_stress_pa - self.target_sigma_pa) * area
             - self.lid_damping * self.lid_velocity)
             / self.lid_mass;
-        let w = (self.lid_velocity + accel * dt).clamp(-self.servo_w_max, self.servo_w_max);
+        let free = self.lid_velocity + accel * dt;
+        let w = free.clamp(-self.servo_w_max, self.servo_w_max);
+        self.lid_clamp_integral += self.lid_mass * (free - w) / area;
         self.lid_velocity = w;
         for &i in &self.lid {
             h.vel.z[i as usize] = w;
