@@ -17,8 +17,9 @@ for p in seed-collisional seed-dense; do
     || [ $? = 4 ]  # stopped at max_strain: not converged, results written
   # validity (the summary's validity section), profiles (the profile-derived keys, added
   # with profiles.csv, hashed on its own line) and ingredients (the model's parts a run
-  # switched on, added with the [model] section): not physics values.
-  echo "$p summary    $(strip "$tmp/$p/summary.json" validity profiles ingredients | sha256sum | cut -c1-16)"
+  # switched on, added with the [model] section), lid_budget (the lid law's terms, added
+  # 2026-12-18; they restate the lid's history): not physics values.
+  echo "$p summary    $(strip "$tmp/$p/summary.json" validity profiles ingredients lid_budget | sha256sum | cut -c1-16)"
   echo "$p timeseries $(sha256sum < "$tmp/$p/timeseries.csv" | cut -c1-16)"
   echo "$p profiles   $(sha256sum < "$tmp/$p/profiles.csv" | cut -c1-16)"
 done

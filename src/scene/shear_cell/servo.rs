@@ -12,19 +12,24 @@
 //! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz + J)/(A T), J
 //! the impulse the speed limit removed: a boundary term, so ⟨F_flow⟩/A → σ_target like
 //! 1/T. A run's summary reports the three terms (`lid_budget`); the step sums them so
-//! that the split is exact to rounding (z advances with the w the drag term used). Its size is set by how far M w, c z and J wander over the window. With
-//! c = σA/V a lid on a fast collisional flow (M V²/(σ A h0) ≈ 32 in every loose state of
-//! the paper, ≈ 0.5 in the dense ones) relaxes over M V/(σ A) ≈ 0.1–0.6 s, a fifth of a
-//! steady window, and the window's mean strayed by +1.9 % at 950 Pa (`profiles/table2-a.toml`,
-//! strain 321–400), +0.9 % at 75 kPa and +0.1 % at 25 kPa (`profiles/table3-a.toml`), the
-//! dense row by −0.1 % (`profiles/table2-e.toml`). The relaxation drag (s = 1, near critical
-//! damping if the flow's stiffness is K ≈ 10 σA/h) was measured and is not the default:
-//! at 25 kPa the window's mean strayed by +5.7 % (strain 318–400, trend test failed) and
-//! at 75 kPa by +1.1 %, while the gap's drift there (from the nominal strain rate V/h)
-//! gave c Δz/(σ A T) ≈ +0.2 % only; the rest, M Δw + J, was not separated, and the
-//! sphere's σn fell 5 % below the lid's (docs/validation.md). A heavier lid under the same
-//! load lengthens M/c; neither it nor an integral (PI) term on the running mean has been
-//! measured yet.
+//! that the split is exact to rounding (z advances with the w the drag term used).
+//!
+//! Which term dominates depends on the lid's relaxation time τ = M/c. With c = σA/V a lid
+//! on a fast collisional flow (M V²/(σ A h0) ≈ 32 in every loose state of the paper, ≈ 0.5
+//! in the dense ones) relaxes over τ ≈ 32 strain units, a third of a steady window, and the
+//! momentum term M Δw is most of the deviation (+1.7 % of +1.9 % at 950 Pa,
+//! `profiles/table2-a.toml`, strain 321–400). A short τ shrinks it to the force noise times
+//! τ, but a strong drag turns the gap's slow drift into c Δz (+7.4 % at 25 kPa with s = 1).
+//! s = 4 held the three profiles' windows (950 Pa, 25 kPa, 75 kPa) to +0.33 %, +0.13 % and
+//! +0.52 %, but over the whole paper plan's 23 loose windows it left 6 beyond 1 % (up to
+//! +15 %, the momentum term, at 3.4 kPa) against 5 (up to +3.6 %) with σA/V alone, so it is
+//! not the default (docs/validation.md, "The lid servo over the plan's windows"). The
+//! speed limit took no impulse in any steady window. Not measured, from the linear model of
+//! a lid (mass M, drag c) on a flow of stiffness K under force noise: an integral (PI) term
+//! k∫(F − σA) dt on the load makes the characteristic polynomial M s³ + c s² + K s + k K,
+//! stable only for k < c/M, so it cannot act faster than the drag already relaxes the lid;
+//! a heavier lid under the same load raises the momentum term (as √M at fixed c, as M^¼ at
+//! critical damping).
 //!
 //! History: a velocity servo reacting to the instantaneous stress with PFC's
 //! stiffness-based gain shook a static packing (kinetic energy stayed near the elastic
