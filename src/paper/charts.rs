@@ -311,33 +311,25 @@ fn figure5<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, a: &Analysis) -> D
         .legend(|(x, y)| {
             DashedPathElement::new([(x, y), (x + 20, y)], 3, 3, PAPER.stroke_width(2))
         });
-    // Batch-means errors: Ūd's from γ̇'s (at fixed H), H's from the sphere's σn (Eq. 4:
-    // H ∝ σn).
-    for p in &a.figure4 {
-        let (x, y) = (p.u_bar_d_m2_per_s, p.thickness_m);
-        let ex = x * p.shear_rate_per_s_stderr / p.shear_rate_per_s;
-        let ey = y * p.sigma_sphere_pa_stderr / p.sigma_sphere_pa;
-        if ex.is_finite() && ex > 0.0 {
-            chart.draw_series([ErrorBar::new_horizontal(
-                y,
-                (x - ex).max(x * 0.5),
-                x,
-                x + ex,
-                BLUE.stroke_width(1),
-                6,
-            )])?;
-        }
-        if ey.is_finite() && ey > 0.0 {
-            chart.draw_series([ErrorBar::new_vertical(
-                x,
-                (y - ey).max(y * 0.5),
-                y,
-                y + ey,
-                BLUE.stroke_width(1),
-                6,
-            )])?;
-        }
-    }
+    // Batch-means errors, drawn as Figure 4 draws them: Ūd's from γ̇'s (at fixed H), H's
+    // from the sphere's σn (Eq. 4: H ∝ σn); none where an error is not a number.
+    let finite = |e: f64| if e.is_finite() { e } else { 0.0 };
+    let bars: Vec<(f64, f64, f64, f64)> = a
+        .figure4
+        .iter()
+        .map(|p| {
+            let (x, y) = (p.u_bar_d_m2_per_s, p.thickness_m);
+            let ex = finite(x * p.shear_rate_per_s_stderr / p.shear_rate_per_s);
+            let ey = finite(y * p.sigma_sphere_pa_stderr / p.sigma_sphere_pa);
+            (x, y, ex, ey)
+        })
+        .collect();
+    chart.draw_series(bars.iter().map(|&(x, y, e, _)| {
+        ErrorBar::new_horizontal(y, (x - e).max(x * 0.5), x, x + e, BLUE.stroke_width(1), 6)
+    }))?;
+    chart.draw_series(bars.iter().map(|&(x, y, _, e)| {
+        ErrorBar::new_vertical(x, (y - e).max(y * 0.5), y, y + e, BLUE.stroke_width(1), 6)
+    }))?;
     chart
         .draw_series(pts.iter().map(|&p| Circle::new(p, 5, BLUE.filled())))?
         .label("bagnold's Figure 4 points (± batch-means errors)")

@@ -190,6 +190,10 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         + share(t1.filter_s, t0.filter_s)
         + share(t1.force_s, t0.force_s)
         + share(t1.scatter_s, t0.scatter_s);
+    let reorder = share(t1.rebuild_reorder_s, t0.rebuild_reorder_s);
+    let build = share(t1.rebuild_build_s, t0.rebuild_build_s);
+    let history = share(t1.rebuild_history_s, t0.rebuild_history_s);
+    let builds = (sim.nlist.builds - builds0).max(1) as f64;
     let stages = StageShares {
         integrate: share(t1.integrate_s, t0.integrate_s),
         neighbor: share(t1.neighbor_s, t0.neighbor_s),
@@ -198,16 +202,10 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         scatter: share(t1.scatter_s, t0.scatter_s),
         // The rest of the wall time: walls, energy ledger, checks, the lid servo.
         servo_and_checks: 1.0 - staged,
-        rebuild_reorder: share(t1.rebuild_reorder_s, t0.rebuild_reorder_s),
-        rebuild_build: share(t1.rebuild_build_s, t0.rebuild_build_s),
-        rebuild_history: share(t1.rebuild_history_s, t0.rebuild_history_s),
-        rebuild_us: {
-            let builds = (sim.nlist.builds - builds0).max(1) as f64;
-            let s = (t1.rebuild_reorder_s - t0.rebuild_reorder_s)
-                + (t1.rebuild_build_s - t0.rebuild_build_s)
-                + (t1.rebuild_history_s - t0.rebuild_history_s);
-            1e6 * s / builds
-        },
+        rebuild_reorder: reorder,
+        rebuild_build: build,
+        rebuild_history: history,
+        rebuild_us: 1e6 * wall_s * (reorder + build + history) / builds,
     };
     let n = sim.particles.len();
     Ok(BenchResult {

@@ -175,6 +175,8 @@ pub struct Summary {
 /// (⟨σ_lid⟩ − σ_target) / σ_target = (M Δw / A + c Δz / A + J) / (σ_target T) exactly (to
 /// rounding), each term over σ_target T (T the window's duration). Boundary terms: the
 /// deviation falls like 1/T unless the lid keeps drifting or keeps hitting its speed limit.
+/// Exact for a window at one target and V (c and σ_target are the window end's); a window
+/// across a servo step splits with the end's values.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LidBudget {
     /// M Δw / (A σ_target T): the lid's momentum change over the window.

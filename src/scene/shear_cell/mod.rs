@@ -81,7 +81,6 @@ pub struct ShearCell {
     /// limit removed (w_free the speed the servo law gave, w the clamped one). With it a
     /// window's mean lid stress splits exactly into the servo's terms
     /// ([`crate::shear::run::LidBudget`]).
-    #[serde(default)]
     pub(crate) lid_clamp_integral: f64,
     /// Scratch: indices of the lid's particles in the current order, refreshed each step.
     #[serde(skip)]

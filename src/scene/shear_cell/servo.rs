@@ -21,7 +21,7 @@
 //! `profiles/table2-a.toml`, strain 321–400). A short τ shrinks it to the force noise times
 //! τ, but a strong drag turns the gap's slow drift into c Δz (+7.4 % at 25 kPa with s = 1).
 //! s = 4 held the three profiles' windows (950 Pa, 25 kPa, 75 kPa) to +0.33 %, +0.13 % and
-//! +0.52 %, but over the whole paper plan's 23 loose windows it left 6 beyond 1 % (up to
+//! +0.52 %, but over the whole paper plan's 20 distinct loose windows it left 6 beyond 1 % (up to
 //! +15 %, the momentum term, at 3.4 kPa) against 5 (up to +3.6 %) with σA/V alone, so it is
 //! not the default (docs/validation.md, "The lid servo over the plan's windows"). The
 //! speed limit took no impulse in any steady window. Not measured, from the linear model of
