@@ -38,9 +38,12 @@ use std::process::{Command, Output};
 
 const PROFILE: &str = "profiles/seed-dense.toml";
 
-/// The small cell, strain 0.5–`max_strain`, no progress bar.
+/// The small cell, strain 0.5–`max_strain`, no progress bar; 50 steps per contact (the
+/// default until 2026-12-22), which the kill steps below were chosen for (≈ 46 000 steps
+/// to strain 1.5; at the default 35, 32 323).
 fn small(max_strain: f64) -> Vec<String> {
     [
+        "time.steps_per_contact=50",
         "cell.lx_d=3",
         "cell.ly_d=3",
         "cell.height_d=4",

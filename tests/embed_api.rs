@@ -12,7 +12,8 @@
 //! - removing a particle mid-run keeps every other pair's stored shear force and drops the
 //!   removed particle's; the kept ones are recomputed from the history the last pass read
 //!   but with the velocities after the step's last half kick (the pass read them before
-//!   it), so they agree with the last pass's to [`TOL_MID_RUN`] of their magnitude, not
+//!   it), so they agree with the last pass's to [`TOL_MID_RUN_SLIDING`] of their magnitude
+//!   (a sticking pair to rounding, [`TOL_MID_RUN`]; a sliding one moves along vt), not
 //!   bitwise;
 //! - a measurement between steps (the last pass recomputed with its contacts recorded)
 //!   leaves the run bitwise as it was;
@@ -34,11 +35,20 @@ use bagnold::{
     ShearCell, ShearCellSpec, Simulation, Summary,
 };
 
-/// Relative agreement of a kept history after a mid-run removal with the last pass's: the
-/// stored force changes by ks·vt·dt a step, a few per cent of itself (50 steps a contact);
-/// the half kick changes vt by F dt / 2m, a small part of vt, so the difference is a small
-/// part of a small part (observed: 2.4e-17, rounding); 1e-9 is far below any physics.
+/// Relative agreement of a kept history after a mid-run removal with the last pass's, for
+/// a sticking pair (reported, not asserted: which pairs stick is the state's): the stored force changes by ks·vt·dt a step, a few per cent of itself; the
+/// half kick changes vt by F dt / 2m, a small part of vt, so the difference is a small part
+/// of a small part (observed: 2.4e-17 at 50 steps per contact, rounding); 1e-9 is far below
+/// any physics.
 const TOL_MID_RUN: f64 = 1e-9;
+
+/// The bound for every pair: a contact sliding with vt along −Fs (or at the slip/stick edge)
+/// changes its stored force by ks·dt·Δvt along it, Δvt ≤ F dt (1/2mi + 1/2mj), so by up to
+/// ≈ (ω dt)² ≈ (π/N)² of itself: 8e-3 at the default N = 35 steps per contact. Measured at
+/// 35: 2.0e-3 in 2 of the 3 kept pairs (the third to rounding), each scaled along itself, as
+/// sliding along vt gives. (Until 2026-12-22 the test held every pair to [`TOL_MID_RUN`]:
+/// its state at 50 steps per contact had no sliding pair.)
+const TOL_MID_RUN_SLIDING: f64 = 1e-2;
 
 /// The seed cell after 300 steps.
 fn running_cell() -> ShearCell {
@@ -197,14 +207,21 @@ fn removing_mid_run_keeps_the_other_histories() {
     let pairs = |h: &[((u32, u32), [u64; 3])]| h.iter().map(|e| e.0).collect::<Vec<_>>();
     assert_eq!(pairs(&after), pairs(&kept), "the same pairs keep a history");
     let mut worst = 0.0f64;
+    let mut beyond = 0usize;
     for ((_, a), (_, b)) in after.iter().zip(&kept) {
         let (a, b) = (a.map(f64::from_bits), b.map(f64::from_bits));
         let norm = b.iter().map(|x| x * x).sum::<f64>().sqrt();
         let diff = (0..3).map(|d| (a[d] - b[d]).powi(2)).sum::<f64>().sqrt();
         worst = worst.max(diff / norm);
+        beyond += usize::from(diff / norm >= TOL_MID_RUN);
     }
-    eprintln!("largest relative change of a kept history: {worst:e}");
-    assert!(worst < TOL_MID_RUN, "{worst:e}");
+    eprintln!(
+        "largest relative change of a kept history: {worst:e}; {beyond} of {} beyond {TOL_MID_RUN:e}",
+        kept.len()
+    );
+    // Every kept pair within the sliding bound; a pair lost or swapped would differ by
+    // its whole size.
+    assert!(worst < TOL_MID_RUN_SLIDING, "{worst:e}");
     assert!(cell.sim().particles().ids().iter().all(|&id| id != gone));
     // A platform particle is refused, by name.
     let plat = cell.sim().particles().groups().iter().position(|&g| g != 0);

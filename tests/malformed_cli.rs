@@ -161,6 +161,8 @@ const KEYS: &[(&str, &[&str])] = &[
     ("cell.platform_sizes", &["flow", "mono"]),
     ("cell.platform_lattice", &["[3, 3]", "[4, 2]", "[0, 3]"]),
     ("cell.platform_damping", &["true", "false"]),
+    ("cell.platform_frozen_depth_d", &["1", "0.5", "4"]),
+    ("cell.platform_freeze_strain", &["0.001", "0", "0.5"]),
     ("cell.initial_solid_fraction", &["0.3", "0.38"]),
     ("drive.sigma_n_pa", &["500", "2000"]),
     ("drive.shear_velocity_m_per_s", &["2", "4"]),
@@ -272,6 +274,8 @@ fn slow(key: &str, raw: &str) -> bool {
         }
         "time.steps_per_contact" => within(200.0, f64::INFINITY),
         "measure.max_strain" => within(0.05, f64::INFINITY),
+        // The cell runs this strain while it is built.
+        "cell.platform_freeze_strain" => within(0.05, f64::INFINITY),
         "measure.sample_every_strain" => within(0.0, 1e-4),
         "cell.particles" => v > 300.0,
         "output.snapshots_every_strain" => within(0.0, 0.002),
@@ -637,9 +641,11 @@ fn check(
             p.display()
         );
         let name = p.file_name().unwrap().to_string_lossy();
-        let temporary = name.starts_with(".bagnold-")
-            || name.ends_with(".tmp")
-            || (name.starts_with('.') && name.contains(".tmp"));
+        // The atomic writers' temporaries are hidden `.bagnold-*.tmp` files (`io::TMP_PREFIX`);
+        // a run named `.bagnold-x.tmp` legitimately writes its results to `out/bagnold-x.tmp/`
+        // (the name's leading dot dropped), which a bare `*.tmp` test took for one.
+        let temporary =
+            name.starts_with(".bagnold-") || (name.starts_with('.') && name.contains(".tmp"));
         prop_assert!(!temporary, "temporary file {} left:\n{o}", p.display());
         let Some(bytes) = bytes else { continue };
         let text = String::from_utf8_lossy(bytes);

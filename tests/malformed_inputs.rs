@@ -84,6 +84,8 @@ const REAL_KEYS: &[&str] = &[
     "cell.platform_sizes",
     "cell.platform_lattice",
     "cell.platform_damping",
+    "cell.platform_frozen_depth_d",
+    "cell.platform_freeze_strain",
     "cell.initial_solid_fraction",
     "drive.sigma_n_pa",
     "drive.shear_velocity_m_per_s",
@@ -312,6 +314,8 @@ fn check_profile(text: &str, overrides: &[String]) -> Result<(), TestCaseError> 
                     .impact_speed_m_per_s
                     .unwrap_or(spec.shear_velocity_m_per_s)
                     >= MIN_BUILT_IMPACT_SPEED
+                // Rough platforms run their freeze strain while the cell is built.
+                && spec.platforms.frozen.is_none_or(|f| f.after_strain <= 0.05)
             {
                 match ShearCell::new(&spec) {
                     Err(e) => {

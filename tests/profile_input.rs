@@ -289,11 +289,12 @@ fn heights_packings_and_speeds_the_builder_cannot_use_are_refused() {
         ">= 1e-6",
     );
     // The validator's floor, 1e-6 m/s, lies below what the servo stands at 950 Pa (its drag
-    // per step reaches 1 below ~8.4e-4 m/s, tests/stability.rs): the builder refuses it by
-    // name, not with a panic; just above the servo's limit the cell builds.
+    // per step reaches 1 below 1.125e-3 m/s at the default 35 steps per contact, 8.4e-4 at
+    // 50; tests/stability.rs): the builder refuses it by name, not with a panic; just above
+    // the servo's limit the cell builds.
     let slow = with(&["drive.shear_velocity_m_per_s=1e-6".to_string()]).unwrap();
     let err = ShearCell::new(&slow.cell_spec()).unwrap_err().to_string();
     assert!(err.contains("drive.shear_velocity_m_per_s"), "{err}");
-    let (_, cell) = builds(&["drive.shear_velocity_m_per_s=1e-3".to_string()]);
+    let (_, cell) = builds(&["drive.shear_velocity_m_per_s=1.2e-3".to_string()]);
     assert!(cell.sim().config().dt.is_finite() && cell.sim().config().dt > 0.0);
 }

@@ -12,7 +12,7 @@
 //!   100 steps, the collection; checkpoints every 500 steps are removed) holds only finite
 //!   numbers. ~2.5 s.
 //! - **75 kPa, the top of the paper's range** (`table3-a` at V = 118·√3 = 204.4 m/s, the
-//!   paper plan's point, 50 steps per contact). Naive: the fastest impacts overlap past
+//!   paper plan's point, the default 35 steps per contact). Naive: the fastest impacts overlap past
 //!   Hertz's range and the ledger drifts. Held to: the run finishes; the largest overlap
 //!   over strain 1–20 stays below 0.25 of the smaller radius (measured over 400 strain:
 //!   0.159, 0.170 and 0.183 at 50, 100 and 200 steps per contact: a smaller time step does
@@ -27,7 +27,8 @@
 //!   refused at 1); the run stays finite; the summary says not meaningful. ~4 s.
 //! - **Dilute flight** (88 free particles, 950 Pa, V = 100 m/s: e ≈ 14). Naive: averages
 //!   of nothing reported as results. bagnold: finite, and `validity` names the missing
-//!   contacts. ~0.4 s.
+//!   contacts (measured: 1.45 in the cell on average over the window, 0.016 per free
+//!   particle, against the rule's 0.05). ~0.4 s.
 //! - **A servo gain far too high or too low.** Too high: the lid's drag per step σA dt/(V M)
 //!   reaches 1 as V → 0 (M the lid mass, dt from the contact stiffness): the cell is
 //!   refused naming `drive.shear_velocity_m_per_s`, its value and the smallest V it
@@ -216,7 +217,11 @@ fn seventy_five_kpa_stays_stable_with_bounded_overlap_and_a_closed_ledger() {
         "time.max_overlap_ratio=0.35",
     ];
     let p = profile::load(Path::new("profiles/table3-a.toml"), &over.map(String::from)).unwrap();
-    assert_eq!(p.time.steps_per_contact, 50.0, "the default rule");
+    assert_eq!(
+        p.time.steps_per_contact,
+        bagnold::scene::shear_cell::DEFAULT_STEPS_PER_CONTACT,
+        "the default rule"
+    );
     let mut cell = ShearCell::from_profile(&p).unwrap();
     let settings = RunSettings {
         min_strain: 1.0,

@@ -100,7 +100,7 @@ fn quick_tradeoff_end_to_end() {
             let at: Vec<&&Row> = mine
                 .iter()
                 .filter(|r| {
-                    r["steps_per_contact"] == "50"
+                    r["steps_per_contact"] == "35"
                         && r["skin_d"] == "0.15"
                         && r["precision"] == precision
                 })
@@ -120,7 +120,7 @@ fn quick_tradeoff_end_to_end() {
             .collect();
         axis.sort_by(|a, b| f(a, "steps_per_contact").total_cmp(&f(b, "steps_per_contact")));
         let spc: Vec<f64> = axis.iter().map(|r| f(r, "steps_per_contact")).collect();
-        assert_eq!(spc, [10.0, 25.0, 50.0, 100.0]);
+        assert_eq!(spc, [10.0, 20.0, 35.0, 100.0]);
         for w in axis.windows(2) {
             let (a, b) = (
                 f(w[0], "restitution_err_rel").abs(),

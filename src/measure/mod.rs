@@ -49,8 +49,10 @@ impl SpherePlacement {
         let radius = match self.radius_d {
             Some(r) => r * d,
             None => {
+                // Clear of the lattice's particles (rmax) and of any frozen layer on them.
+                let reach = rmax + cell.frozen_reach;
                 let clear_platforms =
-                    (center[2] - cell.bottom_z - rmax).min(cell.lid_z - rmax - center[2]);
+                    (center[2] - cell.bottom_z - reach).min(cell.lid_z - reach - center[2]);
                 let clear_images = 0.5 * cell.lx.min(cell.ly) - rmax;
                 clear_platforms.min(clear_images)
             }
@@ -86,6 +88,9 @@ pub struct Sample {
     pub tau_pa: f64,
     /// Particles touching the sphere.
     pub particles_in_sphere: usize,
+    /// Touching contacts in the whole cell at the sampled step.
+    #[serde(default)]
+    pub contacts: usize,
 }
 
 /// Measure the cell now. The last step must have recorded its contacts
@@ -182,6 +187,7 @@ pub fn sample_with(cell: &ShearCell, sphere: &MeasurementSphere, kinetic: bool) 
         sigma_n_pa: total(2, 2),
         tau_pa: (0.5 * (total(0, 2) + total(2, 0))).abs(),
         particles_in_sphere: pos.len(),
+        contacts: sim.stats.contacts,
     })
 }
 

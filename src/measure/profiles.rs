@@ -96,9 +96,10 @@ pub fn solid_between(cell: &ShearCell, z0: f64, z1: f64) -> f64 {
         .sum()
 }
 
-/// The gap between the platform layers, [bottom + d/2, lid − d/2] (m).
+/// The gap between the platform layers, [bottom + d/2, lid − d/2] (m), and past any frozen
+/// layer on them.
 fn gap(cell: &ShearCell) -> (f64, f64) {
-    let half = 0.5 * cell.spec.d_m;
+    let half = 0.5 * cell.spec.d_m + cell.frozen_reach;
     (cell.bottom_z + half, cell.lid_z - half)
 }
 

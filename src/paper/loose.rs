@@ -17,7 +17,9 @@
 //!   at 25 kPa, the issue's lead; 11.3 m/s at 950 Pa, Bagnold-scaled from it);
 //! - dissipation: effective restitution 0.784 (Eq. 3c with the secant k), 0.85, 0.90,
 //!   0.93, and undamped flow–platform contacts, at 58 m/s;
-//! - platforms: monodisperse, denser (10 × 10) and sparser (7 × 7) lattices, at 58 m/s.
+//! - platforms: monodisperse, denser (10 × 10) and sparser (7 × 7) lattices, at 58 m/s;
+//!   rough platforms frozen from the flow ([`ShearCell::refrozen`]) at 58 m/s, 11.3 m/s and
+//!   the dense row's 2.6 m/s.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -186,8 +188,51 @@ pub fn plan(quick: bool) -> Vec<Variant> {
         v3,
         &["cell.platform_lattice=[7, 7]", "cell.particles=848"],
     );
+    // Rough platforms: the flow's own particles within 1 d of each platform's centre plane
+    // frozen into it, after the start-up (loose: 20 strain; dense: 2, before its window),
+    // with FROZEN_EXTRA more particles so that about today's flow count stays free.
+    let extra = format!("cell.particles={}", 912 + FROZEN_EXTRA);
+    for (id, row, v, at) in [
+        (
+            "t3a-platform-frozen",
+            "3A",
+            v3,
+            if quick { 0.5 } else { 20.0 },
+        ),
+        (
+            "t2a-platform-frozen",
+            "2A",
+            V_PAPER_950,
+            if quick { 0.5 } else { 20.0 },
+        ),
+        (
+            "t2e-platform-frozen",
+            "2E",
+            2.6,
+            if quick { 0.25 } else { 2.0 },
+        ),
+    ] {
+        add(
+            id,
+            Platforms,
+            row,
+            &format!("rough platforms: flow particles within 1 d frozen in at strain {at}"),
+            v,
+            &[
+                "cell.platform_frozen_depth_d=1",
+                &format!("cell.platform_freeze_strain={at}"),
+                &extra,
+            ],
+        );
+    }
     out
 }
+
+/// Particles added to the rough-platform variants for those their platforms freeze, so
+/// that their flow has about today's count (750): 1 d froze 70 of table3-a's fresh packing
+/// at V = 58 m/s after 20 strain, 91 of table2-e's after 2 (in the cells without the extra
+/// particles; the report gives each variant's flow count).
+pub const FROZEN_EXTRA: usize = 80;
 
 /// The paper's row a variant is set beside: (e, σn, γ̇, γ̇d).
 pub fn paper_row(row: &str) -> (f64, f64, f64, f64) {
@@ -224,6 +269,8 @@ pub struct Block {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct VariantResult {
     pub variant: Variant,
+    /// Free (flow) particles; the rest are the platforms', frozen ones included.
+    pub flow_particles: usize,
     pub summary: Summary,
     pub profiles: Derived,
     pub regions: Vec<RegionValue>,
@@ -258,7 +305,8 @@ pub fn regions(cell: &ShearCell) -> Result<Vec<RegionSample>> {
         let (e, g) = centres_inside(cell, &sphere)?;
         out.push((format!("sphere {name}, ctr"), e, g));
     }
-    let (z0, z1) = (cell.bottom_z + 0.5 * d, cell.lid_z - 0.5 * d);
+    let top = 0.5 * d + cell.frozen_reach;
+    let (z0, z1) = (cell.bottom_z + top, cell.lid_z - top);
     let third = (z1 - z0) / 3.0;
     for (name, a, b) in [
         ("central third", z0 + third, z1 - third),
@@ -402,8 +450,10 @@ pub fn run_variant(v: &Variant) -> Result<VariantResult> {
         }
         b0 += block;
     }
+    let flow_particles = cell.sim().particles().len() - cell.sim().kinematic().len();
     Ok(VariantResult {
         variant: v.clone(),
+        flow_particles,
         summary,
         profiles,
         regions,
@@ -554,8 +604,8 @@ pub fn markdown(
     }
     push(
         &mut m,
-        "\nToday's 950 Pa loose row (not re-run here; `docs/paper/report.md`, Table 2 A): \
-         e = 1.190 ± 0.006, γ̇d = 0.773 ± 0.009 m/s at V = 23.5 m/s.\n"
+        "\nToday's 950 Pa loose row (not re-run here; `docs/paper/report.md`, Table 2 A, \
+         at 35 steps per contact): e = 1.194 ± 0.005, γ̇d = 0.777 ± 0.007 m/s at V = 24.1 m/s.\n"
             .into(),
     );
 
@@ -761,8 +811,12 @@ pub fn findings(rs: &[VariantResult]) -> Vec<String> {
             .filter(|r| r.variant.hypothesis == h)
             .map(|r| {
                 format!(
-                    "{} gives e {:.3} ± {:.3} at γ̇d {:.3}: {}",
+                    "{} (row {}, V = {} m/s, {} flow particles) gives e {:.3} ± {:.3} at γ̇d \
+                     {:.3}: {}",
                     r.variant.what,
+                    r.variant.row,
+                    r.summary.shear_velocity_m_per_s,
+                    r.flow_particles,
                     r.summary.void_ratio,
                     r.summary.void_ratio_stderr,
                     r.summary.gamma_dot_d_m_per_s,
@@ -771,10 +825,7 @@ pub fn findings(rs: &[VariantResult]) -> Vec<String> {
             })
             .collect();
         if !v.is_empty() {
-            out.push(format!(
-                "**{name}** (all at V = {V_PAPER_25K} m/s, 25 kPa): {}.",
-                v.join("; ")
-            ));
+            out.push(format!("**{name}**: {}.", v.join("; ")));
         }
     }
     out.push(
@@ -979,6 +1030,12 @@ mod tests {
                     "t3a-platform-7x7" => {
                         assert_eq!(s.platforms.lattice, Some([7, 7]));
                         assert_eq!(s.particles - 98, b.particles - 162, "flow count kept");
+                    }
+                    "t3a-platform-frozen" | "t2a-platform-frozen" | "t2e-platform-frozen" => {
+                        let f = s.platforms.frozen.expect("frozen platforms");
+                        assert_eq!(f.depth_d, 1.0);
+                        assert!(f.after_strain < v.window.0, "frozen before the window");
+                        assert_eq!(s.particles, b.particles + FROZEN_EXTRA);
                     }
                     "t3a-today" => assert_eq!(s.shear_velocity_m_per_s, 118.0),
                     _ => {}

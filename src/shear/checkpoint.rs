@@ -90,8 +90,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// contact histories keep the dashpot forces, `HistoryCols::damping`, for the ledger's
 /// trapezoidal booking; 8: `ShearCell` has the lid's speed-limit impulse
 /// `lid_clamp_integral`, `Summary` the `lid_budget`; 9: `SimConfig` and `ShearCellSpec`
-/// have the law's `precision`).
-pub const FORMAT_VERSION: u32 = 9;
+/// have the law's `precision`; 10: `ShearCellSpec`'s platforms have `frozen`, `ShearCell`
+/// the `frozen_reach`).
+pub const FORMAT_VERSION: u32 = 10;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

@@ -547,7 +547,7 @@ fn summarize(
         batches: b,
         sphere_particles: w.iter().map(|s| s.particles_in_sphere as f64).sum::<f64>()
             / w.len().max(1) as f64,
-        contacts: cell.sim.stats.contacts,
+        contacts: w.iter().map(|s| s.contacts as f64).sum::<f64>() / w.len().max(1) as f64,
         free_particles: cell.sim.particles.len() - cell.sim.kinematic().len(),
         shear_rate: (g, g_e),
         void_ratio: (e, e_e),

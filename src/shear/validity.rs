@@ -17,13 +17,16 @@ use serde::{Deserialize, Serialize};
 /// one particle's volume (≥ 5 % of the sphere's solid).
 pub const MIN_SPHERE_PARTICLES: f64 = 20.0;
 
-/// Fewest touching contacts per free particle at the run's last step (the coordination
-/// number over 2). The seed cell's collisional state at 75 kPa, V = 204 m/s keeps 0.20
-/// (measured, `tests/stability.rs`), the dilute flight there none; below 0.01 fewer than one particle in fifty touches another, the
-/// contact stress in the sphere is a handful of collisions per sample, and the flow is a
+/// Fewest touching contacts per free particle, averaged over the window's samples (the
+/// coordination number over 2). The seed cell's collisional state at 75 kPa, V = 204 m/s,
+/// the paper's most collisional, keeps 0.20 (`tests/stability.rs`); the dilute flight
+/// there (88 free particles, e ≈ 14) 0.016 (1.45 contacts in the whole cell on average):
+/// the sphere's contact stress is then a collision or two per sample, and the flow a
 /// dilute gas between two platforms rather than the sheared granular layer the paper
-/// measures.
-pub const MIN_CONTACTS_PER_PARTICLE: f64 = 0.01;
+/// measures. 0.05 lies between the two, a factor 3–4 from each. (Until 2026-12-22: 0.01
+/// against the count at the last step alone, a snapshot that one collision more or less
+/// decided in the dilute cell.)
+pub const MIN_CONTACTS_PER_PARTICLE: f64 = 0.05;
 
 /// Largest relative standard error (batch means) of γ̇, e and σn in the sphere. The
 /// stopping rule asks 1 % and 0.5 %; beyond 10 % the mean is not a number to compare
@@ -69,8 +72,9 @@ pub struct Evidence {
     pub batches: usize,
     /// Mean particles touching the sphere over the window.
     pub sphere_particles: f64,
-    /// Touching contacts at the last step, and the free particles.
-    pub contacts: usize,
+    /// Touching contacts in the cell, the mean over the window's samples, and the free
+    /// particles.
+    pub contacts: f64,
     pub free_particles: usize,
     /// (mean, standard error) of γ̇, e and σn in the sphere.
     pub shear_rate: (f64, f64),
@@ -122,12 +126,12 @@ pub fn assess(ev: &Evidence) -> Validity {
             ev.sphere_particles
         ));
     }
-    let per_particle = ev.contacts as f64 / ev.free_particles.max(1) as f64;
-    if per_particle < MIN_CONTACTS_PER_PARTICLE {
+    let per_particle = ev.contacts / ev.free_particles.max(1) as f64;
+    if per_particle.is_nan() || per_particle < MIN_CONTACTS_PER_PARTICLE {
         w.push(format!(
-            "{} contacts among {} free particles at the last step ({per_particle:.4} per \
-             particle, fewer than {MIN_CONTACTS_PER_PARTICLE}): dilute flight, the contact \
-             stress is a handful of collisions",
+            "{:.2} contacts among {} free particles on average over the window \
+             ({per_particle:.4} per particle, fewer than {MIN_CONTACTS_PER_PARTICLE}): dilute \
+             flight, the contact stress is a handful of collisions",
             ev.contacts, ev.free_particles
         ));
     }
@@ -189,7 +193,7 @@ mod tests {
             samples: 100,
             batches: 10,
             sphere_particles: 300.0,
-            contacts: 200,
+            contacts: 200.0,
             free_particles: 750,
             shear_rate: (100.0, 1.0),
             void_ratio: (1.0, 0.005),
@@ -230,10 +234,10 @@ mod tests {
             ),
             (
                 Evidence {
-                    contacts: 3,
+                    contacts: 3.0,
                     ..good()
                 },
-                "3 contacts",
+                "3.00 contacts",
             ),
             (
                 Evidence {

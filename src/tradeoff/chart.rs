@@ -69,6 +69,14 @@ impl Chart for Tradeoff<'_> {
                 .x_label_formatter(&|v| tick(*v))
                 .y_label_formatter(&|v| tick(*v))
                 .draw()?;
+            // The resolution the skins were swept at, from the rows (the plan's default
+            // when they ran).
+            let skin_spc = pts
+                .iter()
+                .find(|(r, _)| r.setting.skin_d != super::DEFAULT_SKIN_D)
+                .map_or(super::DEFAULT_STEPS_PER_CONTACT, |(r, _)| {
+                    r.setting.steps_per_contact
+                });
             let tol = 100.0 * TOLERANCE;
             chart
                 .draw_series(DashedLineSeries::new(
@@ -132,7 +140,7 @@ impl Chart for Tradeoff<'_> {
                 .legend(|(x, y)| Circle::new((x, y), 6, BLUE.filled()));
             chart
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
-                .label("skin (50 steps per contact)")
+                .label(format!("skin ({skin_spc} steps per contact)"))
                 .legend(|(x, y)| Circle::new((x, y), 6, GREEN.filled()));
             chart
                 .configure_series_labels()

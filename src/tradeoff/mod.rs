@@ -51,7 +51,7 @@ pub const DENSE_PROFILE: &str = include_str!("../../profiles/table2-e.toml");
 pub const COLLISIONAL_PROFILE: &str = include_str!("../../profiles/table3-a.toml");
 
 /// The default resolution and skin (`profiles/` leave them unset: [`crate::shear::profile::TimeSpec`]).
-pub const DEFAULT_STEPS_PER_CONTACT: f64 = 50.0;
+pub const DEFAULT_STEPS_PER_CONTACT: f64 = crate::scene::shear_cell::DEFAULT_STEPS_PER_CONTACT;
 /// See [`DEFAULT_STEPS_PER_CONTACT`].
 pub const DEFAULT_SKIN_D: f64 = 0.15;
 
@@ -107,7 +107,7 @@ impl Setting {
             && self.precision == Precision::F64
     }
 
-    /// `spc=50 skin=0.15` (and ` mixed` for the law in f32 lanes).
+    /// `spc=35 skin=0.15` (and ` mixed` for the law in f32 lanes).
     pub fn label(&self) -> String {
         let mut s = format!("spc={} skin={}", self.steps_per_contact, self.skin_d);
         if self.precision != Precision::F64 {
@@ -147,7 +147,7 @@ impl Grid {
     /// are transients and noise, not the settings' (its windows are a few strain long).
     pub fn quick() -> Self {
         Self {
-            steps_per_contact: vec![10.0, 25.0, 50.0, 100.0],
+            steps_per_contact: vec![10.0, 20.0, 35.0, 100.0],
             skin_d: vec![0.1, 0.15, 0.3],
             reference_window_factor: 2.0,
             realisations: 2,

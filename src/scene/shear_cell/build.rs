@@ -229,9 +229,17 @@ impl ShearCell {
             target_sigma_pa: s.sigma_n_pa,
             lid_stress_integral: 0.0,
             lid_clamp_integral: 0.0,
+            frozen_reach: 0.0,
             lid: Vec::new(),
         };
         cell.check_servo(s.sigma_n_pa, v, cell.sim.config.dt)?;
-        Ok(cell)
+        match s.platforms.frozen {
+            None => Ok(cell),
+            Some(f) => {
+                let mut cell = cell;
+                cell.run_strain(f.after_strain)?;
+                cell.refrozen(f.depth_d)
+            }
+        }
     }
 }

@@ -1,11 +1,12 @@
-//! Copies of a running cell: tiled in x and y (a large scene in the same state) and
-//! rescaled in d (the paper's collapse applied to a running state).
+//! Copies of a running cell: tiled in x and y (a large scene in the same state),
+//! rescaled in d (the paper's collapse applied to a running state), and with rough
+//! platforms frozen from its flow.
 
-use super::ShearCell;
+use super::{ShearCell, BOTTOM, FLOW, TOP};
 use crate::engine::domain::Domain;
 use crate::engine::neighbor::HorizontalFlow;
 use crate::engine::sim::{SimConfig, Simulation};
-use crate::engine::store::{ParticleInit, Particles};
+use crate::engine::store::{Kind, ParticleInit, Particles};
 use crate::error::{Error, Result};
 
 impl ShearCell {
@@ -24,11 +25,15 @@ impl ShearCell {
         }
     }
 
-    /// A simulation of `p` in an lx × ly periodic box with this cell's materials (contact
-    /// history starts afresh).
+    /// A simulation of `p` in an lx × ly periodic box with this cell's materials and pair
+    /// table (undamped flow–platform pairs stay undamped; contact history starts afresh).
     fn sim_like(&self, p: Particles, lx: f64, ly: f64, config: SimConfig) -> Result<Simulation> {
         let dom = Domain::new([0.0; 3], [lx, ly, 0.0], [true, true, false])?;
-        Simulation::new(p, dom, self.sim.materials.clone(), vec![], config)
+        let mut sim = Simulation::new(p, dom, self.sim.materials.clone(), vec![], config)?;
+        if self.spec.platforms.undamped {
+            sim.undamp_pair(0, 1)?;
+        }
+        Ok(sim)
     }
 
     /// The cell copied `nx` × `ny` times in x and y (platforms and lid included, the lid
@@ -110,11 +115,89 @@ impl ShearCell {
             ly,
             bottom_z: self.bottom_z * s,
             lid_z: self.lid_z * s,
+            frozen_reach: self.frozen_reach * s,
             lid_mass: self.lid_mass * s * s * s,
             lid_damping: self.lid_damping * s * s,
             lid_stress_integral: self.lid_stress_integral * s,
             lid_clamp_integral: self.lid_clamp_integral * s,
             ..self.clone()
         })
+    }
+
+    /// The cell with rough platforms: every flow particle whose centre lies within
+    /// `depth_d`·d of a platform's centre plane joins that platform (kinematic, moving with
+    /// it: −V in x at the bottom, the lid's w at the top; spin zeroed; the platform's
+    /// material slot), so each platform becomes its lattice plus the random layer the flow
+    /// had packed against it — the rougher surface of a platform "made of particles" frozen
+    /// from a packing (issue 13 §3; `benches/peers/friction/refreeze.py` does the same to a
+    /// LAMMPS state). The lid's mass is its particles' again (heavier by the frozen ones;
+    /// the drag follows it when a relaxation strain is set); the centre planes, so the
+    /// nominal height and strain, stay; the measurement sphere and the gap's regions keep
+    /// clear of the frozen layers. Every particle keeps its id. Contact history starts afresh
+    /// and the energy ledger at zero; strain and the lid's integrals continue. Refused (naming
+    /// `cell.platform_frozen_depth_d`) when no flow particle would be left.
+    pub fn refrozen(&self, depth_d: f64) -> Result<ShearCell> {
+        const KEY: &str = "cell.platform_frozen_depth_d";
+        if !(depth_d.is_finite() && depth_d > 0.0) {
+            return Err(Error::invalid(KEY, depth_d, "a depth > 0 (in d)"));
+        }
+        let depth = depth_d * self.spec.d_m;
+        let v = self.spec.shear_velocity_m_per_s;
+        let platform_material = u16::from(self.spec.platforms.undamped);
+        let mut p = Particles::new();
+        let (mut left, mut frozen) = (0usize, 0usize);
+        for i in 0..self.sim.particles.len() {
+            let mut init = self.particle_init(i);
+            if init.group == FLOW && init.kind == Kind::Free {
+                let z = init.pos[2];
+                let joins = if z - self.bottom_z <= depth {
+                    Some((BOTTOM, [-v, 0.0, 0.0]))
+                } else if self.lid_z - z <= depth {
+                    Some((TOP, [0.0, 0.0, self.lid_velocity]))
+                } else {
+                    None
+                };
+                match joins {
+                    Some((group, vel)) => {
+                        init.group = group;
+                        init.kind = Kind::Kinematic;
+                        init.vel = vel;
+                        init.omega = [0.0; 3];
+                        init.material = platform_material;
+                        frozen += 1;
+                    }
+                    None => left += 1,
+                }
+            }
+            // The particle keeps its id (a frozen one is the same particle, now a
+            // platform's).
+            let k = p.push(init);
+            p.cold.id[k] = self.sim.particles.cold.id[i];
+        }
+        if left == 0 {
+            return Err(Error::invalid(
+                KEY,
+                depth_d,
+                &format!(
+                    "a depth that leaves flow between the platforms (all {frozen} flow \
+                     particles lie within it of a platform's centre plane)"
+                ),
+            ));
+        }
+        let mut sim = self.sim_like(p, self.lx, self.ly, self.sim.config)?;
+        sim.reference_flow = self.sim.reference_flow;
+        let c = &sim.particles.cold;
+        let lid_mass: f64 = (0..sim.particles.len())
+            .filter(|&i| c.group[i] == TOP)
+            .map(|i| c.mass[i])
+            .sum();
+        let mut cell = ShearCell {
+            sim,
+            lid_mass,
+            frozen_reach: depth,
+            ..self.clone()
+        };
+        cell.lid_damping = cell.drag_for(cell.target_sigma_pa, v);
+        Ok(cell)
     }
 }

@@ -28,7 +28,7 @@ mod stability;
 
 pub use stability::SERVO_MAX_DRAG_PER_STEP;
 
-pub use spec::ShearCellSpec;
+pub use spec::{ShearCellSpec, DEFAULT_STEPS_PER_CONTACT};
 
 use crate::engine::sim::Simulation;
 use crate::engine::store::{Kind, ParticleInit};
@@ -82,6 +82,11 @@ pub struct ShearCell {
     /// window's mean lid stress splits exactly into the servo's terms
     /// ([`crate::shear::run::LidBudget`]).
     pub(crate) lid_clamp_integral: f64,
+    /// How much farther than the lattice's particles (rmax) the platforms reach into the
+    /// gap from their centre planes (m): 0, or the depth of frozen rough platforms
+    /// ([`ShearCell::refrozen`]). The measurement sphere and the gap's regions keep clear
+    /// of it.
+    pub(crate) frozen_reach: f64,
     /// Scratch: indices of the lid's particles in the current order, refreshed each step.
     #[serde(skip)]
     lid: Vec<u32>,
@@ -313,6 +318,111 @@ mod tests {
         }
         assert_eq!((a.lid_z * 0.25).to_bits(), b.lid_z.to_bits());
         assert_eq!(a.strain.to_bits(), b.strain.to_bits());
+    }
+
+    /// Rough platforms: exactly the flow particles within the depth of a centre plane
+    /// join that platform, and then move with it rigidly (their offsets from the
+    /// platform's lattice particles stay fixed to rounding over a strain of shear); the
+    /// lid's mass is its particles'; the sphere keeps clear of the frozen layers; a
+    /// depth that leaves no flow is refused by key.
+    #[test]
+    fn refrozen_platforms_take_the_layer_next_to_them_and_carry_it() {
+        let mut cell = ShearCell::new(&ShearCellSpec::seed(0.04, 25_000.0, 58.0)).unwrap();
+        cell.run_strain(3.0).unwrap();
+        let depth_d = 1.0;
+        let f = cell.refrozen(depth_d).unwrap();
+        let d = 0.04;
+        let (pc, pf) = (&cell.sim.particles, &f.sim.particles);
+        assert_eq!(pc.len(), pf.len());
+        let index = |p: &crate::engine::store::Particles, id: u32| {
+            (0..p.len()).find(|&i| p.cold.id[i] == id).unwrap()
+        };
+        let mut frozen = [0usize; 3];
+        for i in 0..pc.len() {
+            let j = index(pf, pc.cold.id[i]);
+            let z = pc.hot.pos.z[i];
+            let want = match pc.cold.group[i] {
+                FLOW if z - cell.bottom_z <= depth_d * d => BOTTOM,
+                FLOW if cell.lid_z - z <= depth_d * d => TOP,
+                g => g,
+            };
+            assert_eq!(pf.cold.group[j], want, "particle {i}");
+            let kinematic = pf.cold.kind[j] == Kind::Kinematic;
+            assert_eq!(kinematic, want != FLOW, "particle {i}");
+            if pc.cold.group[i] == FLOW && want != FLOW {
+                frozen[want as usize] += 1;
+                assert_eq!(pf.hot.omega.get(j), [0.0; 3]);
+            }
+        }
+        assert!(frozen[1] > 10 && frozen[2] > 10, "{frozen:?}");
+        let lid_mass: f64 = (0..pf.len())
+            .filter(|&i| pf.cold.group[i] == TOP)
+            .map(|i| pf.cold.mass[i])
+            .sum();
+        assert_eq!(f.lid_mass.to_bits(), lid_mass.to_bits());
+        assert!(f.lid_mass > cell.lid_mass);
+        let (s0, s1) = (
+            crate::measure::SpherePlacement::default().resolve(&cell),
+            crate::measure::SpherePlacement::default().resolve(&f),
+        );
+        let rmax = 0.5 * f.spec.dmax_ratio * d;
+        let mid = 0.5 * (f.bottom_z + f.lid_z);
+        let clear = (mid - f.bottom_z - rmax - depth_d * d).min(0.5 * f.lx.min(f.ly) - rmax);
+        assert!((s1.radius - clear).abs() < 1e-15, "{} {clear}", s1.radius);
+        assert!(s1.radius <= s0.radius && s1.radius <= mid - f.bottom_z - rmax - depth_d * d);
+
+        // Carried rigidly: every platform particle's offset from a lattice particle of the
+        // same platform is unchanged (x modulo the period) after a strain of shear.
+        let offsets = |c: &ShearCell| {
+            let p = &c.sim.particles;
+            // The platform's particle of the smallest id (the order changes at rebuilds).
+            let lattice = |g| {
+                (0..p.len())
+                    .filter(|&i| p.cold.group[i] == g)
+                    .min_by_key(|&i| p.cold.id[i])
+                    .unwrap()
+            };
+            let mut out: Vec<(u32, [f64; 3])> = Vec::new();
+            for g in [BOTTOM, TOP] {
+                let a = p.hot.pos.get(lattice(g));
+                for i in (0..p.len()).filter(|&i| p.cold.group[i] == g) {
+                    let b = p.hot.pos.get(i);
+                    let dx = (b[0] - a[0]).rem_euclid(c.lx);
+                    let dy = (b[1] - a[1]).rem_euclid(c.ly);
+                    out.push((p.cold.id[i], [dx, dy, b[2] - a[2]]));
+                }
+            }
+            out.sort_by_key(|o| o.0);
+            out
+        };
+        let mut g = f.clone();
+        let before = offsets(&g);
+        g.run_strain(1.0).unwrap();
+        let after = offsets(&g);
+        assert_eq!(before.len(), after.len());
+        for (a, b) in before.iter().zip(&after) {
+            assert_eq!(a.0, b.0);
+            for k in 0..3 {
+                // Rounding of x += v dt over the steps, and of the wrap (m).
+                let (x, y) = (a.1[k], b.1[k]);
+                let period = [g.lx, g.ly, f64::INFINITY][k];
+                let diff = (x - y).abs().min(period - (x - y).abs());
+                assert!(diff < 1e-9, "particle {}: offset {k} {x} -> {y}", a.0);
+            }
+        }
+        assert!(g
+            .sim
+            .particles
+            .hot
+            .pos
+            .cols()
+            .iter()
+            .all(|c| c.iter().all(|v| v.is_finite())));
+
+        let e = cell.refrozen(10.0).unwrap_err().to_string();
+        assert!(e.contains("cell.platform_frozen_depth_d"), "{e}");
+        let e = cell.refrozen(f64::NAN).unwrap_err().to_string();
+        assert!(e.contains("cell.platform_frozen_depth_d"), "{e}");
     }
 
     #[test]

@@ -4,6 +4,12 @@
 use crate::engine::contact::material::Material;
 use crate::engine::sim::Precision;
 
+/// The default time steps per Hertz contact time: the fastest resolution whose systematic
+/// errors the full `bagnold tradeoff` plan found within 0.5 % of converged in both of its
+/// states (`docs/tradeoff/tradeoff.md`: restitution +0.28 %, energy closure ≈ 2e-4, the
+/// flow's γ̇d, e and τ/σn within their errors); 50 until 2026-12-22.
+pub const DEFAULT_STEPS_PER_CONTACT: f64 = 35.0;
+
 /// Everything that defines a shear cell run's physics (a profile maps onto this).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShearCellSpec {
@@ -41,7 +47,7 @@ pub struct ShearCellSpec {
     /// drag is then at least M·V/(s·h0) (M the lid mass, h0 = `height_d`·d); `None` (the
     /// default): the drag is σn·A/V alone. See [`crate::scene::shear_cell::servo`].
     pub servo_relaxation_strain: Option<f64>,
-    /// Time steps per Hertz contact time.
+    /// Time steps per Hertz contact time ([`DEFAULT_STEPS_PER_CONTACT`] by default).
     pub steps_per_contact: f64,
     /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
     /// speed the drive imposes.
@@ -62,7 +68,7 @@ pub struct ShearCellSpec {
 /// Variants of the platforms, for the loose-row hypotheses (`bagnold paper --only
 /// loose-rows`). Each is decided when the cell is built (the lattice, the radii, one pair
 /// coefficient), so none costs anything in the step; all off is the paper's cell.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlatformOptions {
     /// Every platform particle of diameter d (the flow's distribution is still drawn, so
     /// the flow's packing is the same); false: diameters from the flow's distribution.
@@ -73,6 +79,21 @@ pub struct PlatformOptions {
     /// Flow–platform contacts without damping (normal and tangential dashpots off for
     /// those pairs only); false: damped as flow–flow contacts.
     pub undamped: bool,
+    /// Rough platforms of the flow's own particles; `None`: the lattice alone.
+    pub frozen: Option<FrozenPlatforms>,
+}
+
+/// Rough platforms frozen from the flow (a profile's `cell.platform_frozen_depth_d` and
+/// `cell.platform_freeze_strain`): the built cell runs `after_strain` strain units at its
+/// σn and V, then every flow particle whose centre lies within `depth_d`·d of a
+/// platform's centre plane joins that platform ([`super::ShearCell::refrozen`]): the
+/// platform becomes its lattice plus the random layer the flow had packed against it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FrozenPlatforms {
+    /// The depth from each platform's centre plane within which flow particles freeze (d).
+    pub depth_d: f64,
+    /// Strain run before freezing, from the fresh packing.
+    pub after_strain: f64,
 }
 
 /// The ingredients of the model a cell switches on (the rest of the engine's are off in
@@ -125,7 +146,7 @@ impl ShearCellSpec {
             shear_velocity_m_per_s,
             servo_max_speed_ratio: 0.2,
             servo_relaxation_strain: None,
-            steps_per_contact: 50.0,
+            steps_per_contact: DEFAULT_STEPS_PER_CONTACT,
             impact_speed_m_per_s: None,
             skin_d: 0.15,
             precision: Precision::F64,

@@ -200,6 +200,7 @@ impl Profile {
         }
         periodic_lengths(self)?;
         model(self)?;
+        frozen_platforms(self)?;
         if let Some([nx, ny]) = c.platform_lattice {
             // The builder lays nx · ny sites a side; 1000 a row is far past any cell here.
             check(
@@ -296,6 +297,61 @@ fn model(p: &Profile) -> Result<(), ProfileError> {
             show(mat.restitution)
         ),
     )
+}
+
+/// The largest `cell.platform_frozen_depth_d`: three layers of d (a rough platform, not a
+/// cell filled with frozen particles).
+pub const MAX_FROZEN_DEPTH_D: f64 = 3.0;
+
+/// `cell.platform_frozen_depth_d` and `cell.platform_freeze_strain`: a depth in
+/// (0, [`MAX_FROZEN_DEPTH_D`]] d, a freeze strain ≥ 0 and finite and below
+/// `measure.min_strain` (a window across the freeze would average two cells), and no
+/// freeze strain without a depth (it would do nothing). Whether flow is left between the
+/// frozen layers is known only when they freeze: the cell refuses a depth that leaves none.
+fn frozen_platforms(p: &Profile) -> Result<(), ProfileError> {
+    let c = &p.cell;
+    if let Some(depth) = c.platform_frozen_depth_d {
+        check(
+            depth.is_finite() && depth > 0.0 && depth <= MAX_FROZEN_DEPTH_D,
+            "cell.platform_frozen_depth_d",
+            show(depth),
+            &format!(
+                "a depth > 0 and <= {MAX_FROZEN_DEPTH_D} (in d) from a platform's centre plane"
+            ),
+        )?;
+    }
+    if let Some(strain) = c.platform_freeze_strain {
+        check(
+            strain.is_finite() && (0.0..=1e6).contains(&strain),
+            "cell.platform_freeze_strain",
+            show(strain),
+            "a strain in [0, 1e6] from the fresh packing",
+        )?;
+        check(
+            c.platform_frozen_depth_d.is_some(),
+            "cell.platform_freeze_strain",
+            show(strain),
+            "unset unless cell.platform_frozen_depth_d is set (the strain at which those \
+             platforms freeze)",
+        )?;
+    }
+    if c.platform_frozen_depth_d.is_some() {
+        let at = c
+            .platform_freeze_strain
+            .unwrap_or(super::schema::DEFAULT_FREEZE_STRAIN);
+        check(
+            at < p.measure.min_strain,
+            "cell.platform_freeze_strain",
+            show(at),
+            &format!(
+                "a strain below measure.min_strain = {} (the platforms freeze before the \
+                 window; unset: {})",
+                show(p.measure.min_strain),
+                show(super::schema::DEFAULT_FREEZE_STRAIN)
+            ),
+        )?;
+    }
+    Ok(())
 }
 
 /// The platform lattice of a cell side, as `scene::shear_cell::build` lays it:

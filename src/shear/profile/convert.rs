@@ -56,6 +56,15 @@ impl Profile {
                 monodisperse: self.cell.platform_sizes == PlatformSizes::Mono,
                 lattice: self.cell.platform_lattice,
                 undamped: !self.cell.platform_damping,
+                frozen: self.cell.platform_frozen_depth_d.map(|depth_d| {
+                    crate::scene::shear_cell::spec::FrozenPlatforms {
+                        depth_d,
+                        after_strain: self
+                            .cell
+                            .platform_freeze_strain
+                            .unwrap_or(super::schema::DEFAULT_FREEZE_STRAIN),
+                    }
+                }),
             },
         }
     }

@@ -33,6 +33,7 @@ pub use error::ProfileError;
 pub use schema::{
     CellSpec, CheckpointSpec, DampingMode, DriveSpec, MaterialSpec, MeasureSpec, ModelSpec,
     OutputSpec, ParticleSpec, PlatformLayer, PlatformSizes, SizeDistribution, TimeSpec,
+    DEFAULT_FREEZE_STRAIN,
 };
 
 use overrides::apply_override;

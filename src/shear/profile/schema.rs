@@ -201,6 +201,16 @@ pub struct CellSpec {
     /// flow–flow contacts damped as the material says.
     #[serde(skip_serializing_if = "is_true")]
     pub platform_damping: bool,
+    /// Rough platforms: flow particles whose centres lie within this depth (d) of a
+    /// platform's centre plane join it after `platform_freeze_strain`; unset: the lattice
+    /// alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub platform_frozen_depth_d: Option<f64>,
+    /// Strain from the fresh packing at which the rough platforms freeze (with
+    /// `platform_frozen_depth_d` only); unset:
+    /// [`crate::shear::profile::DEFAULT_FREEZE_STRAIN`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub platform_freeze_strain: Option<f64>,
     /// Solid fraction of the random sequential packing the flow starts from.
     pub initial_solid_fraction: f64,
 }
@@ -216,10 +226,17 @@ impl Default for CellSpec {
             platform_sizes: PlatformSizes::Flow,
             platform_lattice: None,
             platform_damping: true,
+            platform_frozen_depth_d: None,
+            platform_freeze_strain: None,
             initial_solid_fraction: 0.35,
         }
     }
 }
+
+/// The strain from the fresh packing at which rough platforms freeze when
+/// `cell.platform_freeze_strain` is unset: past the start-up compression (a few strain) and
+/// the first shear transient, so the frozen layer is the flow's packing against a platform.
+pub const DEFAULT_FREEZE_STRAIN: f64 = 20.0;
 
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {
     *v == T::default()
@@ -255,7 +272,8 @@ pub(super) fn default_servo_max_speed_ratio() -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeSpec {
-    /// Time steps per Hertz contact duration at the impact speed.
+    /// Time steps per Hertz contact duration at the impact speed
+    /// ([`crate::scene::shear_cell::DEFAULT_STEPS_PER_CONTACT`] by default).
     pub steps_per_contact: f64,
     /// Impact speed that sets the contact duration. 0 derives it from the drive: the shear
     /// velocity V, the largest relative speed the drive imposes.
@@ -273,7 +291,7 @@ pub struct TimeSpec {
 impl Default for TimeSpec {
     fn default() -> Self {
         Self {
-            steps_per_contact: 50.0,
+            steps_per_contact: crate::scene::shear_cell::DEFAULT_STEPS_PER_CONTACT,
             impact_speed_m_per_s: 0.0,
             skin_d: 0.15,
             max_overlap_ratio: 0.1,

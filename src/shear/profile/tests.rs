@@ -13,7 +13,7 @@ name = "table2-a"
 description = "4 cm beads at 950 Pa"
 material = { young_pa = 3e9, poisson = 0.3, density_kg_m3 = 1000.0, friction = 0.5, restitution = 0.8, damping = "seed-formula-secant" }
 particles = { d_m = 0.04, dmin_ratio = 0.8, dmax_ratio = 1.2, distribution = "mass", seed = 7 }
-cell = { lx_d = 8.0, ly_d = 8.0, height_d = 9.0, particles = 641, platform_layer = "random", initial_solid_fraction = 0.25, platform_sizes = "mono", platform_lattice = [9, 9], platform_damping = false }
+cell = { lx_d = 8.0, ly_d = 8.0, height_d = 9.0, particles = 641, platform_layer = "random", initial_solid_fraction = 0.25, platform_sizes = "mono", platform_lattice = [9, 9], platform_damping = false, platform_frozen_depth_d = 1.5, platform_freeze_strain = 1.0 }
 drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ratio = 0.2, servo_relaxation_strain = 2.0 }
 time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max_overlap_ratio = 0.05 }
 measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
@@ -316,6 +316,14 @@ fn each_range_check_names_key_and_value() {
         ("cell.ly_d=-9", "cell.ly_d", "-9"),
         ("cell.height_d=0", "cell.height_d", "0"),
         ("cell.particles=49", "cell.particles", "49"),
+        ("cell.platform_frozen_depth_d=0", "cell.platform_frozen_depth_d", "0"),
+        ("cell.platform_frozen_depth_d=3.5", "cell.platform_frozen_depth_d", "3.5"),
+        ("cell.platform_frozen_depth_d=nan", "cell.platform_frozen_depth_d", "NaN"),
+        // A freeze strain without a depth would do nothing.
+        ("cell.platform_freeze_strain=1", "cell.platform_freeze_strain", "1"),
+        // With a depth, the default freeze strain (20) comes after the default window's
+        // start (measure.min_strain 3): the window would average two cells.
+        ("cell.platform_frozen_depth_d=1", "cell.platform_freeze_strain", "20"),
         ("cell.particles=162", "cell.particles", "162"),
         ("cell.lx_d=1.5", "cell.lx_d", "1.5"),
         ("cell.lx_d=2.5", "particles.dmax_ratio", "1.13"),
