@@ -163,6 +163,7 @@ const KEYS: &[(&str, &[&str])] = &[
     ("cell.platform_damping", &["true", "false"]),
     ("cell.platform_frozen_depth_d", &["1", "0.5", "4"]),
     ("cell.platform_freeze_strain", &["0.001", "0", "0.5"]),
+    ("model.local_damping", &["0.7", "0", "1"]),
     ("cell.initial_solid_fraction", &["0.3", "0.38"]),
     ("drive.sigma_n_pa", &["500", "2000"]),
     ("drive.shear_velocity_m_per_s", &["2", "4"]),

@@ -148,3 +148,49 @@ pub fn kinematic_power(p: &Particles, kinematic: &[u32]) -> f64 {
     }
     w
 }
+
+/// PFC's local (non-viscous) damping (Cundall 1987; PFC3D's ball `damp`): every free
+/// particle's force component F_k becomes F_k − α |F_k| sign(v_k), and with `rotation` its
+/// torque component T_k − α |T_k| sign(ω_k), v and ω as they are when the forces are
+/// evaluated (the half step, as the dashpots read them). sign(0) = 0, so a particle at
+/// rest is not held. It damps towards rest in the lab frame, not relative to the flow.
+/// Returns the power it dissipates, −Σ F_d·v − Σ T_d·ω (≥ 0), summed in index order.
+pub fn local_damping(p: &mut Particles, alpha: f64, rotation: bool) -> f64 {
+    let (h, c) = (&mut p.hot, &p.cold);
+    let sign = |v: f64| {
+        if v > 0.0 {
+            1.0
+        } else if v < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
+    let mut power = 0.0;
+    for i in 0..c.kind.len() {
+        if c.kind[i] != crate::engine::store::Kind::Free {
+            continue;
+        }
+        for (f, v) in [
+            (&mut h.force.x[i], h.vel.x[i]),
+            (&mut h.force.y[i], h.vel.y[i]),
+            (&mut h.force.z[i], h.vel.z[i]),
+        ] {
+            let d = -alpha * f.abs() * sign(v);
+            *f += d;
+            power -= d * v;
+        }
+        if rotation {
+            for (t, w) in [
+                (&mut h.torque.x[i], h.omega.x[i]),
+                (&mut h.torque.y[i], h.omega.y[i]),
+                (&mut h.torque.z[i], h.omega.z[i]),
+            ] {
+                let d = -alpha * t.abs() * sign(w);
+                *t += d;
+                power -= d * w;
+            }
+        }
+    }
+    power
+}

@@ -16,7 +16,8 @@
 //! - transient and regions: the paper's model at the V that gives the paper's γ̇d (58 m/s
 //!   at 25 kPa, the lead; 11.3 m/s at 950 Pa, Bagnold-scaled from it);
 //! - dissipation: effective restitution 0.784 (Eq. 3c with the secant k), 0.85, 0.90,
-//!   0.93, and undamped flow–platform contacts, at 58 m/s;
+//!   0.93, and undamped flow–platform contacts, at 58 m/s; PFC's local damping at its
+//!   default 0.7, at 58 m/s and at the dense row's 2.6 m/s;
 //! - platforms: monodisperse, denser (10 × 10) and sparser (7 × 7) lattices, at 58 m/s;
 //!   rough platforms frozen from the flow ([`ShearCell::refrozen`]) at 58 m/s, 11.3 m/s and
 //!   the dense row's 2.6 m/s.
@@ -154,6 +155,21 @@ pub fn plan(quick: bool) -> Vec<Variant> {
             &format!("restitution {eps}"),
             v3,
             &[&format!("material.restitution={eps}")],
+        );
+    }
+    // PFC3D's local damping at its default 0.7 (if the paper's runs left it on), at the
+    // loose row's V and at the dense row's.
+    for (id, row, v) in [
+        ("t3a-local-damping", "3A", v3),
+        ("t2e-local-damping", "2E", 2.6),
+    ] {
+        add(
+            id,
+            Dissipation,
+            row,
+            "PFC's local damping 0.7 (its default) on every free particle",
+            v,
+            &["model.local_damping=0.7"],
         );
     }
     add(
@@ -1037,6 +1053,9 @@ mod tests {
                         assert!(f.after_strain < v.window.0, "frozen before the window");
                         assert_eq!(s.particles, b.particles + FROZEN_EXTRA);
                     }
+                    "t3a-local-damping" | "t2e-local-damping" => {
+                        assert_eq!(s.model.local_damping, 0.7)
+                    }
                     "t3a-today" => assert_eq!(s.shear_velocity_m_per_s, 118.0),
                     _ => {}
                 }
@@ -1046,6 +1065,7 @@ mod tests {
                 s2.platforms = b.platforms;
                 s2.particles = b.particles;
                 s2.shear_velocity_m_per_s = b.shear_velocity_m_per_s;
+                s2.model = b.model;
                 assert_eq!(s2, b, "{}: differs beyond its own change", v.id);
                 if v.hypothesis != Hypothesis::Today {
                     assert_eq!(

@@ -91,8 +91,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// trapezoidal booking; 8: `ShearCell` has the lid's speed-limit impulse
 /// `lid_clamp_integral`, `Summary` the `lid_budget`; 9: `SimConfig` and `ShearCellSpec`
 /// have the law's `precision`; 10: `ShearCellSpec`'s platforms have `frozen`, `ShearCell`
-/// the `frozen_reach`).
-pub const FORMAT_VERSION: u32 = 10;
+/// the `frozen_reach`, `Sample` its `contacts`; 11: `SimConfig` has `local_damping`, the
+/// ledger and `StepStats` their local-damping terms).
+pub const FORMAT_VERSION: u32 = 11;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

@@ -41,6 +41,11 @@ pub struct SimConfig {
     /// The arithmetic of the pair law: all f64, or the law in f32 lanes (see
     /// [`Precision`]).
     pub precision: Precision,
+    /// PFC's local (non-viscous) damping coefficient α: each free particle's force and
+    /// torque component is reduced by α |F| sign(v) (Cundall 1987; PFC3D's ball `damp`,
+    /// 0.7 by default there), v its velocity at the half step the force is evaluated at.
+    /// 0 (the default): off, and the pass over the particles is skipped.
+    pub local_damping: f64,
 }
 
 /// What the contact law (paper Eq. 1–3) is evaluated in. Positions, the branch vector,
@@ -103,6 +108,7 @@ impl SimConfig {
             parallel_min: 4096,
             simd: true,
             precision: Precision::F64,
+            local_damping: 0.0,
         }
     }
 }

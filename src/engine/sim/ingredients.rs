@@ -11,6 +11,7 @@
 //! | gravity | `SimConfig::gravity` | [`StepParts::GRAVITY`] |
 //! | rigid walls | the `walls` of [`Simulation::new`] (none: particle platforms only) | [`StepParts::WALLS`] |
 //! | kinetic stress | the measurement's setting (`shear::run::RunSettings::kinetic_stress`) | not in the step: computed at a sample or not |
+//! | local damping | `SimConfig::local_damping` > 0 | one test per force pass; a pass over the particles when on |
 //!
 //! The pair-level switches ([`PairParts`]) are a type picked once per force pass
 //! ([`with_pair_parts!`](crate::with_pair_parts)); the step-level ones ([`StepParts`])
@@ -87,6 +88,9 @@ pub struct Ingredients {
     pub walls: bool,
     /// The energy ledger.
     pub ledger: bool,
+    /// PFC's local damping ([`crate::SimConfig::local_damping`] > 0).
+    #[serde(default)]
+    pub local_damping: bool,
 }
 
 impl Ingredients {
@@ -99,6 +103,7 @@ impl Ingredients {
             (self.gravity, "gravity"),
             (self.walls, "walls"),
             (self.ledger, "ledger"),
+            (self.local_damping, "local_damping"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))
@@ -118,6 +123,7 @@ impl Simulation {
             gravity: c.gravity.is_some(),
             walls: !self.walls.is_empty(),
             ledger: c.ledger,
+            local_damping: c.local_damping > 0.0,
         }
     }
 }

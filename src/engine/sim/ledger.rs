@@ -18,6 +18,8 @@ pub struct EnergyLedger {
     /// Energy created in the shear springs by ks changing under a stored force (the
     /// incremental Mindlin law is not conservative; see `ContactOutput`).
     pub mindlin_stiffness: f64,
+    /// Energy dissipated by local damping (J; [`crate::SimConfig::local_damping`]).
+    pub local_damping: f64,
     /// System energy (free kinetic + elastic) at the start.
     pub initial_energy: f64,
 }
@@ -25,7 +27,7 @@ pub struct EnergyLedger {
 impl EnergyLedger {
     /// All dissipated energy (J).
     pub fn dissipated(&self) -> f64 {
-        self.damping_normal + self.damping_tangential + self.friction_slip
+        self.damping_normal + self.damping_tangential + self.friction_slip + self.local_damping
     }
 
     /// Book one step of length `dt`: the trapezoidal work of the prescribed motions and
@@ -37,6 +39,9 @@ impl EnergyLedger {
         self.damping_tangential += s.damping_power_t * dt;
         self.friction_slip += s.slip_energy;
         self.mindlin_stiffness += s.stiffness_energy;
+        // The damping force of the step's end times the half-step velocity it was evaluated
+        // with: first order in dt (the dashpots' trapezoid would need last step's force).
+        self.local_damping += s.local_damping_power * dt;
     }
 }
 
@@ -73,6 +78,8 @@ pub struct StepStats {
     pub slip_energy: f64,
     /// Energy the Mindlin stiffness change created this pass (J).
     pub stiffness_energy: f64,
+    /// Power dissipated by local damping at the forces of this pass (W, ≥ 0).
+    pub local_damping_power: f64,
 }
 
 impl StepStats {

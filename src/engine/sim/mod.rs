@@ -163,6 +163,13 @@ impl Simulation {
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(Error::invalid("dt", config.dt, "a finite time step > 0 s"));
         }
+        if !(config.local_damping >= 0.0 && config.local_damping < 1.0) {
+            return Err(Error::invalid(
+                "local_damping",
+                config.local_damping,
+                "a coefficient in [0, 1) (0: off; PFC3D's default is 0.7)",
+            ));
+        }
         if !config.ledger && config.check_every > 0 {
             return Err(Error::invalid(
                 "check_every",
@@ -575,6 +582,14 @@ impl Simulation {
                     h.force.add(i, scale(g, c.mass[i]));
                 }
             }
+        }
+        // Off (α = 0) in every scene but the loose rows' PFC variant: one test per pass.
+        if self.config.local_damping > 0.0 {
+            self.stats.local_damping_power = integrator::local_damping(
+                &mut self.particles,
+                self.config.local_damping,
+                self.config.rotation,
+            );
         }
         self.times.other_s += t1.elapsed().as_secs_f64();
     }

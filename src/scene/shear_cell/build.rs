@@ -184,6 +184,7 @@ impl ShearCell {
         };
         cfg.rotation = s.model.rotation;
         cfg.ledger = s.model.ledger;
+        cfg.local_damping = s.model.local_damping;
         cfg.max_overlap_ratio = s.max_overlap_ratio;
         cfg.precision = s.precision;
         // The platforms inject energy all the time; the ledger is audited by the run.

@@ -99,7 +99,7 @@ pub struct FrozenPlatforms {
 /// The ingredients of the model a cell switches on (the rest of the engine's are off in
 /// this scene: no gravity, no rigid walls; contacts are recorded on the steps the
 /// measurement samples).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CellModel {
     /// Spins and torques.
     pub rotation: bool,
@@ -111,6 +111,9 @@ pub struct CellModel {
     pub damping: Option<bool>,
     /// The energy ledger.
     pub ledger: bool,
+    /// PFC's local damping coefficient α (0: off; [`crate::SimConfig::local_damping`]).
+    #[serde(default)]
+    pub local_damping: f64,
 }
 
 impl Default for CellModel {
@@ -122,6 +125,7 @@ impl Default for CellModel {
             friction: None,
             damping: None,
             ledger: true,
+            local_damping: 0.0,
         }
     }
 }

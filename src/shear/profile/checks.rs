@@ -296,6 +296,12 @@ fn model(p: &Profile) -> Result<(), ProfileError> {
             "false or unset while material.restitution = {} (damping needs a restitution < 1)",
             show(mat.restitution)
         ),
+    )?;
+    check(
+        m.local_damping >= 0.0 && m.local_damping < 1.0,
+        "model.local_damping",
+        show(m.local_damping),
+        "a coefficient in [0, 1) (0: off; PFC3D's default is 0.7)",
     )
 }
 

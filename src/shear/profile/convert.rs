@@ -51,6 +51,7 @@ impl Profile {
                 friction: self.model.friction,
                 damping: self.model.damping,
                 ledger: self.model.ledger,
+                local_damping: self.model.local_damping,
             },
             platforms: crate::scene::shear_cell::spec::PlatformOptions {
                 monodisperse: self.cell.platform_sizes == PlatformSizes::Mono,

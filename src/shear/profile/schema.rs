@@ -407,6 +407,15 @@ pub struct ModelSpec {
     pub kinetic_stress: bool,
     /// Keep the energy ledger; off, the summary's `energy_*` values are not given.
     pub ledger: bool,
+    /// PFC3D's local (non-viscous) damping coefficient α in [0, 1): each free particle's
+    /// force and torque component loses α |F| sign(v) (PFC's default 0.7; the paper's text
+    /// names only the contacts' viscous damping). 0, the default: off.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub local_damping: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for ModelSpec {
@@ -419,6 +428,7 @@ impl Default for ModelSpec {
             platforms: "particles".into(),
             kinetic_stress: true,
             ledger: true,
+            local_damping: 0.0,
         }
     }
 }

@@ -19,7 +19,7 @@ time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max
 measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
 output = { timeseries = false, progress = false, snapshots_every_strain = 0.5, snapshots_every_steps = 20000 }
 checkpoint = { every_steps = 100000, every_minutes = 0.0 }
-model = { rotation = false, friction = false, damping = false, gravity = false, platforms = "particles", kinetic_stress = false, ledger = false }
+model = { rotation = false, friction = false, damping = false, gravity = false, platforms = "particles", kinetic_stress = false, ledger = false, local_damping = 0.5 }
 "#;
 
 fn with(overrides: &[&str]) -> Result<Profile, ProfileError> {
@@ -316,6 +316,8 @@ fn each_range_check_names_key_and_value() {
         ("cell.ly_d=-9", "cell.ly_d", "-9"),
         ("cell.height_d=0", "cell.height_d", "0"),
         ("cell.particles=49", "cell.particles", "49"),
+        ("model.local_damping=1", "model.local_damping", "1"),
+        ("model.local_damping=-0.1", "model.local_damping", "-0.1"),
         ("cell.platform_frozen_depth_d=0", "cell.platform_frozen_depth_d", "0"),
         ("cell.platform_frozen_depth_d=3.5", "cell.platform_frozen_depth_d", "3.5"),
         ("cell.platform_frozen_depth_d=nan", "cell.platform_frozen_depth_d", "NaN"),
