@@ -166,30 +166,24 @@ pub fn local_damping(p: &mut Particles, alpha: f64, rotation: bool) -> f64 {
             0.0
         }
     };
+    // One component: F − α|F| sign(v), and the power it takes out.
+    let damp = |f: &mut f64, v: f64| {
+        let d = -alpha * f.abs() * sign(v);
+        *f += d;
+        -d * v
+    };
     let mut power = 0.0;
     for i in 0..c.kind.len() {
         if c.kind[i] != crate::engine::store::Kind::Free {
             continue;
         }
-        for (f, v) in [
-            (&mut h.force.x[i], h.vel.x[i]),
-            (&mut h.force.y[i], h.vel.y[i]),
-            (&mut h.force.z[i], h.vel.z[i]),
-        ] {
-            let d = -alpha * f.abs() * sign(v);
-            *f += d;
-            power -= d * v;
-        }
+        power += damp(&mut h.force.x[i], h.vel.x[i]);
+        power += damp(&mut h.force.y[i], h.vel.y[i]);
+        power += damp(&mut h.force.z[i], h.vel.z[i]);
         if rotation {
-            for (t, w) in [
-                (&mut h.torque.x[i], h.omega.x[i]),
-                (&mut h.torque.y[i], h.omega.y[i]),
-                (&mut h.torque.z[i], h.omega.z[i]),
-            ] {
-                let d = -alpha * t.abs() * sign(w);
-                *t += d;
-                power -= d * w;
-            }
+            power += damp(&mut h.torque.x[i], h.omega.x[i]);
+            power += damp(&mut h.torque.y[i], h.omega.y[i]);
+            power += damp(&mut h.torque.z[i], h.omega.z[i]);
         }
     }
     power
