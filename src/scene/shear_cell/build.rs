@@ -16,6 +16,15 @@ use crate::error::{Error, Result};
 use crate::shear::profile::{self, Profile};
 use std::path::Path;
 
+/// The lid's mass: its particles' (group [`TOP`]), summed in index order.
+pub(super) fn lid_mass_of(sim: &Simulation) -> f64 {
+    let c = &sim.particles.cold;
+    (0..sim.particles.len())
+        .filter(|&i| c.group[i] == TOP)
+        .map(|i| c.mass[i])
+        .sum()
+}
+
 impl ShearCell {
     /// The cell a resolved profile describes (its run settings: [`Profile::run_settings`]).
     pub fn from_profile(profile: &Profile) -> Result<Self> {
@@ -208,10 +217,7 @@ impl ShearCell {
         });
 
         let area = lx * ly;
-        let lid_mass: f64 = (0..sim.particles.len())
-            .filter(|&i| sim.particles.cold.group[i] == TOP)
-            .map(|i| sim.particles.cold.mass[i])
-            .sum();
+        let lid_mass = lid_mass_of(&sim);
         let servo_w_max = s.servo_max_speed_ratio * v;
         let lid_damping = servo_drag(s, area, lid_mass, s.sigma_n_pa, v);
         let cell = Self {

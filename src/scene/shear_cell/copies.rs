@@ -186,11 +186,7 @@ impl ShearCell {
         }
         let mut sim = self.sim_like(p, self.lx, self.ly, self.sim.config)?;
         sim.reference_flow = self.sim.reference_flow;
-        let c = &sim.particles.cold;
-        let lid_mass: f64 = (0..sim.particles.len())
-            .filter(|&i| c.group[i] == TOP)
-            .map(|i| c.mass[i])
-            .sum();
+        let lid_mass = super::build::lid_mass_of(&sim);
         let mut cell = ShearCell {
             sim,
             lid_mass,
