@@ -105,8 +105,14 @@ impl PairForces {
     pub fn collect_history<P: PairParts>(&self, cols: &mut HistoryCols) {
         let n = self.len();
         let col = |get: &dyn Fn(&PairResult<SimdReal>) -> &SimdReal, dst: &mut Vec<f64>| {
+            // Whole blocks copied lane by lane (a flattening iterator costs a bounds and
+            // length check per value), then cut to the pairs and padded with one 0.
             dst.clear();
-            dst.extend(self.blocks.iter().flat_map(|o| get(o).to_array()).take(n));
+            dst.reserve(self.blocks.len() * LANES + 1);
+            for o in &self.blocks {
+                dst.extend_from_slice(get(o).as_array());
+            }
+            dst.truncate(n);
             dst.push(0.0);
         };
         col(&|o| &o.history.shear[0], &mut cols.shear.x);

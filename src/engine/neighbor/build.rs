@@ -6,9 +6,9 @@ use rayon::prelude::*;
 
 use super::grid::{interaction_range, Grid, BUILD_CHUNK};
 use super::within::select_within;
-use super::{gap_class, NeighborList, GAP_CLASSES};
+use super::NeighborList;
 use crate::engine::domain::Domain;
-use crate::engine::real::{dot, Real, SimdReal};
+use crate::engine::real::{dot, Real};
 use crate::engine::simd::Kernel;
 use crate::engine::store::{Kind, Vec3Cols};
 use crate::error::Result;
@@ -297,12 +297,42 @@ impl Rows {
     }
 }
 
-/// The pairs of a build sorted into the classes of their gap at the build (see
-/// `NeighborList::limit_to`), each class in visiting order.
+/// The pairs one part of a build found, in visiting order: `i[..n]`, `j[..n]`. The
+/// columns are written a whole block of lanes at a time, every lane, and `n` advances by
+/// the lanes in range only (no branch per pair); past `n` they hold scratch.
 #[derive(Default)]
-pub(super) struct Classed {
-    pub i: [Vec<u32>; GAP_CLASSES],
-    pub j: [Vec<u32>; GAP_CLASSES],
+pub(super) struct Found {
+    pub i: Vec<u32>,
+    pub j: Vec<u32>,
+    pub n: usize,
+}
+
+impl Found {
+    /// Append `(i, b + l)` for each lane `l < w` set in `mask`, in ascending `l`.
+    #[inline(always)]
+    fn append(&mut self, i: u32, b: u32, mask: u32, w: usize) {
+        if self.j.len() < self.n + w {
+            let grow = (2 * self.j.len()).max(self.n + w).max(1024);
+            self.i.resize(grow, 0);
+            self.j.resize(grow, 0);
+        }
+        let (oi, oj) = (
+            &mut self.i[self.n..self.n + w],
+            &mut self.j[self.n..self.n + w],
+        );
+        let mut k = 0;
+        for l in 0..w {
+            oi[k.min(w - 1)] = i;
+            oj[k.min(w - 1)] = b + l as u32;
+            k += (mask >> l & 1) as usize;
+        }
+        self.n += k;
+    }
+
+    /// The found pairs.
+    pub fn pairs(&self) -> (&[u32], &[u32]) {
+        (&self.i[..self.n], &self.j[..self.n])
+    }
 }
 
 /// What every part of a build reads.
@@ -389,9 +419,9 @@ impl Search<'_> {
     /// The pairs of particles `i0..i1` when the particles are in row order (see
     /// [`Rows`]): each particle is tested against the runs of consecutive particles its
     /// half stencil covers, a block of lanes at a time, loaded directly (no index buffer,
-    /// no gathers). Pairs come out by `i`, then run, then `j`, each into its gap class.
+    /// no gathers). Pairs come out by `i`, then run, then `j`.
     #[inline(always)]
-    fn particle_range<L: Real>(&self, rows: &Rows, (i0, i1): (usize, usize), out: &mut Classed) {
+    fn particle_range<L: Real>(&self, rows: &Rows, (i0, i1): (usize, usize), out: &mut Found) {
         let mut runs = [(0usize, 0usize, [0.0; 3]); 10];
         for i in i0..i1 {
             let n = rows.runs(i, &mut runs);
@@ -402,7 +432,7 @@ impl Search<'_> {
     }
 
     /// Append `(i, j)` for each `j` in `s..e`, ascending, within range of `i` (pairs of
-    /// two kinematic particles left out), into the class of its gap.
+    /// two kinematic particles left out).
     ///
     /// No minimum image per pair: the run's cells are the neighbours of `i`'s cell in
     /// one image, whose shift `shift` (0 or ±L per axis) is what the minimum image
@@ -411,10 +441,9 @@ impl Search<'_> {
     /// has that one image within half a box length, where the minimum image rounds
     /// d/L to exactly the shift's multiple of L; so d − shift is the minimum image's
     /// separation bit for bit, and a pair it leaves out of range is out of range in
-    /// every image. The test and the gap are then those of [`super::within::near`] and
-    /// `NeighborList::sort_by_gap`, the same bits.
+    /// every image. The test is then that of [`super::within::near`], the same bits.
     #[inline(always)]
-    fn scan<L: Real>(&self, i: usize, (s, e, shift): Run, out: &mut Classed) {
+    fn scan<L: Real>(&self, i: usize, (s, e, shift): Run, out: &mut Found) {
         let p = self.pos;
         let np = p.len();
         let w = L::WIDTH;
@@ -426,26 +455,21 @@ impl Search<'_> {
         let mut b = s;
         while b < e {
             let n = e - b;
-            let (mut mask, d2, rsum) = if b + w <= np {
+            let mut mask = if b + w <= np {
                 let d = [
                     (xi[0] - L::load(&p.x, b)) - sh[0],
                     (xi[1] - L::load(&p.y, b)) - sh[1],
                     (xi[2] - L::load(&p.z, b)) - sh[2],
                 ];
-                let d2 = dot(d, d);
-                let rsum = ri + L::load(self.radius, b);
-                let cut = rsum + skin;
-                let m = L::bitmask(d2.lt(cut * cut));
-                let m = if n < w { m & ((1u32 << n) - 1) } else { m };
-                let (mut a2, mut ar) = (SimdReal::default(), SimdReal::default());
-                if m != 0 {
-                    d2.store_into(&mut a2, 0);
-                    rsum.store_into(&mut ar, 0);
+                let cut = (ri + L::load(self.radius, b)) + skin;
+                let m = L::bitmask(dot(d, d).lt(cut * cut));
+                if n < w {
+                    m & ((1u32 << n) - 1)
+                } else {
+                    m
                 }
-                (m, a2, ar)
             } else {
                 // The last particles of the store, fewer than a block: one at a time.
-                let (mut a2, mut ar) = (SimdReal::default(), SimdReal::default());
                 let mut m = 0u32;
                 for l in 0..n.min(w) {
                     let j = b + l;
@@ -454,26 +478,15 @@ impl Search<'_> {
                         (p.y[i] - p.y[j]) - shift[1],
                         (p.z[i] - p.z[j]) - shift[2],
                     ];
-                    let d2 = dot(d, d);
-                    let rsum = self.radius[i] + self.radius[j];
-                    let cut = rsum + self.skin;
-                    m |= u32::from(d2 < cut * cut) << l;
-                    d2.store_into(&mut a2, l);
-                    rsum.store_into(&mut ar, l);
+                    let cut = (self.radius[i] + self.radius[j]) + self.skin;
+                    m |= u32::from(dot(d, d) < cut * cut) << l;
                 }
-                (m, a2, ar)
+                m
             };
             if skip_kinematic {
                 mask &= !self.kinematic.block(b);
             }
-            let (d2, rsum) = (d2.as_array(), rsum.as_array());
-            while mask != 0 {
-                let l = mask.trailing_zeros() as usize;
-                let k = gap_class(d2[l].sqrt() - rsum[l], self.skin);
-                out.i[k].push(i as u32);
-                out.j[k].push((b + l) as u32);
-                mask &= mask - 1;
-            }
+            out.append(i as u32, b as u32, mask, w);
             b += w;
         }
     }
@@ -508,10 +521,10 @@ enum Units<'a> {
     Full,
 }
 
-/// Where a part of a build goes: the row path sorts its pairs into gap classes as it
-/// finds them, the others append them in visiting order.
+/// Where a part of a build goes, in visiting order: the row path writes whole blocks of
+/// lanes ([`Found`]), the others push pair by pair.
 enum Out<'a> {
-    Classed(&'a mut Classed),
+    Found(&'a mut Found),
     Flat(&'a mut Vec<u32>, &'a mut Vec<u32>),
 }
 
@@ -530,12 +543,12 @@ impl Kernel for Part<'_, '_> {
     fn run<L: Real>(self) {
         let s = self.search;
         match (self.units, self.out) {
-            (Units::Rows(rows), Out::Classed(c)) => s.particle_range::<L>(rows, self.span, c),
+            (Units::Rows(rows), Out::Found(c)) => s.particle_range::<L>(rows, self.span, c),
             (Units::Cells(stencil), Out::Flat(vi, vj)) => {
                 s.cell_range::<L>(stencil, self.span, vi, vj)
             }
             (Units::Full, Out::Flat(vi, vj)) => s.full_stencil::<L>(vi, vj),
-            _ => unreachable!("the row path writes classes, the others flat lists"),
+            _ => unreachable!("the row path writes blocks, the others push pairs"),
         }
     }
 }
@@ -579,30 +592,43 @@ impl NeighborList {
             None
         };
         if let Some(rows) = &rows {
-            // Particles in row order: runs loaded into lanes, pairs into gap classes.
-            let range = |span, c: &mut Classed| {
+            // Particles in row order: runs loaded into lanes.
+            let range = |span, c: &mut Found| {
                 L::launch(Part {
                     search: &search,
                     units: Units::Rows(rows),
                     span,
-                    out: Out::Classed(c),
+                    out: Out::Found(c),
                 })
             };
-            let parts: Vec<Classed> = if par {
-                (0..np.div_ceil(BUILD_CHUNK))
+            if par {
+                let parts: Vec<Found> = (0..np.div_ceil(BUILD_CHUNK))
                     .into_par_iter()
                     .map(|t| {
-                        let mut c = Classed::default();
+                        let mut c = Found::default();
                         range((t * BUILD_CHUNK, ((t + 1) * BUILD_CHUNK).min(np)), &mut c);
                         c
                     })
-                    .collect()
+                    .collect();
+                let total = parts.iter().map(|p| p.n).sum();
+                self.i.reserve(total);
+                self.j.reserve(total);
+                for p in &parts {
+                    let (pi, pj) = p.pairs();
+                    self.i.extend_from_slice(pi);
+                    self.j.extend_from_slice(pj);
+                }
             } else {
-                let mut c = Classed::default();
+                let mut c = Found {
+                    i: std::mem::take(&mut self.i),
+                    j: std::mem::take(&mut self.j),
+                    n: 0,
+                };
                 range((0, np), &mut c);
-                vec![c]
-            };
-            self.set_classed(&parts);
+                c.i.truncate(c.n);
+                c.j.truncate(c.n);
+                (self.i, self.j) = (c.i, c.j);
+            }
         } else {
             if !half_ok {
                 L::launch(Part {
@@ -649,8 +675,8 @@ impl NeighborList {
                     range((0, ncell), &mut self.i, &mut self.j);
                 }
             }
-            self.sort_by_gap(pos, radius, domain);
         }
+        self.sort_by_gap::<L>(pos, radius, domain, par);
         self.ref_pos = pos.clone();
         self.rmax = radius.iter().cloned().fold(0.0, f64::max);
         self.builds += 1;

@@ -21,6 +21,10 @@ pub mod within;
 pub use grid::morton_order;
 pub use rebuild::{HorizontalFlow, Motion};
 
+use rayon::prelude::*;
+
+use crate::engine::real::{dot, Real};
+use crate::engine::simd::Kernel;
 use crate::engine::store::Vec3Cols;
 
 /// Half neighbour list with a Verlet skin.
@@ -46,6 +50,8 @@ pub const GAP_CLASSES: usize = 8;
 
 /// The class of a pair whose gap |d| − rᵢ − rⱼ at the build is `gap`, with classes of
 /// `skin / GAP_CLASSES` (touching pairs in the first, the last holds the rest).
+/// The definition [`Classify`] computes in lanes (its test holds them to each other).
+#[cfg_attr(not(test), allow(dead_code))]
 #[inline(always)]
 fn gap_class(gap: f64, skin: f64) -> usize {
     let step = skin / GAP_CLASSES as f64;
@@ -53,6 +59,68 @@ fn gap_class(gap: f64, skin: f64) -> usize {
         ((gap / step) as usize).min(GAP_CLASSES - 1)
     } else {
         0
+    }
+}
+
+/// Pairs per task of the parallel gap classification (a multiple of every lane width).
+const CLASSIFY_CHUNK: usize = 8192;
+
+/// The gap class ([`gap_class`]) of each pair `(i[q], j[q])` into `out[q]`: blocks of
+/// `L::WIDTH` pairs, then the rest one at a time. The class is the number of thresholds
+/// 1..GAP_CLASSES−1 that gap/step reaches: `(gap / step) as usize`, saturated, is ≥ c
+/// exactly when gap / step ≥ c, so compares on the same quotient give `gap_class`'s
+/// classes bit for bit, in lanes.
+struct Classify<'a> {
+    pos: &'a Vec3Cols,
+    radius: &'a [f64],
+    domain: &'a crate::engine::domain::Domain,
+    skin: f64,
+    i: &'a [u32],
+    j: &'a [u32],
+    out: &'a mut [u8],
+}
+
+impl Kernel for Classify<'_> {
+    type Out = ();
+    #[inline(always)]
+    fn run<L: Real>(mut self) {
+        let w = L::WIDTH;
+        let n = self.i.len();
+        let full = n / w * w;
+        for b in (0..full).step_by(w) {
+            self.classes::<L>(b, w);
+        }
+        for q in full..n {
+            self.classes::<f64>(q, 1);
+        }
+    }
+}
+
+impl Classify<'_> {
+    /// The classes of pairs `b..b + w` (`w` = `R::WIDTH`).
+    #[inline(always)]
+    fn classes<R: Real>(&mut self, b: usize, w: usize) {
+        let (ii, jj) = (self.i, self.j);
+        let (gi, gj) = (&ii[b..b + w], &jj[b..b + w]);
+        let p = self.pos;
+        // Written out, not as closures (see `within::within`).
+        let d = self.domain.min_image([
+            R::gather(&p.x, gi) - R::gather(&p.x, gj),
+            R::gather(&p.y, gi) - R::gather(&p.y, gj),
+            R::gather(&p.z, gi) - R::gather(&p.z, gj),
+        ]);
+        let gap = dot(d, d).sqrt() - (R::gather(self.radius, gi) + R::gather(self.radius, gj));
+        let step = self.skin / GAP_CLASSES as f64;
+        let mut c = R::splat(0.0);
+        if step > 0.0 {
+            let q = gap / R::splat(step);
+            for k in 1..GAP_CLASSES {
+                c = c + R::select(q.lt(R::splat(k as f64)), R::splat(0.0), R::splat(1.0));
+            }
+        }
+        for (l, o) in self.out[b..b + w].iter_mut().enumerate() {
+            *o = c.lane(l) as u8;
+        }
     }
 }
 
@@ -95,23 +163,37 @@ impl NeighborList {
     }
 
     /// Sort the pairs (stably) by their gap |d| − rᵢ − rⱼ at the build, in classes of
-    /// `skin / GAP_CLASSES` (the last holds the rest, touching pairs are in the first).
-    fn sort_by_gap(
+    /// `skin / GAP_CLASSES` (the last holds the rest, touching pairs are in the first):
+    /// the classes in lanes ([`Classify`], in parallel from `par`), then a counting sort.
+    fn sort_by_gap<L: Real>(
         &mut self,
         pos: &Vec3Cols,
         radius: &[f64],
         domain: &crate::engine::domain::Domain,
+        par: bool,
     ) {
-        let class = |k: usize| -> usize {
-            let (i, j) = (self.i[k] as usize, self.j[k] as usize);
-            let (a, b) = (pos.get(i), pos.get(j));
-            let d = domain.min_image([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
-            gap_class(
-                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - (radius[i] + radius[j]),
-                self.skin,
-            )
+        let n = self.i.len();
+        let mut classes = vec![0u8; n];
+        let classify = |q0: usize, out: &mut [u8]| {
+            let q1 = q0 + out.len();
+            L::launch(Classify {
+                pos,
+                radius,
+                domain,
+                skin: self.skin,
+                i: &self.i[q0..q1],
+                j: &self.j[q0..q1],
+                out,
+            })
         };
-        let classes: Vec<u8> = (0..self.i.len()).map(|k| class(k) as u8).collect();
+        if par {
+            classes
+                .par_chunks_mut(CLASSIFY_CHUNK)
+                .enumerate()
+                .for_each(|(t, out)| classify(t * CLASSIFY_CHUNK, out));
+        } else {
+            classify(0, &mut classes);
+        }
         let mut end = [0u32; GAP_CLASSES];
         for &c in &classes {
             end[c as usize] += 1;
@@ -119,10 +201,9 @@ impl NeighborList {
         for c in 1..GAP_CLASSES {
             end[c] += end[c - 1];
         }
-        let mut fill: Vec<u32> = (0..GAP_CLASSES)
-            .map(|c| if c == 0 { 0 } else { end[c - 1] })
-            .collect();
-        let (mut si, mut sj) = (vec![0u32; self.i.len()], vec![0u32; self.j.len()]);
+        let mut fill = [0u32; GAP_CLASSES];
+        fill[1..].copy_from_slice(&end[..GAP_CLASSES - 1]);
+        let (mut si, mut sj) = (vec![0u32; n], vec![0u32; n]);
         for (k, &c) in classes.iter().enumerate() {
             let at = fill[c as usize] as usize;
             si[at] = self.i[k];
@@ -132,31 +213,7 @@ impl NeighborList {
         self.i = si;
         self.j = sj;
         self.gap_end = end.to_vec();
-        self.live = self.i.len();
-    }
-
-    /// Take the pairs of `parts` (each already in gap classes, see `build::Classed`),
-    /// class by class and, within a class, part by part: the order a stable sort by
-    /// class of the parts' concatenation gives ([`Self::sort_by_gap`]).
-    fn set_classed(&mut self, parts: &[build::Classed]) {
-        self.i.clear();
-        self.j.clear();
-        let total: usize = parts
-            .iter()
-            .map(|p| p.i.iter().map(Vec::len).sum::<usize>())
-            .sum();
-        self.i.reserve(total);
-        self.j.reserve(total);
-        let mut end = vec![0u32; GAP_CLASSES];
-        for (c, e) in end.iter_mut().enumerate() {
-            for p in parts {
-                self.i.extend_from_slice(&p.i[c]);
-                self.j.extend_from_slice(&p.j[c]);
-            }
-            *e = self.i.len() as u32;
-        }
-        self.gap_end = end;
-        self.live = self.i.len();
+        self.live = n;
     }
 
     /// Drop the pairs with a particle at index `n` or above (particles cut off the end of
@@ -205,6 +262,93 @@ impl NeighborList {
             let old = self.ref_pos.clone();
             for (k, &o) in order.iter().enumerate() {
                 self.ref_pos.set(k, old.get(o));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::domain::Domain;
+    use crate::engine::real::SimdReal;
+    use crate::engine::rng::Rng;
+
+    /// The lanes' classes (8 lanes and the one-at-a-time tail) equal `gap_class` of the
+    /// minimum-image gap, pair for pair: random pairs across a periodic box, and pairs
+    /// placed exactly at the class thresholds k·step (dyadic sizes, so the gap is exact)
+    /// and a few ulps either side, where a different rounding or a `>` for `≥` would
+    /// move a pair across a class. Exact equality; skin 0 puts every pair in class 0.
+    #[test]
+    fn lane_classes_are_gap_class() {
+        let dom = Domain::new([0.0; 3], [0.1; 3], [true, true, false]).unwrap();
+        let mut rng = Rng::new(7);
+        let mut pos = Vec3Cols::zeros(0);
+        let mut radius = Vec::new();
+        let (mut i, mut j) = (Vec::new(), Vec::new());
+        // Dyadic sizes: at the thresholds the gap and gap/step are then exact.
+        let unit = 2f64.powi(-12);
+        let step = 4.0 * unit;
+        let skin = step * GAP_CLASSES as f64;
+        for q in 0..403u32 {
+            let (mut ri, mut rj) = (rng.range(0.004, 0.006), rng.range(0.004, 0.006));
+            let mut a = [
+                rng.range(0.0, 0.1),
+                rng.range(0.0, 0.1),
+                rng.range(0.0, 0.1),
+            ];
+            let sep = if q % 2 == 0 {
+                ri + rj + rng.range(-0.2, 1.2) * skin
+            } else {
+                ri = (16 + q % 8) as f64 * unit;
+                rj = (16 + q / 8 % 8) as f64 * unit;
+                a[0] = (q % 200) as f64 * unit;
+                let k = (q / 2 % GAP_CLASSES as u32) as f64;
+                // Exactly at the threshold, or a few ulps either side.
+                let ulps = (q / 16 % 5) as f64 - 2.0;
+                (ri + rj + k * step) * (1.0 + ulps * f64::EPSILON)
+            };
+            // Along x, across the periodic edge for some.
+            pos.push(a);
+            pos.push([a[0] + sep, a[1], a[2]]);
+            radius.push(ri);
+            radius.push(rj);
+            i.push(2 * q);
+            j.push(2 * q + 1);
+        }
+        for skin in [skin, 0.0] {
+            let want: Vec<u8> = (0..i.len())
+                .map(|q| {
+                    let (a, b) = (pos.get(i[q] as usize), pos.get(j[q] as usize));
+                    let d = dom.min_image([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
+                    let gap = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+                        - (radius[i[q] as usize] + radius[j[q] as usize]);
+                    gap_class(gap, skin) as u8
+                })
+                .collect();
+            let classes = |lanes: bool| {
+                let mut out = vec![u8::MAX; i.len()];
+                let k = Classify {
+                    pos: &pos,
+                    radius: &radius,
+                    domain: &dom,
+                    skin,
+                    i: &i,
+                    j: &j,
+                    out: &mut out,
+                };
+                if lanes {
+                    SimdReal::launch(k)
+                } else {
+                    f64::launch(k)
+                }
+                out
+            };
+            assert_eq!(classes(true), want);
+            assert_eq!(classes(false), want);
+            if skin > 0.0 {
+                // Every class is exercised.
+                assert!((0..GAP_CLASSES as u8).all(|c| want.contains(&c)));
             }
         }
     }
