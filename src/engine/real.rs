@@ -61,6 +61,12 @@ pub trait Real:
 
     /// Lane `l` is `col[idx[l]]` (`idx.len() == WIDTH`); see [`gather`].
     fn gather(col: &[f64], idx: &[u32]) -> Self;
+    /// Component `k` of lane `l` is `rec[idx[l]][k]`: four columns gathered from records
+    /// of four (e.g. x, y, z, r), the same values as four [`Self::gather`]s.
+    #[inline(always)]
+    fn gather4(rec: &[[f64; 4]], idx: &[u32]) -> [Self; 4] {
+        std::array::from_fn(|k| Self::from_fn(|l| rec[idx[l] as usize][k]))
+    }
     /// Lane `l` is `col[at + l]`.
     fn load(col: &[f64], at: usize) -> Self;
     /// Lane `l` is `f(l)`.

@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::CHUNK;
 use crate::engine::domain::Domain;
-use crate::engine::neighbor::within::select_within;
+use crate::engine::neighbor::within::select_within_rec;
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::Real;
 use crate::engine::simd::Kernel;
@@ -13,8 +13,7 @@ use crate::engine::store::Vec3Cols;
 /// The filter over pairs `start..end` of the list: the inner loop each task launches.
 struct Touching<'a> {
     nl: &'a NeighborList,
-    pos: &'a Vec3Cols,
-    radius: &'a [f64],
+    rec: &'a [[f64; 4]],
     dom: &'a Domain,
     span: (usize, usize),
     out: &'a mut Vec<u32>,
@@ -31,7 +30,7 @@ impl Kernel for Touching<'_> {
             ..
         } = self;
         let (gi, gj) = (&nl.i[start..end], &nl.j[start..end]);
-        select_within::<L>(self.pos, self.radius, self.dom, 0.0, gi, gj, |q| {
+        select_within_rec::<L>(self.rec, self.dom, 0.0, gi, gj, |q| {
             out.push((start + q) as u32)
         });
     }
@@ -49,11 +48,40 @@ pub fn filter<L: Real>(
     parallel_min: usize,
     out: &mut Vec<u32>,
 ) {
+    filter_with::<L>(nl, pos, radius, dom, parallel_min, &mut Vec::new(), out)
+}
+
+/// [`filter`] with its scratch: `rec` becomes each particle's (x, y, z, r) as one record,
+/// so a block of pairs loads 8 records (and, on the AVX-512 path, transposes them) instead
+/// of gathering four columns per side ([`Real::gather4`]; the same values, the same bits).
+pub fn filter_with<L: Real>(
+    nl: &NeighborList,
+    pos: &Vec3Cols,
+    radius: &[f64],
+    dom: &Domain,
+    parallel_min: usize,
+    rec: &mut Vec<[f64; 4]>,
+    out: &mut Vec<u32>,
+) {
+    let np = radius.len();
+    rec.resize(np, [0.0; 4]);
+    let fill = |k0: usize, part: &mut [[f64; 4]]| {
+        for (k, r) in (k0..).zip(part.iter_mut()) {
+            *r = [pos.x[k], pos.y[k], pos.z[k], radius[k]];
+        }
+    };
+    if np < parallel_min {
+        fill(0, rec);
+    } else {
+        rec.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, part)| fill(c * CHUNK, part));
+    }
+    let rec = &rec[..];
     let range = |start: usize, end: usize, out: &mut Vec<u32>| {
         L::launch(Touching {
             nl,
-            pos,
-            radius,
+            rec,
             dom,
             span: (start, end),
             out,

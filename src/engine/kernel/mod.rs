@@ -24,7 +24,7 @@ pub mod force;
 pub mod parts;
 pub mod scatter;
 
-pub use filter::filter;
+pub use filter::{filter, filter_with};
 pub use force::forces;
 
 use parts::PairParts;

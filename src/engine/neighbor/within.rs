@@ -72,3 +72,45 @@ pub fn select_within<L: Real>(
         }
     }
 }
+
+/// [`within`] with each particle's x, y, z and radius read from one record of four
+/// ([`Real::gather4`]): the same values, so the same answers bit for bit.
+#[inline(always)]
+pub fn within_rec<R: Real>(
+    rec: &[[f64; 4]],
+    domain: &Domain,
+    margin: f64,
+    gi: &[u32],
+    gj: &[u32],
+) -> u32 {
+    let [xi, yi, zi, ri] = R::gather4(rec, gi);
+    let [xj, yj, zj, rj] = R::gather4(rec, gj);
+    R::bitmask(near(domain, margin, [xi, yi, zi], ri, [xj, yj, zj], rj))
+}
+
+/// Call `keep(q)`, in ascending order, for each pair `q` that passes [`within_rec`]:
+/// blocks of `L::WIDTH` pairs, then the rest one at a time.
+#[inline(always)]
+pub fn select_within_rec<L: Real>(
+    rec: &[[f64; 4]],
+    domain: &Domain,
+    margin: f64,
+    gi: &[u32],
+    gj: &[u32],
+    mut keep: impl FnMut(usize),
+) {
+    let w = L::WIDTH;
+    let full = gi.len() / w * w;
+    for b in (0..full).step_by(w) {
+        let mut mask = within_rec::<L>(rec, domain, margin, &gi[b..b + w], &gj[b..b + w]);
+        while mask != 0 {
+            keep(b + mask.trailing_zeros() as usize);
+            mask &= mask - 1;
+        }
+    }
+    for q in full..gi.len() {
+        if within_rec::<f64>(rec, domain, margin, &gi[q..q + 1], &gj[q..q + 1]) != 0 {
+            keep(q);
+        }
+    }
+}

@@ -100,6 +100,9 @@ pub struct Simulation {
     /// checkpoint leaves them out.
     #[serde(skip)]
     touching: Vec<u32>,
+    /// The filter's records of x, y, z, r per particle (see `kernel::filter_with`).
+    #[serde(skip)]
+    filter_rec: Vec<[f64; 4]>,
     #[serde(skip)]
     hist_src: Vec<u32>,
     #[serde(skip)]
@@ -235,6 +238,7 @@ impl Simulation {
             hist: PairHistory::default(),
             hist_prev: PairHistory::default(),
             touching: Vec::new(),
+            filter_rec: Vec::new(),
             hist_src: Vec::new(),
             pair_out: PairForces::default(),
             config,

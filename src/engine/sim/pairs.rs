@@ -25,6 +25,7 @@ impl Simulation {
             hist,
             hist_prev,
             touching,
+            filter_rec,
             hist_src,
             pair_out,
             table,
@@ -56,7 +57,7 @@ impl Simulation {
             parallel_min: config.parallel_min,
         };
         let pm = config.parallel_min;
-        kernel::filter::<L>(nlist, &h.pos, &c.radius, domain, pm, touching);
+        kernel::filter_with::<L>(nlist, &h.pos, &c.radius, domain, pm, filter_rec, touching);
         let tb = Instant::now();
         hist_src.clear();
         if P::HISTORY {

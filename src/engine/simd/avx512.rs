@@ -114,6 +114,57 @@ impl Real for F64x8 {
             Self(_mm512_i32gather_pd::<8>(vi, col.as_ptr()))
         }
     }
+    /// Eight 256-bit record loads and a transpose (4 inserts, 4 unpacks, 4 two-source
+    /// permutes) instead of four gathers.
+    #[inline(always)]
+    fn gather4(rec: &[[f64; 4]], idx: &[u32]) -> [Self; 4] {
+        let idx: &[u32; LANES] = idx.try_into().expect("one index per lane");
+        // Written out, not as closures (a closure is compiled without this path's target
+        // features; see `engine::simd`).
+        let (r0, r1, r2, r3) = (
+            &rec[idx[0] as usize],
+            &rec[idx[1] as usize],
+            &rec[idx[2] as usize],
+            &rec[idx[3] as usize],
+        );
+        let (r4, r5, r6, r7) = (
+            &rec[idx[4] as usize],
+            &rec[idx[5] as usize],
+            &rec[idx[6] as usize],
+            &rec[idx[7] as usize],
+        );
+        // SAFETY: each load reads the 4 f64 of one bounds-checked record.
+        unsafe {
+            // z_a = [x y z r of record a | of record a + 4].
+            let z0 = _mm512_insertf64x4::<1>(
+                _mm512_castpd256_pd512(_mm256_loadu_pd(r0.as_ptr())),
+                _mm256_loadu_pd(r4.as_ptr()),
+            );
+            let z1 = _mm512_insertf64x4::<1>(
+                _mm512_castpd256_pd512(_mm256_loadu_pd(r1.as_ptr())),
+                _mm256_loadu_pd(r5.as_ptr()),
+            );
+            let z2 = _mm512_insertf64x4::<1>(
+                _mm512_castpd256_pd512(_mm256_loadu_pd(r2.as_ptr())),
+                _mm256_loadu_pd(r6.as_ptr()),
+            );
+            let z3 = _mm512_insertf64x4::<1>(
+                _mm512_castpd256_pd512(_mm256_loadu_pd(r3.as_ptr())),
+                _mm256_loadu_pd(r7.as_ptr()),
+            );
+            // [x0 x1 z0 z1 | x4 x5 z4 z5], [y0 y1 r0 r1 | y4 y5 r4 r5], and for 2, 3, 6, 7.
+            let (t0, t1) = (_mm512_unpacklo_pd(z0, z1), _mm512_unpackhi_pd(z0, z1));
+            let (t2, t3) = (_mm512_unpacklo_pd(z2, z3), _mm512_unpackhi_pd(z2, z3));
+            let lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+            let hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+            [
+                Self(_mm512_permutex2var_pd(t0, lo, t2)),
+                Self(_mm512_permutex2var_pd(t1, lo, t3)),
+                Self(_mm512_permutex2var_pd(t0, hi, t2)),
+                Self(_mm512_permutex2var_pd(t1, hi, t3)),
+            ]
+        }
+    }
     #[inline(always)]
     fn load(col: &[f64], at: usize) -> Self {
         let s = &col[at..at + LANES];

@@ -293,6 +293,17 @@ mod tests {
                     L::splat(f64::from(L::bitmask(a.gt(b)))),
                     L::gather(&self.b, &[7, 0, 3, 3, 6, 1, 5, 2][k..k + L::WIDTH]),
                 ];
+                // Records of four from both inputs, gathered four columns at once.
+                let rec: [[f64; 4]; LANES] = std::array::from_fn(|m| {
+                    [
+                        self.a[m],
+                        self.b[m],
+                        self.a[LANES - 1 - m],
+                        self.b[(m + 3) % LANES],
+                    ]
+                });
+                let [r0, r1, r2, r3] = L::gather4(&rec, &[6, 2, 2, 7, 0, 5, 1, 4][k..k + L::WIDTH]);
+                let all: Vec<L> = all.into_iter().chain([r0, r1, r2, r3]).collect();
                 out.resize(all.len(), [0; LANES]);
                 for (o, v) in out.iter_mut().zip(all) {
                     for l in 0..L::WIDTH {
