@@ -185,6 +185,51 @@ impl Real for F64x8 {
         let idx: &[u32; LANES] = idx.try_into().expect("one index per lane");
         Self::load_from(&std::array::from_fn(|l| col[idx[l] as usize]))
     }
+    /// Eight 256-bit record loads and two 4 × 4 transposes (4 unpacks and 4 128-bit
+    /// permutes each) instead of 32 scalar loads.
+    #[inline(always)]
+    fn gather4(rec: &[[f64; 4]], idx: &[u32]) -> [Self; 4] {
+        let idx: &[u32; LANES] = idx.try_into().expect("one index per lane");
+        // Written out, not as closures (see `engine::simd`). SAFETY: each load reads the
+        // 4 f64 of one bounds-checked record.
+        unsafe {
+            let (a0, a1, a2, a3) = (
+                _mm256_loadu_pd(rec[idx[0] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[1] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[2] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[3] as usize].as_ptr()),
+            );
+            let (b0, b1, b2, b3) = (
+                _mm256_loadu_pd(rec[idx[4] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[5] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[6] as usize].as_ptr()),
+                _mm256_loadu_pd(rec[idx[7] as usize].as_ptr()),
+            );
+            // [x0 x1 z0 z1], [y0 y1 r0 r1], [x2 x3 z2 z3], [y2 y3 r2 r3] per half.
+            let (s0, s1) = (_mm256_unpacklo_pd(a0, a1), _mm256_unpackhi_pd(a0, a1));
+            let (s2, s3) = (_mm256_unpacklo_pd(a2, a3), _mm256_unpackhi_pd(a2, a3));
+            let (u0, u1) = (_mm256_unpacklo_pd(b0, b1), _mm256_unpackhi_pd(b0, b1));
+            let (u2, u3) = (_mm256_unpacklo_pd(b2, b3), _mm256_unpackhi_pd(b2, b3));
+            [
+                Self([
+                    _mm256_permute2f128_pd::<0x20>(s0, s2),
+                    _mm256_permute2f128_pd::<0x20>(u0, u2),
+                ]),
+                Self([
+                    _mm256_permute2f128_pd::<0x20>(s1, s3),
+                    _mm256_permute2f128_pd::<0x20>(u1, u3),
+                ]),
+                Self([
+                    _mm256_permute2f128_pd::<0x31>(s0, s2),
+                    _mm256_permute2f128_pd::<0x31>(u0, u2),
+                ]),
+                Self([
+                    _mm256_permute2f128_pd::<0x31>(s1, s3),
+                    _mm256_permute2f128_pd::<0x31>(u1, u3),
+                ]),
+            ]
+        }
+    }
     #[inline(always)]
     fn load(col: &[f64], at: usize) -> Self {
         Self::load_from(col[at..at + LANES].try_into().expect("lanes"))
