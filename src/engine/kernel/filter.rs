@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::CHUNK;
 use crate::engine::domain::Domain;
-use crate::engine::neighbor::within::select_within_rec;
+use crate::engine::neighbor::within::{select_within, Records};
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::Real;
 use crate::engine::simd::Kernel;
@@ -30,7 +30,7 @@ impl Kernel for Touching<'_> {
             ..
         } = self;
         let (gi, gj) = (&nl.i[start..end], &nl.j[start..end]);
-        select_within_rec::<L>(self.rec, self.dom, 0.0, gi, gj, |q| {
+        select_within::<L, _>(&Records(self.rec), self.dom, 0.0, gi, gj, |q| {
             out.push((start + q) as u32)
         });
     }
@@ -52,8 +52,8 @@ pub fn filter<L: Real>(
 }
 
 /// [`filter`] with its scratch: `rec` becomes each particle's (x, y, z, r) as one record,
-/// so a block of pairs loads 8 records (and, on the AVX-512 path, transposes them) instead
-/// of gathering four columns per side ([`Real::gather4`]; the same values, the same bits).
+/// so a block of pairs loads 8 records and transposes them (on the AVX paths) instead of
+/// gathering four columns per side ([`Real::gather4`]; the same values, the same bits).
 pub fn filter_with<L: Real>(
     nl: &NeighborList,
     pos: &Vec3Cols,

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::grid::{interaction_range, Grid, BUILD_CHUNK};
-use super::within::select_within;
+use super::within::{select_within, Columns};
 use super::NeighborList;
 use crate::engine::domain::Domain;
 use crate::engine::real::{dot, Real};
@@ -368,7 +368,11 @@ impl Search<'_> {
     #[inline(always)]
     fn flush<L: Real>(&self, c: &mut Candidates, out_i: &mut Vec<u32>, out_j: &mut Vec<u32>) {
         let (ci, cj) = (&c.i, &c.j);
-        select_within::<L>(self.pos, self.radius, self.domain, self.skin, ci, cj, |q| {
+        let spheres = Columns {
+            pos: self.pos,
+            radius: self.radius,
+        };
+        select_within::<L, _>(&spheres, self.domain, self.skin, ci, cj, |q| {
             out_i.push(ci[q]);
             out_j.push(cj[q]);
         });

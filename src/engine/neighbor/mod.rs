@@ -48,28 +48,15 @@ pub struct NeighborList {
 /// Classes of the gap at the build that the pairs are sorted into.
 pub const GAP_CLASSES: usize = 8;
 
-/// The class of a pair whose gap |d| − rᵢ − rⱼ at the build is `gap`, with classes of
-/// `skin / GAP_CLASSES` (touching pairs in the first, the last holds the rest).
-/// The definition [`Classify`] computes in lanes (its test holds them to each other).
-#[cfg_attr(not(test), allow(dead_code))]
-#[inline(always)]
-fn gap_class(gap: f64, skin: f64) -> usize {
-    let step = skin / GAP_CLASSES as f64;
-    if step > 0.0 && gap > 0.0 {
-        ((gap / step) as usize).min(GAP_CLASSES - 1)
-    } else {
-        0
-    }
-}
-
 /// Pairs per task of the parallel gap classification (a multiple of every lane width).
 const CLASSIFY_CHUNK: usize = 8192;
 
-/// The gap class ([`gap_class`]) of each pair `(i[q], j[q])` into `out[q]`: blocks of
-/// `L::WIDTH` pairs, then the rest one at a time. The class is the number of thresholds
-/// 1..GAP_CLASSES−1 that gap/step reaches: `(gap / step) as usize`, saturated, is ≥ c
-/// exactly when gap / step ≥ c, so compares on the same quotient give `gap_class`'s
-/// classes bit for bit, in lanes.
+/// The gap class of each pair `(i[q], j[q])` into `out[q]`: blocks of `L::WIDTH` pairs,
+/// then the rest one at a time. A pair whose gap |d| − rᵢ − rⱼ at the build is `gap` is in
+/// class `(gap / step) as usize`, capped at `GAP_CLASSES − 1`, with `step = skin /
+/// GAP_CLASSES` (class 0 for gap ≤ 0 or skin 0; the scalar definition is the test's
+/// `gap_class`). That is ≥ c exactly when gap / step ≥ c, so the number of thresholds
+/// 1..GAP_CLASSES−1 the quotient reaches is the class bit for bit, in lanes.
 struct Classify<'a> {
     pos: &'a Vec3Cols,
     radius: &'a [f64],
@@ -88,18 +75,19 @@ impl Kernel for Classify<'_> {
         let n = self.i.len();
         let full = n / w * w;
         for b in (0..full).step_by(w) {
-            self.classes::<L>(b, w);
+            self.classes::<L>(b);
         }
         for q in full..n {
-            self.classes::<f64>(q, 1);
+            self.classes::<f64>(q);
         }
     }
 }
 
 impl Classify<'_> {
-    /// The classes of pairs `b..b + w` (`w` = `R::WIDTH`).
+    /// The classes of pairs `b..b + R::WIDTH`.
     #[inline(always)]
-    fn classes<R: Real>(&mut self, b: usize, w: usize) {
+    fn classes<R: Real>(&mut self, b: usize) {
+        let w = R::WIDTH;
         let (ii, jj) = (self.i, self.j);
         let (gi, gj) = (&ii[b..b + w], &jj[b..b + w]);
         let p = self.pos;
@@ -273,6 +261,19 @@ mod tests {
     use crate::engine::domain::Domain;
     use crate::engine::real::SimdReal;
     use crate::engine::rng::Rng;
+
+    /// The class of a pair whose gap |d| − rᵢ − rⱼ at the build is `gap`, with classes of
+    /// `skin / GAP_CLASSES` (touching pairs in the first, the last holds the rest).
+    /// The definition [`Classify`] computes in lanes.
+    #[inline(always)]
+    fn gap_class(gap: f64, skin: f64) -> usize {
+        let step = skin / GAP_CLASSES as f64;
+        if step > 0.0 && gap > 0.0 {
+            ((gap / step) as usize).min(GAP_CLASSES - 1)
+        } else {
+            0
+        }
+    }
 
     /// The lanes' classes (8 lanes and the one-at-a-time tail) equal `gap_class` of the
     /// minimum-image gap, pair for pair: random pairs across a periodic box, and pairs

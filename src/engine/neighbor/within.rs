@@ -45,34 +45,6 @@ pub fn near<R: Real>(domain: &Domain, margin: f64, xi: V3<R>, ri: R, xj: V3<R>, 
     dot(d, d).lt(cut * cut)
 }
 
-/// Call `keep(q)`, in ascending order, for each pair `q` of `(gi[q], gj[q])` that passes
-/// [`within`]: blocks of `L::WIDTH` pairs, then the rest one at a time.
-#[inline(always)]
-pub fn select_within<L: Real>(
-    pos: &Vec3Cols,
-    radius: &[f64],
-    domain: &Domain,
-    margin: f64,
-    gi: &[u32],
-    gj: &[u32],
-    mut keep: impl FnMut(usize),
-) {
-    let w = L::WIDTH;
-    let full = gi.len() / w * w;
-    for b in (0..full).step_by(w) {
-        let mut mask = within::<L>(pos, radius, domain, margin, &gi[b..b + w], &gj[b..b + w]);
-        while mask != 0 {
-            keep(b + mask.trailing_zeros() as usize);
-            mask &= mask - 1;
-        }
-    }
-    for q in full..gi.len() {
-        if within::<f64>(pos, radius, domain, margin, &gi[q..q + 1], &gj[q..q + 1]) != 0 {
-            keep(q);
-        }
-    }
-}
-
 /// [`within`] with each particle's x, y, z and radius read from one record of four
 /// ([`Real::gather4`]): the same values, so the same answers bit for bit.
 #[inline(always)]
@@ -88,11 +60,42 @@ pub fn within_rec<R: Real>(
     R::bitmask(near(domain, margin, [xi, yi, zi], ri, [xj, yj, zj], rj))
 }
 
-/// Call `keep(q)`, in ascending order, for each pair `q` that passes [`within_rec`]:
-/// blocks of `L::WIDTH` pairs, then the rest one at a time.
+/// Where a distance test reads the spheres from: the position and radius columns
+/// ([`within`]), or one record of four per particle ([`within_rec`]).
+pub trait Spheres {
+    /// Bit `l` set where pair `(gi[l], gj[l])` is closer than `r_i + r_j + margin`.
+    fn within<R: Real>(&self, domain: &Domain, margin: f64, gi: &[u32], gj: &[u32]) -> u32;
+}
+
+/// The position and radius columns.
+pub struct Columns<'a> {
+    pub pos: &'a Vec3Cols,
+    pub radius: &'a [f64],
+}
+
+impl Spheres for Columns<'_> {
+    #[inline(always)]
+    fn within<R: Real>(&self, domain: &Domain, margin: f64, gi: &[u32], gj: &[u32]) -> u32 {
+        within::<R>(self.pos, self.radius, domain, margin, gi, gj)
+    }
+}
+
+/// Each particle's (x, y, z, r) as one record.
+pub struct Records<'a>(pub &'a [[f64; 4]]);
+
+impl Spheres for Records<'_> {
+    #[inline(always)]
+    fn within<R: Real>(&self, domain: &Domain, margin: f64, gi: &[u32], gj: &[u32]) -> u32 {
+        within_rec::<R>(self.0, domain, margin, gi, gj)
+    }
+}
+
+/// Call `keep(q)`, in ascending order, for each pair `q` of `(gi[q], gj[q])` whose spheres
+/// (read from `s`) are within `margin`: blocks of `L::WIDTH` pairs, then the rest one at
+/// a time.
 #[inline(always)]
-pub fn select_within_rec<L: Real>(
-    rec: &[[f64; 4]],
+pub fn select_within<L: Real, S: Spheres>(
+    s: &S,
     domain: &Domain,
     margin: f64,
     gi: &[u32],
@@ -102,14 +105,14 @@ pub fn select_within_rec<L: Real>(
     let w = L::WIDTH;
     let full = gi.len() / w * w;
     for b in (0..full).step_by(w) {
-        let mut mask = within_rec::<L>(rec, domain, margin, &gi[b..b + w], &gj[b..b + w]);
+        let mut mask = s.within::<L>(domain, margin, &gi[b..b + w], &gj[b..b + w]);
         while mask != 0 {
             keep(b + mask.trailing_zeros() as usize);
             mask &= mask - 1;
         }
     }
     for q in full..gi.len() {
-        if within_rec::<f64>(rec, domain, margin, &gi[q..q + 1], &gj[q..q + 1]) != 0 {
+        if s.within::<f64>(domain, margin, &gi[q..q + 1], &gj[q..q + 1]) != 0 {
             keep(q);
         }
     }
