@@ -169,6 +169,7 @@ const KEYS: &[(&str, &[&str])] = &[
     ("drive.shear_velocity_m_per_s", &["2", "4"]),
     ("drive.servo_max_speed_ratio", &["0.5", "1"]),
     ("drive.servo_relaxation_strain", &["0.5", "4"]),
+    ("drive.servo_inertia_strain", &["0.5", "4"]),
     ("time.steps_per_contact", &["20", "60", "5"]),
     ("time.impact_speed_m_per_s", &["0", "3"]),
     ("time.skin_d", &["0.3", "1"]),

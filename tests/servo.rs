@@ -17,7 +17,13 @@
 //!   V = 118 m/s, M V²/(σ A h0) ≈ 32) the lid's momentum relaxes in one nominal strain unit
 //!   (M/c = h0/V to 1e-12), a free lid sinks at V/32, below the speed limit 0.2 V, and the
 //!   lid law's budget holds over the compression of the loose start (to 1e-3 of σ, as
-//!   above: the limit took no impulse there).
+//!   above: the limit took no impulse there);
+//! - unset, `drive.servo_inertia_strain` leaves the law's mass the platform's M bit for bit;
+//!   set to s, the mass is min(M, s·c·h0/V) with the drag c unchanged: in the dense state
+//!   (M/c ≈ 0.5 strain units) still M at s = 1; in the fast collisional one the lid's
+//!   momentum relaxes in one strain unit (M_s/c = h0/V to 1e-12) under the load's drag σA/V
+//!   (bit for bit), the budget holds over the loose start as above, and an s below one
+//!   step's strain is refused naming the key and the smallest s the update stands.
 
 use bagnold::scene::shear_cell::{ShearCell, ShearCellSpec};
 
@@ -28,7 +34,7 @@ fn window_mean(cell: &mut ShearCell, strain: f64) -> (f64, f64) {
     let (z0, w0) = (cell.lid_z(), cell.lid_velocity());
     cell.run_strain(strain).unwrap();
     let t = cell.sim().time() - t0;
-    let boundary = (cell.lid_mass() * (cell.lid_velocity() - w0)
+    let boundary = (cell.servo_mass() * (cell.lid_velocity() - w0)
         + cell.lid_damping() * (cell.lid_z() - z0))
         / (cell.area() * t);
     (
@@ -103,6 +109,46 @@ fn the_drag_relaxes_a_fast_lid_within_one_strain_and_leaves_the_dense_law_alone(
         (mean - predicted).abs() < 1e-3 * 25_000.0,
         "mean {mean} vs lid-law prediction {predicted}"
     );
+}
+
+#[test]
+fn a_lighter_law_mass_relaxes_a_fast_lid_within_one_strain_and_leaves_the_dense_law_alone() {
+    // Dense with s = 1: the platform's mass, bit for bit.
+    let mut dense_spec = ShearCellSpec::seed(0.04, 950.0, 2.6);
+    dense_spec.servo_inertia_strain = Some(1.0);
+    let dense = ShearCell::new(&dense_spec).unwrap();
+    assert_eq!(dense.servo_mass().to_bits(), dense.lid_mass().to_bits());
+
+    // Fast collisional with s = 1: the law's mass is s·c·h0/V, the drag still σA/V.
+    let mut spec = ShearCellSpec::seed(0.04, 25_000.0, 118.0);
+    spec.max_overlap_ratio = 0.2;
+    spec.servo_inertia_strain = Some(1.0);
+    let mut cell = ShearCell::new(&spec).unwrap();
+    let load = 25_000.0 * cell.area() / 118.0;
+    assert_eq!(cell.lid_damping().to_bits(), load.to_bits());
+    let h0 = spec.height_d * spec.d_m;
+    let relax_strain = cell.servo_mass() / cell.lid_damping() * 118.0 / h0;
+    assert!((relax_strain - 1.0).abs() < 1e-12, "{relax_strain}");
+    // M V²/(σ A h0) ≈ 32 here: the law's mass is a thirtieth of the platform's.
+    let ratio = cell.lid_mass() / cell.servo_mass();
+    assert!((20.0..50.0).contains(&ratio), "M / M_s = {ratio}");
+    cell.run_strain(1.0).unwrap();
+    let (mean, predicted) = window_mean(&mut cell, 2.0);
+    assert!(
+        (mean - predicted).abs() < 1e-3 * 25_000.0,
+        "mean {mean} vs lid-law prediction {predicted}"
+    );
+
+    // Below one step's strain (V·dt/h0) the update would overshoot: refused, with the key.
+    let step_strain = 118.0 * cell.sim().config().dt / h0;
+    spec.servo_inertia_strain = Some(0.5 * step_strain);
+    let err = match ShearCell::new(&spec) {
+        Err(e @ bagnold::Error::Invalid { .. }) => e.to_string(),
+        other => panic!("s below one step accepted: {:?}", other.map(|_| ())),
+    };
+    assert!(err.contains("drive.servo_inertia_strain"), "{err}");
+    spec.servo_inertia_strain = Some(2.0 * step_strain);
+    assert!(ShearCell::new(&spec).is_ok());
 }
 
 /// The summary's `lid_budget` splits the window's lid-stress deviation into the servo's

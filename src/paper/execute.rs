@@ -190,7 +190,7 @@ fn start_cell(
                 format!(" with {}", overrides.join(", "))
             };
             (
-                ShearCell::new(&prof.cell_spec())?,
+                ShearCell::new(&super::plan::point_spec(&prof))?,
                 format!("fresh packing (profiles/{profile}.toml{over})"),
             )
         }

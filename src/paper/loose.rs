@@ -388,7 +388,7 @@ pub fn run_variant(v: &Variant) -> Result<VariantResult> {
     let wall = std::time::Instant::now();
     let prof = resolve(v)?;
     let settings = prof.run_settings();
-    let mut cell = ShearCell::new(&prof.cell_spec())?;
+    let mut cell = ShearCell::new(&super::plan::point_spec(&prof))?;
     let mut state = RunState::new(&cell, &settings);
     // (strain, regions) at every sample of the window.
     let mut seen = 0usize;

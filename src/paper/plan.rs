@@ -8,7 +8,26 @@
 
 use super::published::{E_DENSE, E_LOOSE, E_LOOSE_T2};
 use super::{Group, Point, Start, Velocity};
+use crate::scene::shear_cell::ShearCellSpec;
+use crate::shear::profile::Profile;
 use crate::shear::run::RunSettings;
+
+/// The servo law of every fresh packing in the plan and the loose rows' variants (unless a
+/// point's profile sets its own): the lid's momentum relaxes within one strain unit under
+/// the drag σn·A/V, by a lighter law mass min(M, c·h0/V) (`drive.servo_inertia_strain`,
+/// [`crate::scene::shear_cell::servo`]). With the platform's mass M the lid relaxes over
+/// ≈ 32 strain units in the loose states, a third of a window, and 6 of the plan's 20 loose
+/// windows missed the target by more than 1 % (docs/validation.md, "The lid servo over the
+/// plan's windows"). The dense states (M/c ≈ 0.5 strain units) keep M, bit for bit.
+pub const SERVO_INERTIA_STRAIN: f64 = 1.0;
+
+/// A fresh point's cell: its profile's, with the plan's servo law
+/// ([`SERVO_INERTIA_STRAIN`]) where the profile leaves `drive.servo_inertia_strain` unset.
+pub fn point_spec(prof: &Profile) -> ShearCellSpec {
+    let mut s = prof.cell_spec();
+    s.servo_inertia_strain.get_or_insert(SERVO_INERTIA_STRAIN);
+    s
+}
 
 /// The loose reference state: V = 118 m/s gives e ≈ 1.175 at 25 kPa
 /// (`profiles/table3-a.toml`); other stresses start from V scaled by √(σ / 25 kPa).

@@ -92,8 +92,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// `lid_clamp_integral`, `Summary` the `lid_budget`; 9: `SimConfig` and `ShearCellSpec`
 /// have the law's `precision`; 10: `ShearCellSpec`'s platforms have `frozen`, `ShearCell`
 /// the `frozen_reach`, `Sample` its `contacts`; 11: `SimConfig` has `local_damping`, the
-/// ledger and `StepStats` their local-damping terms).
-pub const FORMAT_VERSION: u32 = 11;
+/// ledger and `StepStats` their local-damping terms; 12: `ShearCellSpec` has the servo's
+/// `servo_inertia_strain`).
+pub const FORMAT_VERSION: u32 = 12;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

@@ -537,7 +537,7 @@ fn summarize(
     let lid_avg = (a1.lid_stress_integral - a0.lid_stress_integral) / span;
     let per = cell.area() * cell.target_sigma_pa * span;
     let lid_budget = LidBudget {
-        momentum_rel: cell.lid_mass * (a1.lid_velocity - a0.lid_velocity) / per,
+        momentum_rel: cell.servo_mass() * (a1.lid_velocity - a0.lid_velocity) / per,
         drag_rel: cell.lid_damping * (a1.lid_z - a0.lid_z) / per,
         clamp_rel: (a1.lid_clamp_integral - a0.lid_clamp_integral) / (cell.target_sigma_pa * span),
     };

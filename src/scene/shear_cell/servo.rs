@@ -9,6 +9,11 @@
 //! (h0 = `height_d` · d, h0/V one nominal strain unit): the lid's momentum relaxes within
 //! s strain units.
 //!
+//! With `servo_inertia_strain` = s set instead (or as well), the law's mass is
+//! M_s = min(M, s c h0 / V): the lid's momentum relaxes within s strain units under the
+//! drag it has, its platform mass unchanged for everything but the servo (the lid is
+//! kinematic: the mass enters nothing else). Below, M stands for the law's mass.
+//!
 //! Over a window T the lid's mean stress is exactly σ_target + (M Δw + c Δz + J)/(A T), J
 //! the impulse the speed limit removed: a boundary term, so ⟨F_flow⟩/A → σ_target like
 //! 1/T. A run's summary reports the three terms (`lid_budget`); the step sums them so
@@ -70,6 +75,7 @@ impl ShearCell {
         self.lid_z += self.lid_velocity * dt;
         self.strain += self.spec.shear_velocity_m_per_s * dt / self.height();
         let area = self.area();
+        let m = self.servo_mass();
         // The lid's particles are kinematic: visit only those (ascending, as a scan of
         // all particles would), listed into a buffer the cell keeps.
         let group = &self.sim.particles.cold.group;
@@ -90,10 +96,10 @@ impl ShearCell {
         self.lid_stress_integral += self.lid_stress_pa * dt;
         let accel = ((self.lid_stress_pa - self.target_sigma_pa) * area
             - self.lid_damping * self.lid_velocity)
-            / self.lid_mass;
+            / m;
         let free = self.lid_velocity + accel * dt;
         let w = free.clamp(-self.servo_w_max, self.servo_w_max);
-        self.lid_clamp_integral += self.lid_mass * (free - w) / area;
+        self.lid_clamp_integral += m * (free - w) / area;
         self.lid_velocity = w;
         for &i in &self.lid {
             h.vel.z[i as usize] = w;
@@ -116,6 +122,23 @@ impl ShearCell {
         self.target_sigma_pa = sigma_n_pa;
         self.lid_damping = self.drag_for(sigma_n_pa, v);
         Ok(())
+    }
+
+    /// The lid's inertia in the servo law (kg): the platform's mass M, or with
+    /// `servo_inertia_strain` = s set, min(M, s·c·h0/V) (the module's law).
+    pub fn servo_mass(&self) -> f64 {
+        self.servo_mass_for(self.lid_damping, self.spec.shear_velocity_m_per_s)
+    }
+
+    /// The servo law's mass under a drag c (N s/m) at shear velocity V.
+    pub(super) fn servo_mass_for(&self, c: f64, v: f64) -> f64 {
+        match self.spec.servo_inertia_strain {
+            None => self.lid_mass,
+            Some(s) => {
+                let h0 = self.spec.height_d * self.spec.d_m;
+                self.lid_mass.min(s * c * h0 / v)
+            }
+        }
     }
 
     /// The lid's drag at a target σn and shear velocity V ([`servo_drag`]).

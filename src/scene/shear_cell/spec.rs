@@ -47,6 +47,11 @@ pub struct ShearCellSpec {
     /// drag is then at least M·V/(s·h0) (M the lid mass, h0 = `height_d`·d); `None` (the
     /// default): the drag is σn·A/V alone. See [`crate::scene::shear_cell::servo`].
     pub servo_relaxation_strain: Option<f64>,
+    /// The longest the lid's momentum may take to relax under its drag c, in nominal
+    /// strain s, reached by lightening the servo law's inertia instead of stiffening the
+    /// drag: the law's mass is min(M, s·c·h0/V) (M the platform's mass). `None`: M. See
+    /// [`crate::scene::shear_cell::servo`].
+    pub servo_inertia_strain: Option<f64>,
     /// Time steps per Hertz contact time ([`DEFAULT_STEPS_PER_CONTACT`] by default).
     pub steps_per_contact: f64,
     /// Impact speed for the time step; `None`: the shear velocity V, the largest relative
@@ -150,6 +155,7 @@ impl ShearCellSpec {
             shear_velocity_m_per_s,
             servo_max_speed_ratio: 0.2,
             servo_relaxation_strain: None,
+            servo_inertia_strain: None,
             steps_per_contact: DEFAULT_STEPS_PER_CONTACT,
             impact_speed_m_per_s: None,
             skin_d: 0.15,

@@ -8,7 +8,7 @@ use crate::engine::contact::verlet_stable_dt;
 use crate::error::{Error, Result};
 
 /// The largest drag the explicit lid update takes per step, c·dt/M (c the lid's drag,
-/// max(σn·A/V, M·V/(s·h0)), M its mass): the update w ← w(1 − c·dt/M) + … decays
+/// max(σn·A/V, M·V/(s·h0)), M the servo law's mass): the update w ← w(1 − c·dt/M) + … decays
 /// monotonically below 1, oscillates in sign between 1 and 2 and grows beyond 2. At the
 /// paper's states it is 1e-5–1e-3 (seed cell: 6e-5 at 950 Pa and V = 2.6 m/s; the
 /// relaxation term V·dt/(s·h0) ≈ 2.6e-3/s per step at 25 kPa and V = 118 m/s, one strain
@@ -83,7 +83,8 @@ impl ShearCell {
 
     /// The lid's drag per step, c·dt/M, for a target σn and shear velocity V.
     pub(super) fn servo_drag_per_step(&self, sigma_n_pa: f64, v: f64, dt: f64) -> f64 {
-        self.drag_for(sigma_n_pa, v) * dt / self.lid_mass
+        let c = self.drag_for(sigma_n_pa, v);
+        c * dt / self.servo_mass_for(c, v)
     }
 
     /// Refuse a drive whose servo drag per step reaches [`SERVO_MAX_DRAG_PER_STEP`]: when
@@ -94,6 +95,22 @@ impl ShearCell {
         let g = self.servo_drag_per_step(sigma_n_pa, v, dt);
         if g < SERVO_MAX_DRAG_PER_STEP {
             return Ok(());
+        }
+        let c = self.drag_for(sigma_n_pa, v);
+        if self.servo_mass_for(c, v) < self.lid_mass {
+            // The law's mass is s·c·h0/V, so c·dt/M_s = V·dt/(s·h0): one step's strain over s.
+            let s = self.spec.servo_inertia_strain.unwrap_or(f64::NAN);
+            let s_min = s * g / SERVO_MAX_DRAG_PER_STEP;
+            return Err(Error::invalid(
+                "drive.servo_inertia_strain",
+                s,
+                &format!(
+                    "more than {s_min:.3e} (the strain of one step, V·dt/h0 at V = {v} m/s, \
+                     dt = {dt:.3e} s): the lid's drag over the servo law's mass s·c·h0/V is \
+                     {g:.3e} per step, and its explicit update is stable and monotone only \
+                     below {SERVO_MAX_DRAG_PER_STEP}"
+                ),
+            ));
         }
         let load = sigma_n_pa * self.area() / v * dt / self.lid_mass;
         if load < g {

@@ -104,6 +104,12 @@ impl Profile {
             ("drive.servo_relaxation_strain", d.servo_relaxation_strain.unwrap_or(1.0),
                 OpenClosed(0.0, 1.0e3), "strain",
                 "(nominal strain over which the lid's momentum relaxes), or unset"),
+            // The same bounds: below one step's strain the law's mass makes the drag per
+            // step reach 1 (refused by the cell, naming this key); above ~1e3 the mass is M
+            // at every state of the paper, as unset.
+            ("drive.servo_inertia_strain", d.servo_inertia_strain.unwrap_or(1.0),
+                OpenClosed(0.0, 1.0e3), "strain",
+                "(nominal strain over which the lid's momentum relaxes), or unset"),
             ("time.steps_per_contact", t.steps_per_contact, AtLeast(5.0), "step count", ""),
             ("time.impact_speed_m_per_s", t.impact_speed_m_per_s, AtLeast(0.0), "speed",
                 "m/s (0: the shear velocity)"),

@@ -41,6 +41,7 @@ impl Profile {
             shear_velocity_m_per_s: self.drive.shear_velocity_m_per_s,
             servo_max_speed_ratio: self.drive.servo_max_speed_ratio,
             servo_relaxation_strain: self.drive.servo_relaxation_strain,
+            servo_inertia_strain: self.drive.servo_inertia_strain,
             steps_per_contact: self.time.steps_per_contact,
             impact_speed_m_per_s: self.time.explicit_impact_speed_m_per_s(),
             skin_d: self.time.skin_d,

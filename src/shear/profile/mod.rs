@@ -100,6 +100,7 @@ impl Profile {
                 shear_velocity_m_per_s,
                 servo_max_speed_ratio: default_servo_max_speed_ratio(),
                 servo_relaxation_strain: None,
+                servo_inertia_strain: None,
             },
             time: TimeSpec::default(),
             measure: MeasureSpec::default(),

@@ -262,6 +262,11 @@ pub struct DriveSpec {
     /// cell); unset, σn·A/V.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo_relaxation_strain: Option<f64>,
+    /// The longest the lid's momentum may take to relax, in nominal strain, reached by a
+    /// lighter inertia in the servo law: when set, the law's mass is min(M, s·c·h0/V), the
+    /// drag c unchanged (docs/engine.md, the plane-shear cell); unset, the platform's mass M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo_inertia_strain: Option<f64>,
 }
 
 pub(super) fn default_servo_max_speed_ratio() -> f64 {

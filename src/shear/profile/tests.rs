@@ -14,7 +14,7 @@ description = "4 cm beads at 950 Pa"
 material = { young_pa = 3e9, poisson = 0.3, density_kg_m3 = 1000.0, friction = 0.5, restitution = 0.8, damping = "seed-formula-secant" }
 particles = { d_m = 0.04, dmin_ratio = 0.8, dmax_ratio = 1.2, distribution = "mass", seed = 7 }
 cell = { lx_d = 8.0, ly_d = 8.0, height_d = 9.0, particles = 641, platform_layer = "random", initial_solid_fraction = 0.25, platform_sizes = "mono", platform_lattice = [9, 9], platform_damping = false, platform_frozen_depth_d = 1.5, platform_freeze_strain = 1.0 }
-drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ratio = 0.2, servo_relaxation_strain = 2.0 }
+drive = { sigma_n_pa = 25000.0, shear_velocity_m_per_s = 2.0, servo_max_speed_ratio = 0.2, servo_relaxation_strain = 2.0, servo_inertia_strain = 1.0 }
 time = { steps_per_contact = 40.0, impact_speed_m_per_s = 2.0, skin_d = 0.2, max_overlap_ratio = 0.05 }
 measure = { sphere_center_d = [4.0, 4.0, 4.5], sphere_radius_d = 3.4, sample_every_strain = 0.05, min_strain = 2.0, batches = 8, tol_shear_rate_rel = 0.02, tol_void_ratio_rel = 0.01, max_strain = 30.0 }
 output = { timeseries = false, progress = false, snapshots_every_strain = 0.5, snapshots_every_steps = 20000 }
@@ -194,7 +194,8 @@ fn errors_carry_key_value_and_allowed_as_fields() {
                 "drive.sigma_n_pa",
                 "drive.shear_velocity_m_per_s",
                 "drive.servo_max_speed_ratio",
-                "drive.servo_relaxation_strain"
+                "drive.servo_relaxation_strain",
+                "drive.servo_inertia_strain"
             ]),
             suggestion: None,
             set_by: Some("drive.nosuch=1".into()),
@@ -345,6 +346,9 @@ fn each_range_check_names_key_and_value() {
         ("drive.servo_relaxation_strain=0", "drive.servo_relaxation_strain", "0"),
         ("drive.servo_relaxation_strain=nan", "drive.servo_relaxation_strain", "NaN"),
         ("drive.servo_relaxation_strain=2e3", "drive.servo_relaxation_strain", "2000"),
+        ("drive.servo_inertia_strain=0", "drive.servo_inertia_strain", "0"),
+        ("drive.servo_inertia_strain=-1", "drive.servo_inertia_strain", "-1"),
+        ("drive.servo_inertia_strain=2e3", "drive.servo_inertia_strain", "2000"),
         ("time.steps_per_contact=4.9", "time.steps_per_contact", "4.9"),
         ("time.impact_speed_m_per_s=-1", "time.impact_speed_m_per_s", "-1"),
         ("time.skin_d=0", "time.skin_d", "0"),
@@ -473,7 +477,7 @@ fn misspelt_keys_and_sections_suggest_the_nearest() {
         "profile error: unknown key `drive.sigma_npa` in override `drive.sigma_npa=1` \
          (did you mean `drive.sigma_n_pa`?); allowed: drive.sigma_n_pa, \
          drive.shear_velocity_m_per_s, drive.servo_max_speed_ratio, \
-         drive.servo_relaxation_strain"
+         drive.servo_relaxation_strain, drive.servo_inertia_strain"
     );
     let msg = message(parse(
         &format!("{MINIMAL}[outptu]\ntimeseries = false\n"),
