@@ -88,3 +88,36 @@ fn replot_refuses_results_no_run_writes() {
     );
     assert!(!bad.join("report.md").exists());
 }
+
+/// A loose-rows folder (`bagnold paper --only loose-rows`) replots from its
+/// `loose-rows.json`: the committed one (`docs/paper/loose-rows/`) byte for byte, the JSON's
+/// floats read back to the same bits; a file that is not one is refused by name, nothing
+/// written.
+#[test]
+fn replot_reproduces_the_committed_loose_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let elsewhere = tmp.path().join("loose");
+    let o = replot(Path::new("docs/paper/loose-rows"), Some(&elsewhere));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (want, got) = (files(Path::new("docs/paper/loose-rows")), files(&elsewhere));
+    assert_eq!(
+        want.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        got.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for ((name, a), (_, b)) in want.iter().zip(&got) {
+        assert!(a == b, "{name} differs from the committed one");
+    }
+
+    let bad = tmp.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    std::fs::write(
+        bad.join("loose-rows.json"),
+        r#"{"quick": false, "variants": 3}"#,
+    )
+    .unwrap();
+    let o = replot(&bad, None);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{msg}");
+    assert!(msg.contains("loose-rows.json"), "{msg}");
+    assert!(!bad.join("report.md").exists());
+}

@@ -24,7 +24,7 @@ pub struct Args {
     /// hypotheses instead (issue 13 §3; about 10 min on 2 cores, `--quick` seconds).
     #[arg(long, value_name = "PART")]
     only: Vec<String>,
-    /// Redraw the report, CSVs and charts of DIR from its results.json (no simulation).
+    /// Redraw the report, CSVs and charts of DIR from its results.json, or a loose-rows folder from its loose-rows.json (no simulation).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "only", "threads"])]
     replot: Option<PathBuf>,
     #[command(flatten)]
@@ -50,6 +50,11 @@ fn part_of(name: &str) -> bagnold::Result<Vec<Group>> {
 
 pub fn run(a: Args) -> bagnold::Result<()> {
     if let Some(dir) = &a.replot {
+        // A loose-rows folder holds loose-rows.json instead of results.json.
+        let loose = dir.join("loose-rows.json");
+        if loose.exists() && !dir.join("results.json").exists() {
+            return replot_loose_rows(dir, a.out.as_deref());
+        }
         let input = dir.join("results.json");
         let saved = paper::load_results(&input)?;
         let out = a.out.clone().unwrap_or_else(|| dir.clone());
@@ -189,6 +194,29 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 .join(", ")
         )));
     }
+    Ok(())
+}
+
+/// `bagnold paper --replot DIR` of a loose-rows folder: its report and chart redrawn from
+/// `loose-rows.json` (no simulation), into DIR or `--out`.
+fn replot_loose_rows(dir: &std::path::Path, out: Option<&std::path::Path>) -> bagnold::Result<()> {
+    let input = dir.join("loose-rows.json");
+    let saved = paper::loose::load_results(&input)?;
+    let out = out.map_or_else(|| dir.to_path_buf(), |o| o.to_path_buf());
+    let set = ResultSet::open(&out)?;
+    paper::loose::write_outputs(
+        set,
+        &saved.variants,
+        &saved.failures,
+        saved.quick,
+        saved.wall_s,
+        saved.threads,
+    )?;
+    println!(
+        "redrawn from {} -> {}",
+        input.display(),
+        out.join("report.md").display()
+    );
     Ok(())
 }
 

@@ -620,8 +620,8 @@ pub fn markdown(
     }
     push(
         &mut m,
-        "\nToday's 950 Pa loose row (not re-run here; `docs/paper/report.md`, Table 2 A, \
-         at 35 steps per contact): e = 1.194 ± 0.005, γ̇d = 0.777 ± 0.007 m/s at V = 24.1 m/s.\n"
+        "\nToday's 950 Pa loose row is not re-run here: it is Table 2 A of the full \
+         `bagnold paper` run (its `report.md`; `docs/paper/report.md` in the repository).\n"
             .into(),
     );
 
@@ -853,6 +853,28 @@ pub fn findings(rs: &[VariantResult]) -> Vec<String> {
             .into(),
     );
     out
+}
+
+/// A loose-rows folder's saved results (`loose-rows.json`), for `bagnold paper --replot`.
+#[derive(Debug, Deserialize)]
+pub struct Saved {
+    pub quick: bool,
+    pub wall_s: f64,
+    pub threads: usize,
+    pub variants: Vec<VariantResult>,
+    pub failures: Vec<(String, String)>,
+}
+
+/// Read a loose-rows folder's `loose-rows.json`.
+pub fn load_results(path: &std::path::Path) -> Result<Saved> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        Error::Io(format!(
+            "{} is not a loose-rows results file: {e}",
+            path.display()
+        ))
+    })
 }
 
 /// The results file and the report section, with the chart (feature `charts`).

@@ -153,8 +153,9 @@ pub fn assess(ev: &Evidence) -> Validity {
         w.push(format!(
             "the lid's time-averaged stress {:.1} Pa is {:.1} % off the target {:.1} Pa \
              (more than {} %): the servo did not hold σn over the window (too short, \
-             drive.servo_max_speed_ratio too low for the gap to follow, or \
-             drive.servo_relaxation_strain too long)",
+             drive.servo_max_speed_ratio too low for the gap to follow, \
+             drive.servo_relaxation_strain too long, or a lid whose momentum relaxes slowly: \
+             drive.servo_inertia_strain = 1 lightens the law's mass)",
             ev.lid_stress_time_avg_pa,
             100.0 * dev,
             ev.target_pa,
