@@ -90,42 +90,44 @@ impl ShearCell {
     /// Refuse a drive whose servo drag per step reaches [`SERVO_MAX_DRAG_PER_STEP`]: when
     /// the load's drag σn·A/V is the larger, naming the shear velocity and the smallest
     /// one the servo stands at this σn; when the relaxation's M·V/(s·h0) is, naming
-    /// `drive.servo_relaxation_strain` and the smallest s it stands (one step's strain).
+    /// `drive.servo_relaxation_strain` and the smallest s it stands (one step's strain);
+    /// when the law's mass is the lighter s·c·h0/V, naming `drive.servo_inertia_strain` alike.
     pub(super) fn check_servo(&self, sigma_n_pa: f64, v: f64, dt: f64) -> Result<()> {
         let g = self.servo_drag_per_step(sigma_n_pa, v, dt);
         if g < SERVO_MAX_DRAG_PER_STEP {
             return Ok(());
         }
-        let c = self.drag_for(sigma_n_pa, v);
-        if self.servo_mass_for(c, v) < self.lid_mass {
-            // The law's mass is s·c·h0/V, so c·dt/M_s = V·dt/(s·h0): one step's strain over s.
-            let s = self.spec.servo_inertia_strain.unwrap_or(f64::NAN);
+        // Either strain key: the drag per step is then one step's strain over s, so the
+        // smallest s it stands is s·g/limit.
+        let refuse_strain = |key: &str, s: Option<f64>, law: &str| {
+            let s = s.unwrap_or(f64::NAN);
             let s_min = s * g / SERVO_MAX_DRAG_PER_STEP;
-            return Err(Error::invalid(
-                "drive.servo_inertia_strain",
+            Err(Error::invalid(
+                key,
                 s,
                 &format!(
                     "more than {s_min:.3e} (the strain of one step, V·dt/h0 at V = {v} m/s, \
-                     dt = {dt:.3e} s): the lid's drag over the servo law's mass s·c·h0/V is \
-                     {g:.3e} per step, and its explicit update is stable and monotone only \
-                     below {SERVO_MAX_DRAG_PER_STEP}"
+                     dt = {dt:.3e} s): {law} is {g:.3e} per step, and its explicit update is \
+                     stable and monotone only below {SERVO_MAX_DRAG_PER_STEP}"
                 ),
-            ));
+            ))
+        };
+        let c = self.drag_for(sigma_n_pa, v);
+        if self.servo_mass_for(c, v) < self.lid_mass {
+            // The law's mass is s·c·h0/V, so c·dt/M_s = V·dt/(s·h0).
+            return refuse_strain(
+                "drive.servo_inertia_strain",
+                self.spec.servo_inertia_strain,
+                "the lid's drag over the servo law's mass s·c·h0/V",
+            );
         }
         let load = sigma_n_pa * self.area() / v * dt / self.lid_mass;
         if load < g {
-            let s = self.spec.servo_relaxation_strain.unwrap_or(f64::NAN);
-            let s_min = s * g / SERVO_MAX_DRAG_PER_STEP;
-            return Err(Error::invalid(
+            return refuse_strain(
                 "drive.servo_relaxation_strain",
-                s,
-                &format!(
-                    "more than {s_min:.3e} (the strain of one step, V·dt/h0 at V = {v} m/s, \
-                     dt = {dt:.3e} s): the lid's drag M·V/(s·h0) over its mass is {g:.3e} \
-                     per step, and its explicit update is stable and monotone only below \
-                     {SERVO_MAX_DRAG_PER_STEP}"
-                ),
-            ));
+                self.spec.servo_relaxation_strain,
+                "the lid's drag M·V/(s·h0) over its mass",
+            );
         }
         // g ∝ 1/V at a fixed time step, ∝ V^(-6/5) when dt follows V (tc ∝ V^(-1/5)).
         let p = if self.spec.impact_speed_m_per_s.is_none() {
