@@ -32,13 +32,9 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
-#[test]
-fn replot_reproduces_the_committed_run_and_leaves_its_input_alone() {
-    let tmp = tempfile::tempdir().unwrap();
-    let elsewhere = tmp.path().join("elsewhere");
-    let o = replot(Path::new("docs/paper"), Some(&elsewhere));
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (want, got) = (files(Path::new("docs/paper")), files(&elsewhere));
+/// The same files (README.md aside) with the same bytes in both folders.
+fn same_files(committed: &Path, written: &Path) {
+    let (want, got) = (files(committed), files(written));
     assert_eq!(
         want.iter().map(|f| &f.0).collect::<Vec<_>>(),
         got.iter().map(|f| &f.0).collect::<Vec<_>>()
@@ -46,6 +42,15 @@ fn replot_reproduces_the_committed_run_and_leaves_its_input_alone() {
     for ((name, a), (_, b)) in want.iter().zip(&got) {
         assert!(a == b, "{name} differs from the committed one");
     }
+}
+
+#[test]
+fn replot_reproduces_the_committed_run_and_leaves_its_input_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let elsewhere = tmp.path().join("elsewhere");
+    let o = replot(Path::new("docs/paper"), Some(&elsewhere));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same_files(Path::new("docs/paper"), &elsewhere);
     // In place: the input is not rewritten.
     let before = std::fs::read(elsewhere.join("results.json")).unwrap();
     let o = replot(&elsewhere, None);
@@ -99,14 +104,7 @@ fn replot_reproduces_the_committed_loose_rows() {
     let elsewhere = tmp.path().join("loose");
     let o = replot(Path::new("docs/paper/loose-rows"), Some(&elsewhere));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (want, got) = (files(Path::new("docs/paper/loose-rows")), files(&elsewhere));
-    assert_eq!(
-        want.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        got.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for ((name, a), (_, b)) in want.iter().zip(&got) {
-        assert!(a == b, "{name} differs from the committed one");
-    }
+    same_files(Path::new("docs/paper/loose-rows"), &elsewhere);
 
     let bad = tmp.path().join("bad");
     std::fs::create_dir(&bad).unwrap();
