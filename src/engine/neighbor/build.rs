@@ -297,6 +297,25 @@ impl Rows {
     }
 }
 
+/// For each 8-bit lane mask, its set lanes in ascending order (then 0s): the compaction
+/// [`Found::append`] does with one table read.
+static COMPRESS8: [[u8; 8]; 256] = {
+    let mut t = [[0u8; 8]; 256];
+    let mut m = 0;
+    while m < 256 {
+        let (mut k, mut l) = (0, 0);
+        while l < 8 {
+            if m >> l & 1 == 1 {
+                t[m][k] = l as u8;
+                k += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
 /// The pairs one part of a build found, in visiting order: `i[..n]`, `j[..n]`. The
 /// columns are written a whole block of lanes at a time, every lane, and `n` advances by
 /// the lanes in range only (no branch per pair); past `n` they hold scratch.
@@ -320,13 +339,23 @@ impl Found {
             &mut self.i[self.n..self.n + w],
             &mut self.j[self.n..self.n + w],
         );
-        let mut k = 0;
-        for l in 0..w {
-            oi[k.min(w - 1)] = i;
-            oj[k.min(w - 1)] = b + l as u32;
-            k += (mask >> l & 1) as usize;
+        if w <= 8 {
+            // One table read: the set lanes in order.
+            let lanes = &COMPRESS8[mask as usize & 0xff];
+            for l in 0..w {
+                oi[l] = i;
+                oj[l] = b + lanes[l] as u32;
+            }
+            self.n += mask.count_ones() as usize;
+        } else {
+            let mut k = 0;
+            for l in 0..w {
+                oi[k.min(w - 1)] = i;
+                oj[k.min(w - 1)] = b + l as u32;
+                k += (mask >> l & 1) as usize;
+            }
+            self.n += k;
         }
-        self.n += k;
     }
 
     /// The found pairs.
@@ -430,7 +459,13 @@ impl Search<'_> {
         for i in i0..i1 {
             let n = rows.runs(i, &mut runs);
             for &run in &runs[..n] {
-                self.scan::<L>(i, run, out);
+                // Most runs are in the particle's own image: nothing to subtract (x − 0 is
+                // x, so both give the same bits), and fewer registers held.
+                if run.2 == [0.0; 3] {
+                    self.scan::<L, false>(i, run, out);
+                } else {
+                    self.scan::<L, true>(i, run, out);
+                }
             }
         }
     }
@@ -447,7 +482,7 @@ impl Search<'_> {
     /// separation bit for bit, and a pair it leaves out of range is out of range in
     /// every image. The test is then that of [`super::within::near`], the same bits.
     #[inline(always)]
-    fn scan<L: Real>(&self, i: usize, (s, e, shift): Run, out: &mut Found) {
+    fn scan<L: Real, const SHIFT: bool>(&self, i: usize, (s, e, shift): Run, out: &mut Found) {
         let p = self.pos;
         let np = p.len();
         let w = L::WIDTH;
@@ -460,11 +495,14 @@ impl Search<'_> {
         while b < e {
             let n = e - b;
             let mut mask = if b + w <= np {
-                let d = [
-                    (xi[0] - L::load(&p.x, b)) - sh[0],
-                    (xi[1] - L::load(&p.y, b)) - sh[1],
-                    (xi[2] - L::load(&p.z, b)) - sh[2],
+                let mut d = [
+                    xi[0] - L::load(&p.x, b),
+                    xi[1] - L::load(&p.y, b),
+                    xi[2] - L::load(&p.z, b),
                 ];
+                if SHIFT {
+                    d = [d[0] - sh[0], d[1] - sh[1], d[2] - sh[2]];
+                }
                 let cut = (ri + L::load(self.radius, b)) + skin;
                 let m = L::bitmask(dot(d, d).lt(cut * cut));
                 if n < w {
@@ -490,7 +528,9 @@ impl Search<'_> {
             if skip_kinematic {
                 mask &= !self.kinematic.block(b);
             }
-            out.append(i as u32, b as u32, mask, w);
+            if mask != 0 {
+                out.append(i as u32, b as u32, mask, w);
+            }
             b += w;
         }
     }
