@@ -133,20 +133,39 @@ pub fn half_kick(p: &mut Particles, dt: f64, rotation: bool, par: bool) {
     }
 }
 
+/// Kinematic particles per part of [`kinematic_power`]'s sum.
+pub const POWER_CHUNK: usize = 2048;
+
 /// Power the prescribed motion of kinematic particles puts into the rest, −Σ (F·v + T·ω)
 /// over the kinematic particles listed in `kinematic` (the agent holding them on their
 /// path supplies −F).
-pub fn kinematic_power(p: &Particles, kinematic: &[u32]) -> f64 {
+///
+/// A fixed-order sum: parts of [`POWER_CHUNK`] particles, each summed in list order, then
+/// the parts' sums in order, so the bits do not depend on the thread count; the parts in
+/// parallel with `par`. Up to `POWER_CHUNK` particles (every seed cell) it is the plain
+/// sum in list order.
+pub fn kinematic_power(p: &Particles, kinematic: &[u32], par: bool) -> f64 {
     let h = &p.hot;
-    let mut w = 0.0;
-    for &i in kinematic {
-        let i = i as usize;
-        w -= h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i];
-        w -= h.torque.x[i] * h.omega.x[i]
-            + h.torque.y[i] * h.omega.y[i]
-            + h.torque.z[i] * h.omega.z[i];
+    let part = |ids: &[u32]| {
+        let mut w = 0.0;
+        for &i in ids {
+            let i = i as usize;
+            w -= h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i];
+            w -= h.torque.x[i] * h.omega.x[i]
+                + h.torque.y[i] * h.omega.y[i]
+                + h.torque.z[i] * h.omega.z[i];
+        }
+        w
+    };
+    if kinematic.len() <= POWER_CHUNK {
+        return part(kinematic);
     }
-    w
+    let parts: Vec<f64> = if par {
+        kinematic.par_chunks(POWER_CHUNK).map(part).collect()
+    } else {
+        kinematic.chunks(POWER_CHUNK).map(part).collect()
+    };
+    parts[1..].iter().fold(parts[0], |a, &b| a + b)
 }
 
 /// PFC's local (non-viscous) damping (Cundall 1987; PFC3D's ball `damp`): every free
@@ -187,4 +206,77 @@ pub fn local_damping(p: &mut Particles, alpha: f64, rotation: bool) -> f64 {
         }
     }
     power
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::rng::Rng;
+    use crate::engine::store::{Kind, ParticleInit};
+
+    /// The kinematic power over several parts: the same bits serially and in parallel on
+    /// two threads (the parts and their order do not depend on the split), and within
+    /// 1e-12 of the plain sum in list order (the two orders round differently, by at
+    /// most a few ulps of the terms' magnitude each: 5000 terms of order 1).
+    #[test]
+    fn the_power_sum_is_the_same_on_any_thread_count() {
+        let mut rng = Rng::new(11);
+        let mut p = Particles::new();
+        let n = 2 * POWER_CHUNK + 904;
+        for _ in 0..n {
+            let v = [
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            ];
+            p.push(ParticleInit {
+                pos: [0.0; 3],
+                vel: v,
+                omega: v.map(|x| 3.0 * x),
+                radius: 0.001,
+                density: 1000.0,
+                kind: Kind::Kinematic,
+                material: 0,
+                group: 0,
+            });
+        }
+        for i in 0..n {
+            let f = [
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            ];
+            p.hot.force.set(i, f);
+            p.hot.torque.set(i, f.map(|x| 0.1 * x));
+        }
+        let ids: Vec<u32> = (0..n as u32).collect();
+        let serial = kinematic_power(&p, &ids, false);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let par = pool.install(|| kinematic_power(&p, &ids, true));
+        assert_eq!(par.to_bits(), serial.to_bits());
+        let plain = kinematic_power(&p, &ids[..POWER_CHUNK], false)
+            + ids[POWER_CHUNK..]
+                .iter()
+                .map(|&i| {
+                    let i = i as usize;
+                    let (f, v) = (p.hot.force.get(i), p.hot.vel.get(i));
+                    let (t, w) = (p.hot.torque.get(i), p.hot.omega.get(i));
+                    -(f[0] * v[0] + f[1] * v[1] + f[2] * v[2])
+                        - (t[0] * w[0] + t[1] * w[1] + t[2] * w[2])
+                })
+                .sum::<f64>();
+        assert!(
+            (par - plain).abs() < 1e-12 * n as f64,
+            "{par} against {plain}"
+        );
+        // Up to one part: the plain sum, bit for bit.
+        let one = &ids[..POWER_CHUNK];
+        assert_eq!(
+            pool.install(|| kinematic_power(&p, one, true)).to_bits(),
+            kinematic_power(&p, one, false).to_bits()
+        );
+    }
 }

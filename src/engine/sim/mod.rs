@@ -534,7 +534,8 @@ impl Simulation {
     /// Power put into the free particles by kinematic particles, moving walls and gravity
     /// (the parts `S` compiled in).
     fn external_power<S: StepParts>(&self) -> f64 {
-        let mut p = integrator::kinematic_power(&self.particles, &self.kinematic);
+        let par = self.particles.len() >= self.config.parallel_min;
+        let mut p = integrator::kinematic_power(&self.particles, &self.kinematic, par);
         if S::WALLS {
             for (w, f) in self.walls.iter().zip(&self.wall_force) {
                 // The wall pushes the particles with f; the agent moving it supplies that
