@@ -21,8 +21,9 @@ const FLUSH_AT: usize = 1024;
 struct Bins {
     start: Vec<usize>,
     members: Vec<usize>,
-    /// Per particle: its linear cell.
-    cell_of: Vec<usize>,
+    /// Per particle: its cell's x and its row `y + ny z` (what [`Rows`] keeps, taken
+    /// from the cell's coordinates rather than divided out of the linear index).
+    xrow: Vec<(u32, u32)>,
     /// Every coordinate is in [lo, hi) on the periodic axes.
     wrapped: bool,
 }
@@ -30,11 +31,15 @@ struct Bins {
 impl Bins {
     fn new(grid: &Grid, pos: &Vec3Cols, domain: &Domain, par: bool) -> Self {
         let np = pos.len();
-        let cell_of = |i: usize| grid.linear(grid.cell_of(pos.get(i), domain));
-        let cells: Vec<usize> = if par {
-            (0..np).into_par_iter().map(cell_of).collect()
+        let ny = grid.n[1];
+        let cell_of = |i: usize| {
+            let c = grid.cell_of(pos.get(i), domain);
+            (grid.linear(c), (c[0] as u32, (c[1] + ny * c[2]) as u32))
+        };
+        let (cells, xrow): (Vec<usize>, Vec<(u32, u32)>) = if par {
+            (0..np).into_par_iter().map(cell_of).unzip()
         } else {
-            (0..np).map(cell_of).collect()
+            (0..np).map(cell_of).unzip()
         };
         let ncell = grid.cells();
         let mut start = vec![0usize; ncell + 1];
@@ -59,7 +64,7 @@ impl Bins {
         Self {
             start,
             members,
-            cell_of: cells,
+            xrow,
             wrapped,
         }
     }
@@ -167,7 +172,7 @@ type Run = (usize, usize, [f64; 3]);
 
 impl Rows {
     /// `None` unless the particles are in row order.
-    fn new(grid: &Grid, bins: &Bins, domain: &Domain) -> Option<Self> {
+    fn new(grid: &Grid, bins: &mut Bins, domain: &Domain) -> Option<Self> {
         // The image shifts assume the coordinates are in [lo, hi) on the periodic axes
         // (the rebuild wraps them before the reorder).
         if !bins.wrapped {
@@ -196,11 +201,7 @@ impl Rows {
                 end[c] = next;
             }
         }
-        let at = bins
-            .cell_of
-            .iter()
-            .map(|&c| ((c % nx) as u32, (c / nx) as u32))
-            .collect();
+        let at = std::mem::take(&mut bins.xrow);
         // The neighbouring cell coordinate along axis k, and the image shift of its
         // particles: a particle of cell v sees one of cell v + d across the upper edge at
         // separation ≈ +L (its minimum image subtracts L), across the lower edge at ≈ −L.
@@ -616,7 +617,13 @@ impl NeighborList {
         let np = pos.len();
         let par = np >= parallel_min;
         let grid = Grid::new(pos, domain, interaction_range(radius, self.skin))?;
-        let bins = Bins::new(&grid, pos, domain, par);
+        let mut bins = Bins::new(&grid, pos, domain, par);
+        let half_ok = (0..3).all(|k| !domain.periodic[k] || grid.n[k] >= 3);
+        let rows = if half_ok {
+            Rows::new(&grid, &mut bins, domain)
+        } else {
+            None
+        };
         let search = Search {
             pos,
             radius,
@@ -629,12 +636,6 @@ impl NeighborList {
         };
         self.i.clear();
         self.j.clear();
-        let half_ok = (0..3).all(|k| !domain.periodic[k] || search.grid.n[k] >= 3);
-        let rows = if half_ok {
-            Rows::new(&search.grid, &search.bins, domain)
-        } else {
-            None
-        };
         if let Some(rows) = &rows {
             // Particles in row order: runs loaded into lanes.
             let range = |span, c: &mut Found| {
