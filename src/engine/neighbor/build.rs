@@ -249,15 +249,17 @@ impl Rows {
         (self.first[base + x0] as usize, self.end[base + x1] as usize)
     }
 
-    /// The runs of particle `i`'s half stencil into `out`, in a fixed order; returns how
-    /// many. The half stencil: the rest of its own cell and the cell at x + 1, then the
-    /// cells x − 1 ..= x + 1 of the rows (y + 1, z), (y − 1, z + 1), (y, z + 1),
+    /// The half stencil of the particles of cell `(x, row)`, in a fixed order: the run
+    /// of its own cell from a particle `i` on is `i + 1 .. own_end` (returned), and the
+    /// runs every particle of the cell shares follow it, into `out` (their count
+    /// returned). The half stencil: the rest of the own cell and the cell at x + 1, then
+    /// the cells x − 1 ..= x + 1 of the rows (y + 1, z), (y − 1, z + 1), (y, z + 1),
     /// (y + 1, z + 1): every pair once, as the 13 forward neighbours of a cell give it.
     /// Across a periodic x edge a row's cells are two runs. Each run carries the image
-    /// shift of its cells (see [`Search::scan`]).
+    /// shift of its cells (see [`Search::scan`]); empty runs are left out.
     #[inline(always)]
-    fn runs(&self, i: usize, out: &mut [Run; 10]) -> usize {
-        let (x, row) = (self.at[i].0 as usize, self.at[i].1 as usize);
+    fn cell_runs(&self, (x, row): (u32, u32), out: &mut [Run; 10]) -> (usize, usize) {
+        let (x, row) = (x as usize, row as usize);
         let nx = self.nx;
         let lx = self.len_x;
         let mut n = 0;
@@ -265,15 +267,16 @@ impl Rows {
             out[n] = (r.0, r.1, s);
             n += usize::from(r.0 < r.1);
         };
-        // Own row: after i in its cell, then the cell at x + 1.
-        if x + 1 < nx {
-            push((i + 1, self.span(row, x, x + 1).1), [0.0; 3]);
+        // Own row: the own cell and the cell at x + 1 (one run from i + 1 on), or across
+        // the periodic x edge the own cell, then cell 0 in its image.
+        let own_end = if x + 1 < nx {
+            self.span(row, x, x + 1).1
         } else {
-            push((i + 1, self.span(row, x, x).1), [0.0; 3]);
             if self.periodic_x {
                 push(self.span(row, 0, 0), [lx, 0.0, 0.0]);
             }
-        }
+            self.span(row, x, x).1
+        };
         for &(r, [sy, sz]) in &self.forward[row] {
             if r == u32::MAX {
                 continue;
@@ -294,7 +297,7 @@ impl Rows {
                 push(self.span(r, x - 1, x + 1), [0.0, sy, sz]);
             }
         }
-        n
+        (own_end, n)
     }
 }
 
@@ -456,10 +459,18 @@ impl Search<'_> {
     /// no gathers). Pairs come out by `i`, then run, then `j`.
     #[inline(always)]
     fn particle_range<L: Real>(&self, rows: &Rows, (i0, i1): (usize, usize), out: &mut Found) {
-        let mut runs = [(0usize, 0usize, [0.0; 3]); 10];
+        let mut shared = [(0usize, 0usize, [0.0; 3]); 10];
+        let (mut cell, mut own_end, mut n) = ((u32::MAX, u32::MAX), 0, 0);
         for i in i0..i1 {
-            let n = rows.runs(i, &mut runs);
-            for &run in &runs[..n] {
+            // The particles of a cell are consecutive: their shared runs found once.
+            if rows.at[i] != cell {
+                cell = rows.at[i];
+                (own_end, n) = rows.cell_runs(cell, &mut shared);
+            }
+            if i + 1 < own_end {
+                self.scan::<L, false>(i, (i + 1, own_end, [0.0; 3]), out);
+            }
+            for &run in &shared[..n] {
                 // Most runs are in the particle's own image: nothing to subtract (x − 0 is
                 // x, so both give the same bits), and fewer registers held.
                 if run.2 == [0.0; 3] {
