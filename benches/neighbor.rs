@@ -2,8 +2,7 @@
 //! prepared seed collisional cell and its 100 000-particle tiling, in particles per second.
 
 use bagnold::engine::neighbor::NeighborList;
-use bagnold::engine::real::SimdReal;
-use bagnold::shear::bench::prepare;
+use bagnold::shear::bench::{build_list, prepare};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn build(c: &mut Criterion) {
@@ -17,16 +16,7 @@ fn build(c: &mut Criterion) {
         let mut nl = NeighborList::new(cell.sim().config().skin);
         g.throughput(Throughput::Elements(p.len() as u64));
         g.bench_function(name, |b| {
-            b.iter(|| {
-                nl.build::<SimdReal>(
-                    &p.hot().pos,
-                    &p.cold().radius,
-                    &p.cold().kind,
-                    cell.sim().domain(),
-                    usize::MAX,
-                )
-                .expect("build")
-            })
+            b.iter(|| build_list(cell.sim(), &mut nl).expect("build"))
         });
     }
     g.finish();

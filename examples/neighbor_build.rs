@@ -5,8 +5,7 @@
 //! the reorder's `morton_order`. A quick A/B tool beside `cargo bench --bench neighbor`.
 
 use bagnold::engine::neighbor::{morton_order, NeighborList};
-use bagnold::engine::real::SimdReal;
-use bagnold::shear::bench::prepare;
+use bagnold::shear::bench::{build_list, prepare};
 use std::time::Instant;
 
 fn main() {
@@ -17,21 +16,13 @@ fn main() {
         .unwrap_or(2000);
     let mut cell = prepare(&name).expect("scene");
     cell.sim_mut().rebuild().expect("rebuild");
-    let p = cell.sim().particles();
     let skin = cell.sim().config().skin;
     let mut nl = NeighborList::new(skin);
     let mut best = f64::MAX;
     let mut all = Vec::new();
     for _ in 0..reps {
         let t0 = Instant::now();
-        nl.build::<SimdReal>(
-            &p.hot().pos,
-            &p.cold().radius,
-            &p.cold().kind,
-            cell.sim().domain(),
-            usize::MAX,
-        )
-        .unwrap();
+        build_list(cell.sim(), &mut nl).unwrap();
         let e = t0.elapsed().as_secs_f64();
         all.push(e);
         best = best.min(e);
@@ -45,7 +36,13 @@ fn main() {
     let t = Instant::now();
     for _ in 0..reps {
         std::hint::black_box(
-            morton_order(&p.hot().pos, &p.cold().radius, cell.sim().domain(), skin).unwrap(),
+            morton_order(
+                &cell.sim().particles().hot().pos,
+                &cell.sim().particles().cold().radius,
+                cell.sim().domain(),
+                skin,
+            )
+            .unwrap(),
         );
     }
     let mo = t.elapsed().as_secs_f64() / reps as f64;

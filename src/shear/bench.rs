@@ -179,6 +179,23 @@ pub struct StageShares {
     pub rebuild_us: f64,
 }
 
+/// Build `list` from `sim`'s particles as they are, serially and in the SIMD lanes: the
+/// neighbour build alone, for the neighbour benches (`benches/neighbor.rs`,
+/// `examples/neighbor_build.rs`).
+pub fn build_list(
+    sim: &Simulation,
+    list: &mut crate::engine::neighbor::NeighborList,
+) -> Result<()> {
+    let p = sim.particles();
+    list.build::<crate::engine::real::SimdReal>(
+        &p.hot().pos,
+        &p.cold().radius,
+        &p.cold().kind,
+        sim.domain(),
+        usize::MAX,
+    )
+}
+
 /// Time `steps` steps of a prepared scene on the current rayon pool.
 pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResult> {
     let builds0 = scene.sim().nlist.builds;
