@@ -343,23 +343,14 @@ impl Found {
             &mut self.i[self.n..self.n + w],
             &mut self.j[self.n..self.n + w],
         );
-        if w <= 8 {
-            // One table read: the set lanes in order.
-            let lanes = &COMPRESS8[mask as usize & 0xff];
-            for l in 0..w {
-                oi[l] = i;
-                oj[l] = b + lanes[l] as u32;
-            }
-            self.n += mask.count_ones() as usize;
-        } else {
-            let mut k = 0;
-            for l in 0..w {
-                oi[k.min(w - 1)] = i;
-                oj[k.min(w - 1)] = b + l as u32;
-                k += (mask >> l & 1) as usize;
-            }
-            self.n += k;
+        // One table read: the set lanes in order (every lane type is at most 8 wide).
+        debug_assert!(w <= 8, "a block of at most 8 lanes");
+        let lanes = &COMPRESS8[mask as usize & 0xff];
+        for l in 0..w {
+            oi[l] = i;
+            oj[l] = b + lanes[l] as u32;
         }
+        self.n += mask.count_ones() as usize;
     }
 
     /// The found pairs.

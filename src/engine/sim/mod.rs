@@ -441,13 +441,13 @@ impl Simulation {
         }
         let dt = self.config.dt;
         let t0 = Instant::now();
+        let par = self.particles.len() >= self.config.parallel_min;
         let p_before = if S::LEDGER && self.config.ledger {
-            self.external_power::<S>()
+            self.external_power::<S>(par)
         } else {
             0.0
         };
         let t1 = Instant::now();
-        let par = self.particles.len() >= self.config.parallel_min;
         integrator::kick_drift(
             &mut self.particles,
             dt,
@@ -487,7 +487,7 @@ impl Simulation {
         self.compute_forces_with::<L, S>();
         let t4 = Instant::now();
         let p_after = if S::LEDGER && self.config.ledger {
-            self.external_power::<S>()
+            self.external_power::<S>(par)
         } else {
             0.0
         };
@@ -532,9 +532,8 @@ impl Simulation {
     }
 
     /// Power put into the free particles by kinematic particles, moving walls and gravity
-    /// (the parts `S` compiled in).
-    fn external_power<S: StepParts>(&self) -> f64 {
-        let par = self.particles.len() >= self.config.parallel_min;
+    /// (the parts `S` compiled in); the kinematic power's parts in parallel with `par`.
+    fn external_power<S: StepParts>(&self, par: bool) -> f64 {
         let mut p = integrator::kinematic_power(&self.particles, &self.kinematic, par);
         if S::WALLS {
             for (w, f) in self.walls.iter().zip(&self.wall_force) {
