@@ -11,6 +11,13 @@
 #   LMP=cmd            LAMMPS command (default: lmp)
 #   WAIT_IDLE=S        before each run wait up to S seconds for the other core(s)
 #                      to go idle (default 0: don't wait)
+#   START=bagnold      where LAMMPS's particles come from (default bagnold):
+#                        bagnold  `bagnold export SCENE --lammps-data`: the steady state
+#                                 bagnold's bench prepares, so both engines time the same
+#                                 particles (polydisperse platforms; tiled-100k exported
+#                                 tiled); needs the bagnold binary
+#                        lammps   LAMMPS's own state: make_packing.py (monodisperse
+#                                 platforms) sheared to steady state by in.prep
 #
 # For each scene: prepare a steady sheared state once (cached in work/), then run
 # LAMMPS and bagnold alternately, RUNS times each (LAMMPS, bagnold, LAMMPS, ...).
@@ -31,7 +38,15 @@ RUNS=${2:-3}
 NCPU=$(getconf _NPROCESSORS_ONLN)
 export OMP_NUM_THREADS=1
 
+START=${START:-bagnold}
+
 case "$RUNS" in ''|*[!0-9]*) echo "RUNS must be a number" >&2; exit 2;; esac
+case "$START" in bagnold|lammps) ;; *) echo "START must be bagnold or lammps, not '$START'" >&2; exit 2;; esac
+if [ "$START" = bagnold ] && [ "${BAGNOLD_BUILD:-0}" != 1 ] && [ ! -x "$BAGNOLD_BIN" ]; then
+  echo "START=bagnold needs the bagnold binary, and there is none at $BAGNOLD_BIN" >&2
+  echo "(cargo build --release, BAGNOLD_BUILD=1, or START=lammps for LAMMPS's own packing)" >&2
+  exit 2
+fi
 
 mkdir -p "$WORK"
 bash "$HERE/install-lammps.sh" >"$WORK/lammps-version.txt" 2>&1 || { cat "$WORK/lammps-version.txt" >&2; exit 1; }
@@ -107,6 +122,24 @@ prepare() {
   echo "$state"
 }
 
+# export (or reuse) bagnold's prepared steady state of a bench scene as a LAMMPS data
+# file: the particles `bagnold bench --scene NAME` times.  Keyed by the binary and the
+# scene, since a new binary may prepare other bits.
+prepare_bagnold() {
+  local name=$1 key state
+  key=$(cat "$BAGNOLD_BIN" <(echo "$name") | sha1sum | cut -c1-10)
+  state="$WORK/bagnold-$name-$key.data"
+  if [ -s "$state" ] && [ "${FRESH:-0}" != 1 ]; then
+    echo "$state"; return 0
+  fi
+  echo "  exporting bagnold's prepared state of $name (not timed) ..." >&2
+  if ! "$BAGNOLD_BIN" export "$name" --lammps-data "$state" >&2; then
+    echo "bagnold export $name failed" >&2
+    return 1
+  fi
+  echo "$state"
+}
+
 cpu_desc() {
   local model fam num isa
   model=$(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1)
@@ -119,13 +152,26 @@ CPU_DESC=$(cpu_desc)
 echo "CPU: $CPU_DESC"
 echo "$LAMMPS_VERSION"
 echo "runs per engine: $RUNS, alternating; single thread"
+if [ "$START" = bagnold ]; then
+  echo "both engines start from bagnold's prepared state (bagnold export SCENE --lammps-data)"
+else
+  echo "LAMMPS starts from its own prepared state (make_packing.py + in.prep)"
+fi
 
 for line in "${selected[@]}"; do
   read -r name n_total nx ny sigma V prep tx ty spin timed check <<<"$line"
   echo
   echo "== $name: $n_total x ${tx}x${ty} particles, sigma=$sigma Pa, V=$V m/s, $timed timed steps"
-  state=$(prepare "$n_total" "$nx" "$ny" "$sigma" "$V" "$prep")
-  python3 "$HERE/peerlib.py" prep "${state%.data}.log" 2>/dev/null | sed 's/^/  /' || true
+  if [ "$START" = bagnold ]; then
+    # the export holds the whole scene (tiled-100k already tiled) with polydisperse
+    # top spheres: no replicate, and the lid's spheres get their mean mass
+    state=$(prepare_bagnold "$name")
+    tx=1; ty=1; lid=mean
+  else
+    state=$(prepare "$n_total" "$nx" "$ny" "$sigma" "$V" "$prep")
+    python3 "$HERE/peerlib.py" prep "${state%.data}.log" 2>/dev/null | sed 's/^/  /' || true
+    lid=keep
+  fi
   bag_ok=1
   for run in $(seq 1 "$RUNS"); do
     # --- LAMMPS
@@ -134,7 +180,7 @@ for line in "${selected[@]}"; do
     j0=$(cpu_jiffies)
     if "$LMP" -nocite -in "$INC/in.bench" -var inc "$INC" -var sigma "$sigma" -var V "$V" \
          -var data_in "$state" -var tile_x "$tx" -var tile_y "$ty" \
-         -var spin "$spin" -var timed "$timed" -var check "$check" \
+         -var spin "$spin" -var timed "$timed" -var check "$check" -var lid "$lid" \
          -log "$log" -screen none >/dev/null 2>&1; then
       other=$(other_cpu $j0 $(cpu_jiffies))
       lam=$(python3 "$HERE/peerlib.py" lammps "$log" "$other")
@@ -173,7 +219,7 @@ print("  bagnold run %s: %.3f M particle-steps/s  (other load %.2f cores)" % (sy
 done
 
 echo
-echo "CPU: $CPU_DESC; $LAMMPS_VERSION; medians of $RUNS runs"
+echo "CPU: $CPU_DESC; $LAMMPS_VERSION; medians of $RUNS runs; START=$START"
 python3 "$HERE/peerlib.py" table "$RESULTS"
 echo
 echo "results: $RESULTS"
