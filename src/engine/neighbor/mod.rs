@@ -15,7 +15,7 @@
 mod build;
 pub mod grid;
 pub mod morton;
-mod rebuild;
+pub(crate) mod rebuild;
 pub mod within;
 
 pub use grid::morton_order;
