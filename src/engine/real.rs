@@ -77,14 +77,6 @@ pub trait Real:
     fn bitmask(m: Self::Mask) -> u32;
     /// Write this value into `dst` from lane `l` on (`l + WIDTH <= LANES`).
     fn store_into(self, dst: &mut SimdReal, l: usize);
-    /// `col[at + l]` is lane `l` (the inverse of [`Self::load`]; the f32 types store
-    /// each lane as an `f64`, exactly).
-    #[inline(always)]
-    fn store(self, col: &mut [f64], at: usize) {
-        for (l, c) in col[at..at + Self::WIDTH].iter_mut().enumerate() {
-            *c = self.lane(l);
-        }
-    }
 
     /// Each lane rounded to the nearest f32 (ties to even, as `as f32`).
     fn narrow(self) -> Self::Narrow;
@@ -136,10 +128,6 @@ impl Real for f64 {
     #[inline(always)]
     fn load(col: &[f64], at: usize) -> Self {
         col[at]
-    }
-    #[inline(always)]
-    fn store(self, col: &mut [f64], at: usize) {
-        col[at] = self;
     }
     #[inline(always)]
     fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
@@ -220,10 +208,6 @@ impl Real for f64x8 {
     #[inline(always)]
     fn load(col: &[f64], at: usize) -> Self {
         f64x8::from(<[f64; LANES]>::try_from(&col[at..at + LANES]).expect("lanes"))
-    }
-    #[inline(always)]
-    fn store(self, col: &mut [f64], at: usize) {
-        col[at..at + LANES].copy_from_slice(&self.to_array());
     }
     #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {

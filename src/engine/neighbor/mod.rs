@@ -15,7 +15,7 @@
 mod build;
 pub mod grid;
 pub mod morton;
-pub(crate) mod rebuild;
+mod rebuild;
 pub mod within;
 
 pub use grid::morton_order;

@@ -23,23 +23,10 @@ pub struct HorizontalFlow {
     pub gradient: [f64; 2],
 }
 
-/// No imposed flow: the plain Verlet criterion.
-pub const NO_FLOW: HorizontalFlow = HorizontalFlow {
-    u0: [0.0; 2],
-    z0: 0.0,
-    gradient: [0.0; 2],
-};
-
 /// The squared excess displacement of one particle (or a lane of them) at `p` since the
 /// build at `r`, beyond what the flow moved it in time `t` (minimum image).
 #[inline(always)]
-pub(crate) fn excess2<R: Real>(
-    p: V3<R>,
-    r: V3<R>,
-    flow: &HorizontalFlow,
-    t: f64,
-    domain: &Domain,
-) -> R {
+fn excess2<R: Real>(p: V3<R>, r: V3<R>, flow: &HorizontalFlow, t: f64, domain: &Domain) -> R {
     let s = R::splat;
     let (u0, g, t) = (flow.u0.map(s), flow.gradient.map(s), s(t));
     let zr = r[2] - s(flow.z0);
@@ -125,7 +112,9 @@ impl NeighborList {
     }
 
     /// The particles' motion since the build (`None` if the list was never built for
-    /// these particles).
+    /// these particles). Particles in blocks of `L::WIDTH` lanes; in parallel from
+    /// `parallel_min` particles. A maximum is exact in any order (the values are never
+    /// −0), so every path gives the same answer.
     pub fn motion<L: Real>(
         &self,
         pos: &Vec3Cols,
@@ -134,8 +123,15 @@ impl NeighborList {
         elapsed: f64,
         parallel_min: usize,
     ) -> Option<Motion> {
-        let rp = self.motion_reference(pos.len())?;
-        let flow = flow.copied().unwrap_or(NO_FLOW);
+        if self.ref_pos.len() != pos.len() || self.builds == 0 {
+            return None;
+        }
+        let flow = flow.copied().unwrap_or(HorizontalFlow {
+            u0: [0.0; 2],
+            z0: 0.0,
+            gradient: [0.0; 2],
+        });
+        let rp = &self.ref_pos;
         let range_max = |a: usize, b: usize| -> f64 {
             L::launch(RangeMax {
                 pos,
@@ -155,22 +151,10 @@ impl NeighborList {
         } else {
             range_max(0, n)
         };
-        Some(Self::motion_from(e2max, &flow, elapsed))
-    }
-
-    /// The positions the motion test measures from: those of the last build, if the list
-    /// was built for these `n` particles.
-    pub fn motion_reference(&self, n: usize) -> Option<&Vec3Cols> {
-        (self.ref_pos.len() == n && self.builds > 0).then_some(&self.ref_pos)
-    }
-
-    /// The motion whose largest squared excess displacement is `e2max`, under `flow` for
-    /// `elapsed` since the build.
-    pub fn motion_from(e2max: f64, flow: &HorizontalFlow, elapsed: f64) -> Motion {
         let g = flow.gradient;
-        Motion {
+        Some(Motion {
             excess: e2max.sqrt(),
             shear: (g[0] * g[0] + g[1] * g[1]).sqrt() * elapsed,
-        }
+        })
     }
 }

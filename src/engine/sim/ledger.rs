@@ -131,11 +131,9 @@ impl StepStats {
 /// around each stage (cheap next to a step: a few tens of ns each).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
-    /// Kicks and drift, with the rebuild test fused into the drift's pass (since
-    /// 2026-12-24; before, the test was booked under `neighbor_s`).
+    /// Kicks and drift.
     pub integrate_s: f64,
-    /// Rebuilds (Morton reorder, cell grid, history remap), and the rebuild test where
-    /// it cannot be fused (the first step after an edit of the particle set).
+    /// Rebuild checks and rebuilds (Morton reorder, cell grid, history remap).
     pub neighbor_s: f64,
     /// Of `neighbor_s`, inside rebuilds: the wrap, the Morton order and the permutation
     /// of the particle columns and the old list.

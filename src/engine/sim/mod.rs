@@ -36,7 +36,6 @@ use crate::engine::history::{HistoryCols, PairHistory};
 use crate::engine::integrator;
 use crate::engine::kernel::parts::PairSwitches;
 use crate::engine::kernel::PairForces;
-use crate::engine::neighbor::rebuild::NO_FLOW;
 use crate::engine::neighbor::{morton_order, HorizontalFlow, NeighborList};
 use crate::engine::real::{dot, scale, Real};
 use crate::engine::simd::{with_lanes, SimdPath};
@@ -449,36 +448,13 @@ impl Simulation {
             0.0
         };
         let t1 = Instant::now();
-        // Positions will be at t + dt.
-        self.time += dt;
-        let (rotation, predict) = (self.config.rotation, self.config.predict_velocity);
-        // Kick, drift and the rebuild test in one pass when the list has a reference for
-        // these particles; the same bits as the kick and drift, then `NeighborList::motion`.
-        let motion = match self.nlist.motion_reference(self.particles.len()) {
-            Some(reference) => {
-                let flow = self.reference_flow.unwrap_or(NO_FLOW);
-                let elapsed = self.time - self.built_at;
-                let test = integrator::MotionTest {
-                    reference,
-                    flow: &flow,
-                    elapsed,
-                    domain: &self.domain,
-                };
-                let e2 = integrator::kick_drift_motion::<L>(
-                    &mut self.particles,
-                    dt,
-                    rotation,
-                    predict,
-                    par,
-                    &test,
-                );
-                Some(NeighborList::motion_from(e2, &flow, elapsed))
-            }
-            None => {
-                integrator::kick_drift(&mut self.particles, dt, rotation, predict, par);
-                None
-            }
-        };
+        integrator::kick_drift(
+            &mut self.particles,
+            dt,
+            self.config.rotation,
+            self.config.predict_velocity,
+            par,
+        );
         if S::WALLS {
             for w in &mut self.walls {
                 for k in 0..3 {
@@ -486,7 +462,16 @@ impl Simulation {
                 }
             }
         }
+        // Positions are now at t + dt.
+        self.time += dt;
         let t2 = Instant::now();
+        let motion = self.nlist.motion::<L>(
+            &self.particles.hot.pos,
+            &self.domain,
+            self.reference_flow.as_ref(),
+            self.time - self.built_at,
+            self.config.parallel_min,
+        );
         match motion {
             Some(m) if !self.nlist.outgrown(m) => {
                 // Only the pairs this motion can have closed are tested for contact.

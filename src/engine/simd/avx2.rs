@@ -235,14 +235,6 @@ impl Real for F64x8 {
         Self::load_from(col[at..at + LANES].try_into().expect("lanes"))
     }
     #[inline(always)]
-    fn store(self, col: &mut [f64], at: usize) {
-        let dst: &mut [f64; LANES] = (&mut col[at..at + LANES]).try_into().expect("lanes");
-        unsafe {
-            _mm256_storeu_pd(dst.as_mut_ptr(), self.0[0]);
-            _mm256_storeu_pd(dst.as_mut_ptr().add(4), self.0[1]);
-        }
-    }
-    #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         Self::load_from(&std::array::from_fn(f))
     }

@@ -171,11 +171,6 @@ impl Real for F64x8 {
         Self(unsafe { _mm512_loadu_pd(s.as_ptr()) })
     }
     #[inline(always)]
-    fn store(self, col: &mut [f64], at: usize) {
-        let d = &mut col[at..at + LANES];
-        unsafe { _mm512_storeu_pd(d.as_mut_ptr(), self.0) }
-    }
-    #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         Self::from_array(std::array::from_fn(f))
     }
