@@ -9,9 +9,9 @@
 //! x = x·a + b per thread, nothing from memory; two hardware threads of one core would
 //! share the second's units, two cores would not.
 //! Columns: v += f·w·s, then x += v·dt, on three components of n particles (10 columns,
-//! 80 n bytes), swept 20 times; n = 912 (in L1/L2) and n = 100 320 (8 MB, tiled-100k's
-//! size), the particles split in two halves for two threads as the engine's parallel
-//! passes split them.
+//! 80 n bytes); n = 912 (in L2) swept 20 000 times and n = 100 320 (8 MB, tiled-100k's
+//! size) 200 times. Two threads each sweep half the particles, held in columns that thread
+//! allocated (its own malloc arena, so no cache line is shared with the other half).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -28,6 +28,9 @@ fn arithmetic<const C: usize>(iters: u64) -> f64 {
     }
     x.iter().sum()
 }
+
+/// One of the arithmetic cases: iterations → a value to keep.
+type Chains = fn(u64) -> f64;
 
 struct Cols {
     x: [Vec<f64>; 3],
@@ -48,17 +51,12 @@ impl Cols {
     }
 }
 
-/// One sweep of the kick and drift over particles `a..b`.
-fn sweep(c: &mut Cols, a: usize, b: usize) {
+/// One sweep of the kick and drift over all of `c`'s particles.
+fn sweep(c: &mut Cols) {
     let (s, dt) = (black_box(1e-6), black_box(1e-6));
     for k in 0..3 {
-        let (x, v, f, w) = (
-            &mut c.x[k][a..b],
-            &mut c.v[k][a..b],
-            &c.f[k][a..b],
-            &c.w[a..b],
-        );
-        for (((xi, vi), fi), wi) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(w) {
+        let (x, v, f) = (&mut c.x[k], &mut c.v[k], &c.f[k]);
+        for (((xi, vi), fi), wi) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(&c.w) {
             *vi += fi * wi * s;
             *xi += *vi * dt;
         }
@@ -90,17 +88,11 @@ fn main() {
     let (one, two) = (pool(1), pool(2));
     println!("case                     one thread   two threads   speed-up (medians of {reps}, alternated)");
     // Arithmetic: the same total work, all on one thread or half on each of two.
-    for (name, chains, iters) in [
-        ("arithmetic, latency", 8usize, 200_000_000u64),
-        ("arithmetic, throughput", 64, 25_000_000),
-    ] {
-        let run = |k: u64| {
-            if chains == 8 {
-                arithmetic::<8>(k)
-            } else {
-                arithmetic::<64>(k)
-            }
-        };
+    let cases: [(&str, Chains, u64); 2] = [
+        ("arithmetic, latency", arithmetic::<8>, 200_000_000),
+        ("arithmetic, throughput", arithmetic::<64>, 25_000_000),
+    ];
+    for (name, run, iters) in cases {
         let (mut t1, mut t2) = (Vec::new(), Vec::new());
         for _ in 0..reps {
             t1.push(time(|| {
@@ -121,19 +113,17 @@ fn main() {
         for _ in 0..reps {
             t1.push(time(|| {
                 for _ in 0..sweeps {
-                    sweep(&mut c, 0, n);
+                    sweep(&mut c);
                 }
             }));
-            // Two threads: each sweeps its own half, held in columns it allocated itself
-            // (its own malloc arena: no cache line shared with the other half).
-            let (nl, nh) = (n / 2, n - n / 2);
+            // Two threads: each sweeps its own half, in columns it allocated itself.
             let (mut lo, mut hi) =
-                two.install(|| rayon::join(|| Box::new(Cols::new(nl)), || Box::new(Cols::new(nh))));
+                two.install(|| rayon::join(|| Cols::new(n / 2), || Cols::new(n - n / 2)));
             t2.push(time(|| {
                 two.install(|| {
                     rayon::join(
-                        || (0..sweeps).for_each(|_| sweep(&mut lo, 0, nl)),
-                        || (0..sweeps).for_each(|_| sweep(&mut hi, 0, nh)),
+                        || (0..sweeps).for_each(|_| sweep(&mut lo)),
+                        || (0..sweeps).for_each(|_| sweep(&mut hi)),
                     )
                 });
             }));
