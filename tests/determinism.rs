@@ -64,3 +64,31 @@ fn same_state_on_one_and_two_threads_in_a_steady_tiled_state() {
         .unwrap();
     same_on_all_thread_counts(&cell, 300, "tiled steady state");
 }
+
+/// The stage timers (`Simulation::set_stage_timing`, on in `bagnold bench` only) read the
+/// clock and nothing else: the same final state with them on and off, bitwise; off, the
+/// stage times stay zero; on, the stages of 400 steps took some time.
+#[test]
+fn stage_timers_do_not_change_the_state() {
+    let spec = ShearCellSpec::seed(0.04, 25_000.0, 30.0);
+    let start = ShearCell::new(&spec).unwrap();
+    let run = |timing: bool| {
+        let mut cell = start.clone();
+        cell.sim_mut().set_stage_timing(timing);
+        let before = *cell.sim().stage_times();
+        cell.run(400).unwrap();
+        let t = *cell.sim().stage_times();
+        let spent = (t.integrate_s + t.neighbor_s + t.filter_s + t.force_s + t.scatter_s)
+            - (before.integrate_s
+                + before.neighbor_s
+                + before.filter_s
+                + before.force_s
+                + before.scatter_s);
+        (state_hash(&cell), spent)
+    };
+    let (off, spent_off) = run(false);
+    let (on, spent_on) = run(true);
+    assert_eq!(off, on, "the timers changed the state");
+    assert_eq!(spent_off, 0.0, "stage times kept with the timers off");
+    assert!(spent_on > 0.0, "no stage time kept with the timers on");
+}

@@ -157,7 +157,8 @@ pub struct BenchResult {
     pub model: String,
     /// The step ran with every step part compiled in (`--widest-step`).
     pub widest_step: bool,
-    /// Share of the timed wall time per stage of the step.
+    /// Share of the wall time per stage of the step, in a second window of `steps` steps
+    /// with the stage timers on (the throughput's window has them off).
     pub stages: StageShares,
 }
 
@@ -196,10 +197,13 @@ pub fn build_list(
     )
 }
 
-/// Time `steps` steps of a prepared scene on the current rayon pool.
+/// Time `steps` steps of a prepared scene on the current rayon pool: the throughput with
+/// the stage timers off (as every run but the bench's steps), then the shares of the
+/// stages from a second window of as many steps with them on (their clock reads, ~0.4 µs
+/// a step, land in `servo_and_checks`).
 pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResult> {
+    scene.sim_mut().set_stage_timing(false);
     let builds0 = scene.sim().nlist.builds;
-    let t0 = scene.sim().times;
     let cpu0 = thread_cpu_ns();
     let t = std::time::Instant::now();
     scene.run(steps)?;
@@ -207,9 +211,19 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
     let cpu_s = cpu0
         .zip(thread_cpu_ns())
         .map(|(a, b)| b.saturating_sub(a) as f64 * 1e-9);
+    let builds = scene.sim().nlist.builds - builds0;
+    // The shares: the same number of steps again, timed stage by stage.
+    scene.sim_mut().set_stage_timing(true);
+    let builds1 = scene.sim().nlist.builds;
+    let t0 = scene.sim().times;
+    let t = std::time::Instant::now();
+    let ran = scene.run(steps);
+    let staged_wall_s = t.elapsed().as_secs_f64();
+    scene.sim_mut().set_stage_timing(false);
+    ran?;
     let sim = scene.sim();
     let t1 = sim.times;
-    let share = |a: f64, b: f64| (a - b) / wall_s;
+    let share = |a: f64, b: f64| (a - b) / staged_wall_s;
     let staged = share(t1.integrate_s, t0.integrate_s)
         + share(t1.neighbor_s, t0.neighbor_s)
         + share(t1.filter_s, t0.filter_s)
@@ -218,19 +232,20 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
     let reorder = share(t1.rebuild_reorder_s, t0.rebuild_reorder_s);
     let build = share(t1.rebuild_build_s, t0.rebuild_build_s);
     let history = share(t1.rebuild_history_s, t0.rebuild_history_s);
-    let builds = (sim.nlist.builds - builds0).max(1) as f64;
+    let staged_builds = (sim.nlist.builds - builds1).max(1) as f64;
     let stages = StageShares {
         integrate: share(t1.integrate_s, t0.integrate_s),
         neighbor: share(t1.neighbor_s, t0.neighbor_s),
         filter: share(t1.filter_s, t0.filter_s),
         force: share(t1.force_s, t0.force_s),
         scatter: share(t1.scatter_s, t0.scatter_s),
-        // The rest of the wall time: walls, energy ledger, checks, the lid servo.
+        // The rest of the wall time: walls, energy ledger, checks, the lid servo, the
+        // stage timers.
         servo_and_checks: 1.0 - staged,
         rebuild_reorder: reorder,
         rebuild_build: build,
         rebuild_history: history,
-        rebuild_us: 1e6 * wall_s * (reorder + build + history) / builds,
+        rebuild_us: 1e6 * staged_wall_s * (reorder + build + history) / staged_builds,
     };
     let n = sim.particles.len();
     Ok(BenchResult {
@@ -258,7 +273,7 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         precision: sim.config.precision.name().into(),
         build_target: crate::engine::simd::build_target().into(),
         contacts_per_particle: sim.stats.contacts as f64 / n as f64,
-        neighbor_builds: sim.nlist.builds - builds0,
+        neighbor_builds: builds,
         model: sim.ingredients().names_on().join(" "),
         widest_step: sim.widest_step,
         stages,

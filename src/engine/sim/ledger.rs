@@ -128,7 +128,8 @@ impl StepStats {
 }
 
 /// Wall time spent in each stage of the step since the start (s), from `Instant` timers
-/// around each stage (cheap next to a step: a few tens of ns each).
+/// around each stage, kept only while [`super::Simulation::set_stage_timing`] is on (the
+/// sixteen marks of a step cost ~0.4 µs, a few per cent of a 912-particle step).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     /// Kicks and drift.
@@ -151,4 +152,31 @@ pub struct StageTimes {
     pub scatter_s: f64,
     /// Walls, gravity, energy ledger, stability checks.
     pub other_s: f64,
+}
+
+/// A stage timer's mark: the time now if the stage timers are on, else nothing (and no
+/// clock read).
+#[derive(Clone, Copy)]
+pub(crate) struct Mark(Option<std::time::Instant>);
+
+impl Mark {
+    #[inline(always)]
+    pub(crate) fn now(on: bool) -> Self {
+        Self(on.then(std::time::Instant::now))
+    }
+
+    /// Seconds from `earlier` to this mark (0 with the timers off).
+    #[inline(always)]
+    pub(crate) fn since(self, earlier: Mark) -> f64 {
+        match (self.0, earlier.0) {
+            (Some(a), Some(b)) => (a - b).as_secs_f64(),
+            _ => 0.0,
+        }
+    }
+
+    /// Seconds from this mark to now (0 with the timers off).
+    #[inline(always)]
+    pub(crate) fn elapsed(self) -> f64 {
+        self.0.map_or(0.0, |t| t.elapsed().as_secs_f64())
+    }
 }

@@ -25,10 +25,9 @@ pub mod walls;
 
 pub use config::{Precision, SimConfig};
 pub use ingredients::Ingredients;
+use ledger::Mark;
 pub use ledger::{ContactRecord, EnergyLedger, StageTimes, StepStats};
 pub use walls::Wall;
-
-use std::time::Instant;
 
 use crate::engine::contact::material::{Material, PairTable};
 use crate::engine::domain::Domain;
@@ -146,6 +145,9 @@ pub struct Simulation {
     /// same results.
     #[serde(skip)]
     pub(crate) widest_step: bool,
+    /// Time the stages of each step into `times` (see [`Self::set_stage_timing`]).
+    #[serde(skip)]
+    stage_timing: bool,
 }
 
 impl Simulation {
@@ -258,6 +260,7 @@ impl Simulation {
             pinned_columns: false,
             simd_path: SimdPath::selected()?,
             widest_step: false,
+            stage_timing: false,
         };
         sim.refresh_kinematic();
         with_lanes!(sim.config.simd, sim.simd_path, L => sim.prepare::<L>())?;
@@ -337,7 +340,7 @@ impl Simulation {
     /// list (between steps, where it is aligned with the old list and an edit may need it;
     /// inside a step it is stale and the next pass replaces it).
     fn rebuild_keeping<L: Real>(&mut self, keep_prev: bool) -> Result<()> {
-        let t0 = Instant::now();
+        let t0 = Mark::now(self.stage_timing);
         // Wrap positions into the periodic box.
         let dom = self.domain;
         for (k, col) in self.particles.hot.pos.cols_mut().into_iter().enumerate() {
@@ -357,10 +360,10 @@ impl Simulation {
             // Relabels the old list too, so its pairs below are in the new order.
             self.apply_order(&order);
         }
-        let t1 = Instant::now();
+        let t1 = Mark::now(self.stage_timing);
         let saved = self.hist.save(&self.nlist, self.particles.len());
         let saved_prev = keep_prev.then(|| self.hist_prev.save(&self.nlist, self.particles.len()));
-        let t2 = Instant::now();
+        let t2 = Mark::now(self.stage_timing);
         let p = &self.particles;
         self.nlist.build::<L>(
             &p.hot.pos,
@@ -370,15 +373,15 @@ impl Simulation {
             self.config.parallel_min,
         )?;
         self.built_at = self.time;
-        let t3 = Instant::now();
+        let t3 = Mark::now(self.stage_timing);
         self.hist.restore(&self.nlist, &saved);
         if let Some(saved) = saved_prev {
             self.hist_prev.restore(&self.nlist, &saved);
         }
         let tm = &mut self.times;
-        tm.rebuild_reorder_s += (t1 - t0).as_secs_f64();
-        tm.rebuild_build_s += (t3 - t2).as_secs_f64();
-        tm.rebuild_history_s += ((t2 - t1) + t3.elapsed()).as_secs_f64();
+        tm.rebuild_reorder_s += t1.since(t0);
+        tm.rebuild_build_s += t3.since(t2);
+        tm.rebuild_history_s += t2.since(t1) + t3.elapsed();
         Ok(())
     }
 
@@ -440,14 +443,15 @@ impl Simulation {
             self.refresh::<L>(false)?;
         }
         let dt = self.config.dt;
-        let t0 = Instant::now();
+        let timing = self.stage_timing;
+        let t0 = Mark::now(timing);
         let par = self.particles.len() >= self.config.parallel_min;
         let p_before = if S::LEDGER && self.config.ledger {
             self.external_power::<S>(par)
         } else {
             0.0
         };
-        let t1 = Instant::now();
+        let t1 = Mark::now(timing);
         integrator::kick_drift(
             &mut self.particles,
             dt,
@@ -464,7 +468,7 @@ impl Simulation {
         }
         // Positions are now at t + dt.
         self.time += dt;
-        let t2 = Instant::now();
+        let t2 = Mark::now(timing);
         let motion = self.nlist.motion::<L>(
             &self.particles.hot.pos,
             &self.domain,
@@ -483,17 +487,17 @@ impl Simulation {
                 self.nlist.limit_to(0.0);
             }
         }
-        let t3 = Instant::now();
+        let t3 = Mark::now(timing);
         self.compute_forces_with::<L, S>();
-        let t4 = Instant::now();
+        let t4 = Mark::now(timing);
         let p_after = if S::LEDGER && self.config.ledger {
             self.external_power::<S>(par)
         } else {
             0.0
         };
-        let t5 = Instant::now();
+        let t5 = Mark::now(timing);
         integrator::half_kick(&mut self.particles, dt, self.config.rotation, par);
-        let t6 = Instant::now();
+        let t6 = Mark::now(timing);
         if S::LEDGER && self.config.ledger {
             self.ledger.book(p_before, p_after, &self.stats, dt);
         }
@@ -507,12 +511,12 @@ impl Simulation {
         if self.config.check_every > 0 && self.steps.is_multiple_of(self.config.check_every) {
             self.check_energy()?;
         }
-        let t7 = Instant::now();
+        let t7 = Mark::now(timing);
         let tm = &mut self.times;
-        tm.integrate_s += ((t2 - t1) + (t6 - t5)).as_secs_f64();
-        tm.neighbor_s += (t3 - t2).as_secs_f64();
+        tm.integrate_s += t2.since(t1) + t6.since(t5);
+        tm.neighbor_s += t3.since(t2);
         // compute_forces booked filter, force and scatter itself.
-        tm.other_s += ((t1 - t0) + (t5 - t4) + (t7 - t6)).as_secs_f64();
+        tm.other_s += t1.since(t0) + t5.since(t4) + t7.since(t6);
         Ok(())
     }
 
@@ -563,15 +567,15 @@ impl Simulation {
     /// Zero forces, then add pair, wall (`S::WALLS`) and body (`S::GRAVITY`) forces; the
     /// pair model's parts become a type once here, outside the loops.
     fn compute_forces_with<L: Real, S: StepParts>(&mut self) {
-        let t0 = Instant::now();
+        let t0 = Mark::now(self.stage_timing);
         // The pair scatter sets (not adds) forces and torques; walls and gravity add.
         self.stats = StepStats::default();
         self.contacts.clear();
         self.contacts_recorded = self.record_contacts;
         let parts = self.pair_switches();
-        self.times.scatter_s += t0.elapsed().as_secs_f64();
+        self.times.scatter_s += t0.elapsed();
         crate::with_pair_parts!(parts, P => self.pair_forces::<L, P>());
-        let t1 = Instant::now();
+        let t1 = Mark::now(self.stage_timing);
         if S::WALLS && !self.walls.is_empty() {
             if self.record_contacts {
                 crate::with_pair_parts!(parts, P => self.wall_forces::<P, true>());
@@ -595,7 +599,7 @@ impl Simulation {
                 self.config.rotation,
             );
         }
-        self.times.other_s += t1.elapsed().as_secs_f64();
+        self.times.other_s += t1.elapsed();
     }
 
     /// Stored shear force of the pair of particles with ids `a` and `b` (force on `a`),
@@ -684,9 +688,17 @@ impl Simulation {
         &self.stats
     }
 
-    /// Wall time spent in each stage of the step since the start.
+    /// Wall time spent in each stage of the steps run with the stage timers on (see
+    /// [`Self::set_stage_timing`]; all zero if they never were).
     pub fn stage_times(&self) -> &StageTimes {
         &self.times
+    }
+
+    /// Time each stage of the step from now on (`bagnold bench` does, for its shares) or
+    /// stop. Off by default: the timers read the clock sixteen times a step, ~0.4 µs, a
+    /// few per cent of a small scene's step. Results do not depend on it.
+    pub fn set_stage_timing(&mut self, on: bool) {
+        self.stage_timing = on;
     }
 
     /// Neighbour list builds since the start.

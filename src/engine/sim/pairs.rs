@@ -2,9 +2,7 @@
 //! [`crate::engine::kernel`]), with the history and the energy sums booked beside the
 //! scatter.
 
-use std::time::Instant;
-
-use super::ledger::ContactRecord;
+use super::ledger::{ContactRecord, Mark};
 use super::{Precision, Simulation};
 use crate::engine::domain::Domain;
 use crate::engine::kernel::force::geometry;
@@ -35,9 +33,11 @@ impl Simulation {
             contacts,
             record_contacts,
             times,
+            stage_timing,
             ..
         } = self;
-        let ta = Instant::now();
+        let timing = *stage_timing;
+        let ta = Mark::now(timing);
         let (h, c) = (&particles.hot, &particles.cold);
         let (vel, omega) = if config.predict_velocity {
             (&h.vel_pred, &h.omega_pred)
@@ -58,7 +58,7 @@ impl Simulation {
         };
         let pm = config.parallel_min;
         kernel::filter_with::<L>(nlist, &h.pos, &c.radius, domain, pm, filter_rec, touching);
-        let tb = Instant::now();
+        let tb = Mark::now(timing);
         hist_src.clear();
         if P::HISTORY {
             hist.sources(touching, hist_src);
@@ -86,9 +86,9 @@ impl Simulation {
                 pair_out,
             ),
         }
-        let tc = Instant::now();
-        times.filter_s += (tb - ta).as_secs_f64();
-        times.force_s += (tc - tb).as_secs_f64();
+        let tc = Mark::now(timing);
+        times.filter_s += tb.since(ta);
+        times.force_s += tc.since(tb);
         let record = *record_contacts;
         let h = &mut particles.hot;
         let h_len = h.pos.len();
@@ -127,7 +127,7 @@ impl Simulation {
             scatter_pass();
             bookkeeping();
         }
-        times.scatter_s += tc.elapsed().as_secs_f64();
+        times.scatter_s += tc.elapsed();
     }
 }
 
