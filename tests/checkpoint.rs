@@ -176,7 +176,10 @@ fn killed_runs_resume_to_the_same_bytes() {
         ]
     );
 
-    // Checkpoints by wall time only (every 30 ms), killed near the end.
+    // Checkpoints by wall time only (every 3 ms), killed near the end. It was every 30 ms
+    // until the 2-core Zen 5 of 2026-12-24 ran the 44 000 steps before the kill in less
+    // (no checkpoint was written, and this failed): the period stays well below the run's
+    // wall time so that a fast machine still writes checkpoints by time.
     let dir = tmp.path().join("by-time");
     let o = bagnold(
         &run_args(
@@ -184,7 +187,7 @@ fn killed_runs_resume_to_the_same_bytes() {
             1.5,
             &[
                 "checkpoint.every_steps=0",
-                "checkpoint.every_minutes=0.0005",
+                "checkpoint.every_minutes=0.00005",
             ],
         ),
         &at(44_000),

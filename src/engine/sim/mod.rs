@@ -148,7 +148,13 @@ pub struct Simulation {
     /// Time the stages of each step into `times` (see [`Self::set_stage_timing`]).
     #[serde(skip)]
     stage_timing: bool,
+    /// Changes whenever `kinematic` is refreshed (see [`Self::kinematic_generation`]).
+    #[serde(skip)]
+    kinematic_generation: u64,
 }
+
+/// The next [`Simulation::kinematic_generation`]: unique in the process.
+static KINEMATIC_GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Simulation {
     /// A simulation of `particles` in `domain`, with `materials` (indexed by each particle's
@@ -261,6 +267,7 @@ impl Simulation {
             simd_path: SimdPath::selected()?,
             widest_step: false,
             stage_timing: false,
+            kinematic_generation: 0,
         };
         sim.refresh_kinematic();
         with_lanes!(sim.config.simd, sim.simd_path, L => sim.prepare::<L>())?;
@@ -401,6 +408,8 @@ impl Simulation {
         self.kinematic = (0..kind.len() as u32)
             .filter(|&i| kind[i as usize] == Kind::Kinematic)
             .collect();
+        self.kinematic_generation =
+            KINEMATIC_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Advance one time step.
@@ -630,6 +639,15 @@ impl Simulation {
     /// Indices of the kinematic particles in the current order, ascending.
     pub fn kinematic(&self) -> &[u32] {
         &self.kinematic
+    }
+
+    /// A number that changes whenever [`Self::kinematic`] may have (a reorder, particles
+    /// added or removed), unique in the process; 0 for a simulation read back from a
+    /// checkpoint until its first reorder. A caller keeping a list derived from the
+    /// kinematic particles' indices refreshes it when this differs from the value it
+    /// kept (or is 0).
+    pub fn kinematic_generation(&self) -> u64 {
+        self.kinematic_generation
     }
 
     /// Index of the particle with stable id `id` in the current order.

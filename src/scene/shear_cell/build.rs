@@ -238,6 +238,7 @@ impl ShearCell {
             lid_clamp_integral: 0.0,
             frozen_reach: 0.0,
             lid: Vec::new(),
+            lid_generation: None,
         };
         cell.check_servo(s.sigma_n_pa, v, cell.sim.config.dt)?;
         match s.platforms.frozen {

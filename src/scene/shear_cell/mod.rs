@@ -87,9 +87,13 @@ pub struct ShearCell {
     /// ([`ShearCell::refrozen`]). The measurement sphere and the gap's regions keep clear
     /// of it.
     pub(crate) frozen_reach: f64,
-    /// Scratch: indices of the lid's particles in the current order, refreshed each step.
+    /// Scratch: indices of the lid's particles in the current order, refreshed when the
+    /// simulation's kinematic particles are ([`Simulation::kinematic_generation`]).
     #[serde(skip)]
     lid: Vec<u32>,
+    /// The kinematic generation `lid` was listed at (`None`: not yet).
+    #[serde(skip)]
+    lid_generation: Option<u64>,
 }
 
 impl ShearCell {
@@ -296,6 +300,32 @@ impl ShearCell {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The servo's list of the lid's particles, kept between steps, is the list taken
+    /// afresh after every step: through 1 500 steps and the rebuilds (reorders) among them.
+    #[test]
+    fn the_lid_list_follows_the_reorders() {
+        let spec = ShearCellSpec::seed(0.04, 25_000.0, 30.0);
+        let mut cell = ShearCell::new(&spec).unwrap();
+        let builds = cell.sim().neighbor_builds();
+        for _ in 0..1500 {
+            cell.step().unwrap();
+            let group = &cell.sim.particles.cold.group;
+            let fresh: Vec<u32> = cell
+                .sim
+                .kinematic()
+                .iter()
+                .copied()
+                .filter(|&i| group[i as usize] == TOP)
+                .collect();
+            assert!(!fresh.is_empty());
+            assert_eq!(cell.lid, fresh);
+        }
+        assert!(
+            cell.sim().neighbor_builds() > builds + 3,
+            "the steps rebuild (and reorder) several times"
+        );
+    }
 
     /// A fresh cell (no contact history yet) rescaled by an exact power of two runs the
     /// same trajectory, scaled: positions ×s and velocities equal, bitwise.

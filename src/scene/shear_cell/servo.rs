@@ -77,15 +77,20 @@ impl ShearCell {
         let area = self.area();
         let m = self.servo_mass();
         // The lid's particles are kinematic: visit only those (ascending, as a scan of
-        // all particles would), listed into a buffer the cell keeps.
-        let group = &self.sim.particles.cold.group;
-        self.lid.clear();
-        self.lid.extend(
-            self.sim
-                .kinematic()
-                .iter()
-                .filter(|&&i| group[i as usize] == TOP),
-        );
+        // all particles would), listed into a buffer the cell keeps until the particles
+        // are reordered.
+        let generation = self.sim.kinematic_generation();
+        if self.lid_generation != Some(generation) || generation == 0 {
+            let group = &self.sim.particles.cold.group;
+            self.lid.clear();
+            self.lid.extend(
+                self.sim
+                    .kinematic()
+                    .iter()
+                    .filter(|&&i| group[i as usize] == TOP),
+            );
+            self.lid_generation = Some(generation);
+        }
         let h = &mut self.sim.particles.hot;
         let mut fz = 0.0;
         for &i in &self.lid {
