@@ -199,8 +199,8 @@ pub fn build_list(
 
 /// Time `steps` steps of a prepared scene on the current rayon pool: the throughput with
 /// the stage timers off (as every run but the bench's steps), then the shares of the
-/// stages from a second window of as many steps with them on (their clock reads, ~0.4 µs
-/// a step, land in `servo_and_checks`).
+/// stages from a second window of as many steps with them on (their clock reads, 16 a
+/// step, land in `servo_and_checks`).
 pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResult> {
     scene.sim_mut().set_stage_timing(false);
     let builds0 = scene.sim().nlist.builds;

@@ -129,7 +129,7 @@ impl StepStats {
 
 /// Wall time spent in each stage of the step since the start (s), from `Instant` timers
 /// around each stage, kept only while [`super::Simulation::set_stage_timing`] is on (the
-/// sixteen marks of a step cost ~0.4 µs, a few per cent of a 912-particle step).
+/// sixteen clock reads of a step were 3.8 % of `bagnold paper --quick`'s samples on a Zen 5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimes {
     /// Kicks and drift.

@@ -713,8 +713,8 @@ impl Simulation {
     }
 
     /// Time each stage of the step from now on (`bagnold bench` does, for its shares) or
-    /// stop. Off by default: the timers read the clock sixteen times a step, ~0.4 µs, a
-    /// few per cent of a small scene's step. Results do not depend on it.
+    /// stop. Off by default: the timers read the clock sixteen times a step (3.8 % of
+    /// `bagnold paper --quick`'s samples on a Zen 5). Results do not depend on it.
     pub fn set_stage_timing(&mut self, on: bool) {
         self.stage_timing = on;
     }
