@@ -224,24 +224,24 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
     let sim = scene.sim();
     let t1 = sim.times;
     let share = |a: f64, b: f64| (a - b) / staged_wall_s;
-    let staged = share(t1.integrate_s, t0.integrate_s)
-        + share(t1.neighbor_s, t0.neighbor_s)
-        + share(t1.filter_s, t0.filter_s)
-        + share(t1.force_s, t0.force_s)
-        + share(t1.scatter_s, t0.scatter_s);
+    let integrate = share(t1.integrate_s, t0.integrate_s);
+    let neighbor = share(t1.neighbor_s, t0.neighbor_s);
+    let filter = share(t1.filter_s, t0.filter_s);
+    let force = share(t1.force_s, t0.force_s);
+    let scatter = share(t1.scatter_s, t0.scatter_s);
     let reorder = share(t1.rebuild_reorder_s, t0.rebuild_reorder_s);
     let build = share(t1.rebuild_build_s, t0.rebuild_build_s);
     let history = share(t1.rebuild_history_s, t0.rebuild_history_s);
     let staged_builds = (sim.nlist.builds - builds1).max(1) as f64;
     let stages = StageShares {
-        integrate: share(t1.integrate_s, t0.integrate_s),
-        neighbor: share(t1.neighbor_s, t0.neighbor_s),
-        filter: share(t1.filter_s, t0.filter_s),
-        force: share(t1.force_s, t0.force_s),
-        scatter: share(t1.scatter_s, t0.scatter_s),
+        integrate,
+        neighbor,
+        filter,
+        force,
+        scatter,
         // The rest of the wall time: walls, energy ledger, checks, the lid servo, the
         // stage timers.
-        servo_and_checks: 1.0 - staged,
+        servo_and_checks: 1.0 - (integrate + neighbor + filter + force + scatter),
         rebuild_reorder: reorder,
         rebuild_build: build,
         rebuild_history: history,

@@ -148,13 +148,18 @@ pub struct Simulation {
     /// Time the stages of each step into `times` (see [`Self::set_stage_timing`]).
     #[serde(skip)]
     stage_timing: bool,
-    /// Changes whenever `kinematic` is refreshed (see [`Self::kinematic_generation`]).
-    #[serde(skip)]
+    /// Changes whenever `kinematic` is refreshed (see [`Self::kinematic_generation`]); a
+    /// simulation read back from a checkpoint starts at a fresh one.
+    #[serde(skip, default = "next_kinematic_generation")]
     kinematic_generation: u64,
 }
 
 /// The next [`Simulation::kinematic_generation`]: unique in the process.
 static KINEMATIC_GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+fn next_kinematic_generation() -> u64 {
+    KINEMATIC_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
 
 impl Simulation {
     /// A simulation of `particles` in `domain`, with `materials` (indexed by each particle's
@@ -408,8 +413,7 @@ impl Simulation {
         self.kinematic = (0..kind.len() as u32)
             .filter(|&i| kind[i as usize] == Kind::Kinematic)
             .collect();
-        self.kinematic_generation =
-            KINEMATIC_GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.kinematic_generation = next_kinematic_generation();
     }
 
     /// Advance one time step.
@@ -642,10 +646,9 @@ impl Simulation {
     }
 
     /// A number that changes whenever [`Self::kinematic`] may have (a reorder, particles
-    /// added or removed), unique in the process; 0 for a simulation read back from a
-    /// checkpoint until its first reorder. A caller keeping a list derived from the
-    /// kinematic particles' indices refreshes it when this differs from the value it
-    /// kept (or is 0).
+    /// added or removed, a simulation read back from a checkpoint), unique in the process.
+    /// A caller keeping a list derived from the kinematic particles' indices refreshes it
+    /// when this differs from the value it kept.
     pub fn kinematic_generation(&self) -> u64 {
         self.kinematic_generation
     }

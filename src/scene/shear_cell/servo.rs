@@ -80,7 +80,7 @@ impl ShearCell {
         // all particles would), listed into a buffer the cell keeps until the particles
         // are reordered.
         let generation = self.sim.kinematic_generation();
-        if self.lid_generation != Some(generation) || generation == 0 {
+        if self.lid_generation != Some(generation) {
             let group = &self.sim.particles.cold.group;
             self.lid.clear();
             self.lid.extend(
