@@ -48,6 +48,9 @@ pub struct NeighborList {
 /// Classes of the gap at the build that the pairs are sorted into.
 pub const GAP_CLASSES: usize = 8;
 
+/// List indices per parallel task of [`NeighborList::relabel`].
+const RELABEL_CHUNK: usize = 1 << 16;
+
 /// Pairs per task of the parallel gap classification (a multiple of every lane width).
 const CLASSIFY_CHUNK: usize = 8192;
 
@@ -237,22 +240,39 @@ impl NeighborList {
 
     /// Follow a reorder of the particles (new index k holds old `order[k]`): pair indices
     /// and reference positions are relabelled, so the list and any data aligned with its
-    /// pairs stay valid without a rebuild.
-    pub fn relabel(&mut self, order: &[usize]) {
-        let mut inv = vec![0u32; order.len()];
-        for (k, &o) in order.iter().enumerate() {
-            inv[o] = k as u32;
-        }
-        for idx in self.i.iter_mut().chain(self.j.iter_mut()) {
-            *idx = inv[*idx as usize];
+    /// pairs stay valid without a rebuild. In parallel chunks from `parallel_min` pairs
+    /// (each index and position moves on its own: the same list on every path).
+    pub fn relabel(&mut self, order: &[usize], parallel_min: usize) {
+        let inv = inverse_order(order);
+        let par = self.i.len() >= parallel_min;
+        let map = |part: &mut [u32]| part.iter_mut().for_each(|x| *x = inv[*x as usize]);
+        for idx in [&mut self.i, &mut self.j] {
+            if par {
+                idx.par_chunks_mut(RELABEL_CHUNK).for_each(map);
+            } else {
+                map(idx);
+            }
         }
         if self.ref_pos.len() == order.len() {
-            let old = self.ref_pos.clone();
-            for (k, &o) in order.iter().enumerate() {
-                self.ref_pos.set(k, old.get(o));
+            let permute = |col: &mut Vec<f64>| *col = order.iter().map(|&o| col[o]).collect();
+            let cols = self.ref_pos.cols_vec_mut();
+            if par {
+                cols.into_par_iter().for_each(permute);
+            } else {
+                cols.into_iter().for_each(permute);
             }
         }
     }
+}
+
+/// The inverse of a reorder `order` (new index k holds old `order[k]`): old index o is
+/// new `inverse_order(order)[o]`.
+pub fn inverse_order(order: &[usize]) -> Vec<u32> {
+    let mut inv = vec![0u32; order.len()];
+    for (k, &o) in order.iter().enumerate() {
+        inv[o] = k as u32;
+    }
+    inv
 }
 
 #[cfg(test)]

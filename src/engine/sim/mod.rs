@@ -404,7 +404,7 @@ impl Simulation {
         for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
             h.permute(order);
         }
-        self.nlist.relabel(order);
+        self.nlist.relabel(order, self.config.parallel_min);
         self.refresh_kinematic();
     }
 
