@@ -406,18 +406,34 @@ impl Particles {
     /// Reorder every column so that new index `k` holds old particle `order[k]` (the
     /// columns in parallel for large stores; the result is the same).
     pub fn permute(&mut self, order: &[usize]) {
-        self.permute_in(order, false);
+        self.permute_in(order, false, true);
     }
 
     /// [`Particles::permute`]; `pinned` keeps every column at its address (the reordered
     /// values copied back instead of the buffers swapped: one copy more per column), for
     /// views a foreign runtime holds across steps. The values are the same either way.
-    pub(crate) fn permute_in(&mut self, order: &[usize], pinned: bool) {
+    /// Without `forces` the force and torque columns stay as they are, in the old order:
+    /// for a reorder the next force pass follows, which overwrites them.
+    pub(crate) fn permute_in(&mut self, order: &[usize], pinned: bool, forces: bool) {
         assert_eq!(order.len(), self.len(), "permutation length");
         let c = &mut self.cold;
         let mut cols: Vec<&mut Vec<f64>> = Vec::with_capacity(26);
-        for v in self.hot.columns_mut() {
-            cols.extend([&mut v.x, &mut v.y, &mut v.z]);
+        // Every field by name: a column added to `Hot` must be placed here.
+        let Hot {
+            pos,
+            vel,
+            omega,
+            vel_pred,
+            omega_pred,
+            force,
+            torque,
+        } = &mut self.hot;
+        let mut moved = vec![pos, vel, omega, vel_pred, omega_pred];
+        if forces {
+            moved.extend([force, torque]);
+        }
+        for v in moved {
+            cols.extend(v.cols_vec_mut());
         }
         cols.extend([
             &mut c.radius,

@@ -725,7 +725,7 @@ impl NeighborList {
         }
         self.sort_by_gap::<L>(pos, radius, domain, par);
         self.ref_pos = pos.clone();
-        self.rmax = radius.iter().cloned().fold(0.0, f64::max);
+        self.rmax = super::grid::min_max(radius).1.max(0.0);
         self.builds += 1;
         Ok(())
     }

@@ -39,11 +39,7 @@ impl Grid {
                 width[k] = l / n[k] as f64;
                 origin[k] = domain.lo[k];
             } else {
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for &x in col {
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
+                let (mut lo, mut hi) = min_max(col);
                 if col.is_empty() {
                     lo = 0.0;
                     hi = 0.0;
@@ -120,7 +116,28 @@ impl Grid {
 
 /// The interaction range of the list: the largest diameter plus the skin.
 pub(super) fn interaction_range(radius: &[f64], skin: f64) -> f64 {
-    2.0 * radius.iter().cloned().fold(0.0, f64::max) + skin
+    2.0 * min_max(radius).1.max(0.0) + skin
+}
+
+/// The smallest and largest value of `xs` (±∞ reversed when empty; NaN ignored, as by
+/// `f64::min` and `f64::max`), over 8 lanes: a minimum and a maximum are the same in any
+/// order, and the lanes run side by side instead of as one chain of dependent steps.
+pub(super) fn min_max(xs: &[f64]) -> (f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 8], [f64::NEG_INFINITY; 8]);
+    let blocks = xs.chunks_exact(8);
+    let rest = blocks.remainder();
+    for b in blocks {
+        for l in 0..8 {
+            lo[l] = lo[l].min(b[l]);
+            hi[l] = hi[l].max(b[l]);
+        }
+    }
+    let lo = lo.iter().chain(rest).fold(f64::INFINITY, |a, &x| a.min(x));
+    let hi = hi
+        .iter()
+        .chain(rest)
+        .fold(f64::NEG_INFINITY, |a, &x| a.max(x));
+    (lo, hi)
 }
 
 /// The permutation that sorts particles into row order: by row of cells (the cells of one
@@ -179,6 +196,35 @@ pub fn morton_order(
 mod tests {
     use super::*;
     use crate::engine::rng::Rng;
+
+    /// The lanes' minimum and maximum are the one-by-one chain's, bitwise, for every
+    /// length from empty through two blocks and a tail, with NaN (ignored) and ±∞ placed
+    /// in a block or in the tail.
+    #[test]
+    fn min_max_is_the_chain_s() {
+        let mut rng = Rng::new(5);
+        for n in 0..40 {
+            for bad in [
+                None,
+                Some(f64::NAN),
+                Some(f64::INFINITY),
+                Some(f64::NEG_INFINITY),
+            ] {
+                let mut xs: Vec<f64> = (0..n).map(|_| rng.range(-3.0, 3.0)).collect();
+                if let (Some(b), true) = (bad, n > 0) {
+                    xs[rng.below(n)] = b;
+                }
+                let lo = xs.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+                let hi = xs.iter().fold(f64::NEG_INFINITY, |a, &x| a.max(x));
+                let (l, h) = min_max(&xs);
+                assert_eq!(
+                    (l.to_bits(), h.to_bits()),
+                    (lo.to_bits(), hi.to_bits()),
+                    "{xs:?}"
+                );
+            }
+        }
+    }
 
     /// The counting sort gives the permutation of its definition: the keys (Morton code
     /// of the cell's (y, z), the cell's x, the index) sorted, on boxes periodic along

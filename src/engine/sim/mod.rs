@@ -369,21 +369,28 @@ impl Simulation {
                 &self.domain,
                 self.config.skin,
             )?;
-            // Relabels the old list too, so its pairs below are in the new order.
-            self.apply_order(&order);
+            // Relabels the old list too, so its pairs below are in the new order. Between
+            // steps (`keep_prev`) the forces stay valid; else the force pass that follows
+            // overwrites them, so they are not moved.
+            self.reorder(&order, keep_prev);
         }
         let t1 = Mark::now(self.stage_timing);
         let saved = self.hist.save(&self.nlist, self.particles.len());
         let saved_prev = keep_prev.then(|| self.hist_prev.save(&self.nlist, self.particles.len()));
         let t2 = Mark::now(self.stage_timing);
         let p = &self.particles;
-        self.nlist.build::<L>(
+        let built = self.nlist.build::<L>(
             &p.hot.pos,
             &p.cold.radius,
             &p.cold.kind,
             &self.domain,
             self.config.parallel_min,
-        )?;
+        );
+        if let Err(e) = built {
+            // The forces may not have followed the reorder: the next step recomputes them.
+            self.forces_valid = false;
+            return Err(e);
+        }
         self.built_at = self.time;
         let t3 = Mark::now(self.stage_timing);
         self.hist.restore(&self.nlist, &saved);
@@ -400,7 +407,13 @@ impl Simulation {
     /// Permute particles (and their wall histories, the neighbour list and the contact
     /// history with them) so new index k holds old `order[k]`.
     pub fn apply_order(&mut self, order: &[usize]) {
-        self.particles.permute_in(order, self.pinned_columns);
+        self.reorder(order, true);
+    }
+
+    /// [`Self::apply_order`], the force and torque columns moved too with `forces`.
+    fn reorder(&mut self, order: &[usize], forces: bool) {
+        self.particles
+            .permute_in(order, self.pinned_columns, forces);
         for h in self.wall_hist.iter_mut().chain(&mut self.wall_hist_prev) {
             h.permute(order);
         }
