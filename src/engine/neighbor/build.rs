@@ -32,14 +32,15 @@ impl Bins {
     fn new(grid: &Grid, pos: &Vec3Cols, domain: &Domain, par: bool) -> Self {
         let np = pos.len();
         let ny = grid.n[1];
-        let cell_of = |i: usize| {
-            let c = grid.cell_of(pos.get(i), domain);
+        let of = grid.cells_of(pos, domain, par);
+        let cell_of = |c: &[u32; 3]| {
+            let c = c.map(|c| c as usize);
             (grid.linear(c), (c[0] as u32, (c[1] + ny * c[2]) as u32))
         };
         let (cells, xrow): (Vec<usize>, Vec<(u32, u32)>) = if par {
-            (0..np).into_par_iter().map(cell_of).unzip()
+            of.par_iter().map(cell_of).unzip()
         } else {
-            (0..np).map(cell_of).unzip()
+            of.iter().map(cell_of).unzip()
         };
         let ncell = grid.cells();
         let mut start = vec![0usize; ncell + 1];

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use super::morton;
 use crate::engine::domain::Domain;
+use crate::engine::real::{Real, SimdReal, LANES};
 use crate::engine::store::Vec3Cols;
 use crate::error::{Error, Result};
 
@@ -61,6 +62,57 @@ impl Grid {
         let x = domain.wrap_coord(k, x);
         let c = ((x - self.origin[k]) / self.width[k]).floor();
         (c.max(0.0) as usize).min(self.n[k] - 1)
+    }
+
+    /// [`Self::coord`] of a lane of coordinates, the same arithmetic lane by lane (IEEE
+    /// division and rounding are exact per lane; the floor from `round`, exact for every
+    /// finite value), the cell index as an integer-valued lane.
+    #[inline(always)]
+    fn coord_lanes(&self, k: usize, x: SimdReal, domain: &Domain) -> SimdReal {
+        let s = SimdReal::splat;
+        let floor = |t: SimdReal| {
+            let r = t.round();
+            r - SimdReal::select(r.gt(t), s(1.0), s(0.0))
+        };
+        let x = if domain.periodic[k] {
+            let l = domain.length(k);
+            let w = x - s(l) * floor((x - s(domain.lo[k])) / s(l));
+            SimdReal::select(w.lt(s(domain.hi[k])), w, w - s(l))
+        } else {
+            x
+        };
+        let c = floor((x - s(self.origin[k])) / s(self.width[k]));
+        c.max(s(0.0)).min(s((self.n[k] - 1) as f64))
+    }
+
+    /// [`Self::cell_of`] of every particle, in blocks of [`LANES`] (the divisions of a
+    /// block run side by side), in parallel chunks with `par`: the same cells on every
+    /// path.
+    pub fn cells_of(&self, pos: &Vec3Cols, domain: &Domain, par: bool) -> Vec<[u32; 3]> {
+        let range = |a: usize, out: &mut [[u32; 3]]| {
+            let b = a + out.len();
+            let full = a + (b - a) / LANES * LANES;
+            for i in (a..full).step_by(LANES) {
+                for (k, col) in pos.cols().into_iter().enumerate() {
+                    let c = self.coord_lanes(k, SimdReal::load(col, i), domain);
+                    for l in 0..LANES {
+                        out[i - a + l][k] = c.lane(l) as u32;
+                    }
+                }
+            }
+            for i in full..b {
+                out[i - a] = self.cell_of(pos.get(i), domain).map(|c| c as u32);
+            }
+        };
+        let mut out = vec![[0u32; 3]; pos.len()];
+        if par {
+            out.par_chunks_mut(BUILD_CHUNK)
+                .enumerate()
+                .for_each(|(t, part)| range(t * BUILD_CHUNK, part));
+        } else {
+            range(0, &mut out);
+        }
+        out
     }
 
     pub fn cell_of(&self, p: [f64; 3], domain: &Domain) -> [usize; 3] {
@@ -167,15 +219,17 @@ pub fn morton_order(
     for (k, &(_, r)) in rows.iter().enumerate() {
         row_rank[r] = k;
     }
-    let rank = |i: usize| {
-        let c = grid.cell_of(pos.get(i), domain);
+    let n = pos.len();
+    let par = n >= BUILD_CHUNK * 4;
+    let cells = grid.cells_of(pos, domain, par);
+    let rank = |c: &[u32; 3]| {
+        let c = c.map(|c| c as usize);
         row_rank[c[1] + ny * c[2]] * nx + c[0]
     };
-    let n = pos.len();
-    let ranks: Vec<usize> = if n >= BUILD_CHUNK * 4 {
-        (0..n).into_par_iter().map(rank).collect()
+    let ranks: Vec<usize> = if par {
+        cells.par_iter().map(rank).collect()
     } else {
-        (0..n).map(rank).collect()
+        cells.iter().map(rank).collect()
     };
     let mut start = vec![0usize; grid.cells() + 1];
     for &r in &ranks {
@@ -196,6 +250,45 @@ pub fn morton_order(
 mod tests {
     use super::*;
     use crate::engine::rng::Rng;
+
+    /// The cells in lanes are `cell_of`'s, particle for particle, serially and in
+    /// parallel chunks: random positions and positions on and a few ulps either side of
+    /// the cell faces and of the periodic box's ends (where the wrap and the floor decide),
+    /// on boxes periodic along every axis, along x and y, and along none.
+    #[test]
+    fn cells_in_lanes_are_cell_of() {
+        let mut rng = Rng::new(9);
+        for periodic in [[true; 3], [true, true, false], [false; 3]] {
+            let (l, range) = (0.37, 0.0213);
+            let dom = Domain::new([-0.1; 3], [l - 0.1; 3], periodic).unwrap();
+            let mut pos = Vec3Cols::zeros(0);
+            for _ in 0..3000 {
+                pos.push([0; 3].map(|_| rng.range(-0.1, l - 0.1)));
+            }
+            let grid = Grid::new(&pos, &dom, range).unwrap();
+            let mut edge = Vec::new();
+            for k in 0..=grid.n[0] {
+                edge.push(grid.origin[0] + k as f64 * grid.width[0]);
+            }
+            edge.extend([-0.1, l - 0.1, l, -0.2]);
+            for e in edge {
+                for ulps in -3i64..=3 {
+                    let x = f64::from_bits((e.to_bits() as i64 + ulps) as u64);
+                    pos.push([x, x, rng.range(-0.1, l - 0.1)]);
+                    pos.push([rng.range(-0.1, l - 0.1), x, x]);
+                }
+            }
+            let want: Vec<[u32; 3]> = (0..pos.len())
+                .map(|i| grid.cell_of(pos.get(i), &dom).map(|c| c as u32))
+                .collect();
+            for par in [false, true] {
+                assert!(
+                    grid.cells_of(&pos, &dom, par) == want,
+                    "{periodic:?} par {par}"
+                );
+            }
+        }
+    }
 
     /// The lanes' minimum and maximum are the one-by-one chain's, bitwise, for every
     /// length from empty through two blocks and a tail, with NaN (ignored) and ±∞ placed
