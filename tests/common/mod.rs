@@ -1,8 +1,5 @@
 //! Helpers shared by the integration tests.
 
-use std::collections::hash_map::DefaultHasher;
-use std::hash::Hasher;
-
 use bagnold::engine::rng::Rng;
 use bagnold::engine::store::{Kind, ParticleInit, Particles};
 use bagnold::scene::shear_cell::ShearCell;
@@ -28,47 +25,11 @@ pub fn random_packing(n: usize, l: f64, seed: u64) -> Particles {
     p
 }
 
-/// Hash of everything a run's future depends on, and its energy ledger.
+/// Hash of everything a run's future depends on, and its energy ledger
+/// ([`bagnold::Simulation::state_hash`]).
 #[allow(dead_code)]
 pub fn state_hash(cell: &ShearCell) -> u64 {
-    let mut hs = DefaultHasher::new();
-    let sim = &cell.sim();
-    let h = &sim.particles().hot();
-    for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
-        for c in col.cols() {
-            for v in c {
-                hs.write_u64(v.to_bits());
-            }
-        }
-    }
-    let (pairs, states) = sim.contact_history();
-    for &k in pairs {
-        hs.write_u32(k);
-    }
-    let damping = states.damping.cols();
-    for c in states
-        .shear
-        .cols()
-        .into_iter()
-        .chain([&states.ks[..]])
-        .chain(damping)
-    {
-        for v in c {
-            hs.write_u64(v.to_bits());
-        }
-    }
-    let l = &sim.ledger();
-    for v in [
-        l.work_in,
-        l.damping_normal,
-        l.damping_tangential,
-        l.friction_slip,
-        l.mindlin_stiffness,
-        sim.stats().elastic_energy,
-    ] {
-        hs.write_u64(v.to_bits());
-    }
-    hs.finish()
+    cell.sim().state_hash()
 }
 
 #[allow(dead_code)]

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::grid::{interaction_range, Grid, BUILD_CHUNK};
+use super::grid::{interaction_range, largest_radius, Grid, BUILD_CHUNK};
 use super::within::{select_within, Columns};
 use super::NeighborList;
 use crate::engine::domain::Domain;
@@ -619,7 +619,8 @@ impl NeighborList {
     ) -> Result<()> {
         let np = pos.len();
         let par = np >= parallel_min;
-        let grid = Grid::new(pos, domain, interaction_range(radius, self.skin))?;
+        let rmax = largest_radius(radius);
+        let grid = Grid::new(pos, domain, interaction_range(rmax, self.skin))?;
         let mut bins = Bins::new(&grid, pos, domain, par);
         let half_ok = (0..3).all(|k| !domain.periodic[k] || grid.n[k] >= 3);
         let rows = if half_ok {
@@ -726,7 +727,7 @@ impl NeighborList {
         }
         self.sort_by_gap::<L>(pos, radius, domain, par);
         self.ref_pos = pos.clone();
-        self.rmax = super::grid::min_max(radius).1.max(0.0);
+        self.rmax = rmax;
         self.builds += 1;
         Ok(())
     }

@@ -166,9 +166,14 @@ impl Grid {
     }
 }
 
-/// The interaction range of the list: the largest diameter plus the skin.
-pub(super) fn interaction_range(radius: &[f64], skin: f64) -> f64 {
-    2.0 * min_max(radius).1.max(0.0) + skin
+/// The interaction range of the list: the largest diameter (radius `rmax`) plus the skin.
+pub(super) fn interaction_range(rmax: f64, skin: f64) -> f64 {
+    2.0 * rmax + skin
+}
+
+/// The largest radius (0 for none).
+pub(super) fn largest_radius(radius: &[f64]) -> f64 {
+    min_max(radius).1.max(0.0)
 }
 
 /// The smallest and largest value of `xs` (±∞ reversed when empty; NaN ignored, as by
@@ -207,7 +212,7 @@ pub fn morton_order(
     domain: &Domain,
     skin: f64,
 ) -> Result<Vec<usize>> {
-    let range = interaction_range(radius, skin);
+    let range = interaction_range(largest_radius(radius), skin);
     let grid = Grid::new(pos, domain, range)?;
     let (nx, ny, nz) = (grid.n[0], grid.n[1], grid.n[2]);
     // Rank of each row (y + ny z) in the Morton order of (y, z): the codes are distinct.
@@ -339,7 +344,8 @@ mod tests {
                 pos.push([rng.range(0.0, l), rng.range(0.0, l), rng.range(0.0, l)]);
                 radius.push(rng.range(0.004, 0.01));
             }
-            let grid = Grid::new(&pos, &dom, interaction_range(&radius, skin)).unwrap();
+            let grid =
+                Grid::new(&pos, &dom, interaction_range(largest_radius(&radius), skin)).unwrap();
             let mut keys: Vec<(u64, usize, usize)> = (0..n)
                 .map(|i| {
                     let c = grid.cell_of(pos.get(i), &dom);

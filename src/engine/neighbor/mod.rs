@@ -243,7 +243,10 @@ impl NeighborList {
     /// pairs stay valid without a rebuild. In parallel chunks from `parallel_min` pairs
     /// (each index and position moves on its own: the same list on every path).
     pub fn relabel(&mut self, order: &[usize], parallel_min: usize) {
-        let inv = inverse_order(order);
+        let mut inv = vec![0u32; order.len()];
+        for (k, &o) in order.iter().enumerate() {
+            inv[o] = k as u32;
+        }
         let par = self.i.len() >= parallel_min;
         let map = |part: &mut [u32]| part.iter_mut().for_each(|x| *x = inv[*x as usize]);
         for idx in [&mut self.i, &mut self.j] {
@@ -263,16 +266,6 @@ impl NeighborList {
             }
         }
     }
-}
-
-/// The inverse of a reorder `order` (new index k holds old `order[k]`): old index o is
-/// new `inverse_order(order)[o]`.
-pub fn inverse_order(order: &[usize]) -> Vec<u32> {
-    let mut inv = vec![0u32; order.len()];
-    for (k, &o) in order.iter().enumerate() {
-        inv[o] = k as u32;
-    }
-    inv
 }
 
 #[cfg(test)]

@@ -645,6 +645,40 @@ impl Simulation {
         })
     }
 
+    /// A hash of everything the run's future depends on (positions, velocities, spins,
+    /// forces, torques, contact history) and of its energy ledger, value by value in their
+    /// bits: two runs (two thread counts, two builds of the engine) with the same hash
+    /// reached the same state. The hasher is std's with fixed keys, the same in every
+    /// process.
+    pub fn state_hash(&self) -> u64 {
+        use std::hash::Hasher;
+        let mut hs = std::collections::hash_map::DefaultHasher::new();
+        let bits = |hs: &mut std::collections::hash_map::DefaultHasher, c: &[f64]| {
+            c.iter().for_each(|v| hs.write_u64(v.to_bits()))
+        };
+        let h = &self.particles.hot;
+        for col in [&h.pos, &h.vel, &h.omega, &h.force, &h.torque] {
+            col.cols().into_iter().for_each(|c| bits(&mut hs, c));
+        }
+        self.hist.pairs.iter().for_each(|&k| hs.write_u32(k));
+        let states = &self.hist.states;
+        let history = states.shear.cols().into_iter().chain([&states.ks[..]]);
+        for c in history.chain(states.damping.cols()) {
+            bits(&mut hs, c);
+        }
+        let l = &self.ledger;
+        let sums = [
+            l.work_in,
+            l.damping_normal,
+            l.damping_tangential,
+            l.friction_slip,
+            l.mindlin_stiffness,
+            self.stats.elastic_energy,
+        ];
+        bits(&mut hs, &sums);
+        hs.finish()
+    }
+
     /// The contact history as the next force pass reads it: the neighbour pairs
     /// (indices into `nlist`, ascending) that touched in the last pass, and their states
     /// (entry `c` for pair `c`, the shear force on `nlist.i`; one zero entry follows).
