@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use super::CHUNK;
 use crate::engine::domain::Domain;
-use crate::engine::neighbor::within::{select_within, Records};
+use crate::engine::neighbor::within::{near, select_within, Records};
 use crate::engine::neighbor::NeighborList;
 use crate::engine::real::Real;
 use crate::engine::simd::Kernel;
@@ -103,5 +103,72 @@ pub fn filter_with<L: Real>(
         for p in parts {
             out.extend_from_slice(&p);
         }
+    }
+}
+
+/// The filter's two halves apart, for the roofline (`Simulation::roofline`): over the full
+/// blocks of the live pairs, (1) only the loads (both records of each pair read and
+/// transposed as the filter reads them, [`Real::gather4`], summed so none is dropped) and
+/// (2) only the distance test ([`near`] on lanes loaded from contiguous columns `cols` of
+/// the first pairs' x, y, z, r of i then of j, cycled through so they stay in L1). Each
+/// is timed once per launch; `Out` = (loads s, test s, a sum to keep).
+pub(crate) struct FilterFloors<'a> {
+    pub nl: &'a NeighborList,
+    pub rec: &'a [[f64; 4]],
+    pub dom: &'a Domain,
+    /// Columns x, y, z, r of particle i, then of j, of the first `len` pairs (a multiple
+    /// of the lane count).
+    pub cols: &'a [Vec<f64>; 8],
+}
+
+impl Kernel for FilterFloors<'_> {
+    type Out = (f64, f64, f64);
+    #[inline(always)]
+    fn run<L: Real>(self) -> (f64, f64, f64) {
+        let FilterFloors { nl, rec, dom, cols } = self;
+        let w = L::WIDTH;
+        let n = nl.live();
+        let full = n / w * w;
+        let (gi, gj) = (&nl.i[..full], &nl.j[..full]);
+        let t = std::time::Instant::now();
+        let mut acc = L::splat(0.0);
+        for b in (0..full).step_by(w) {
+            let [a, c, d, e] = L::gather4(rec, &gi[b..b + w]);
+            let [f, g, h, k] = L::gather4(rec, &gj[b..b + w]);
+            acc = acc + ((a + c) + (d + e)) + ((f + g) + (h + k));
+        }
+        let loads_s = t.elapsed().as_secs_f64();
+        let cached = cols[0].len() / w * w;
+        let mut hits = 0u32;
+        let t = std::time::Instant::now();
+        if cached > 0 {
+            let mut at = 0;
+            for _ in (0..full).step_by(w) {
+                // Written out, not as closures (see `engine::simd`).
+                let xi = [
+                    L::load(&cols[0], at),
+                    L::load(&cols[1], at),
+                    L::load(&cols[2], at),
+                ];
+                let xj = [
+                    L::load(&cols[4], at),
+                    L::load(&cols[5], at),
+                    L::load(&cols[6], at),
+                ];
+                let (ri, rj) = (L::load(&cols[3], at), L::load(&cols[7], at));
+                let mask = near(dom, 0.0, xi, ri, xj, rj);
+                hits += L::bitmask(mask).count_ones();
+                at += w;
+                if at == cached {
+                    at = 0;
+                }
+            }
+        }
+        let test_s = t.elapsed().as_secs_f64();
+        let mut sum = 0.0;
+        for l in 0..w {
+            sum += acc.lane(l);
+        }
+        (loads_s, test_s, sum + hits as f64)
     }
 }

@@ -446,3 +446,105 @@ pub fn forces<L: Real, P: PairParts, const MIXED: bool>(
             });
     }
 }
+
+/// The force pass's two halves apart, for the roofline (`Simulation::roofline`): over the
+/// full blocks of `touching`, (1) only the gathers (`gather_pairs`, every input the law
+/// reads, summed so none is dropped) and (2) only the law and its stores (`pair_law` and
+/// `store` on inputs gathered beforehand into one contiguous array). Each is timed once
+/// per launch; `Out` = (gathers s, law s, a sum to keep).
+pub(crate) struct ForceFloors<'a, P: PairParts> {
+    pub v: &'a PairView<'a>,
+    pub nl: &'a NeighborList,
+    pub hist: &'a HistoryCols,
+    pub src: &'a [u32],
+    pub touching: &'a [u32],
+    pub parts: PhantomData<P>,
+}
+
+#[inline(always)]
+fn s3<R: Real>(a: V3<R>) -> R {
+    a[0] + a[1] + a[2]
+}
+
+/// Every lane of every input of `p`, added up.
+#[inline(always)]
+fn sum_in<R: Real>(p: &PairIn<R>) -> R {
+    let kin = (s3(p.pos_i) + s3(p.pos_j)) + (s3(p.vel_i) + s3(p.vel_j));
+    let spin = s3(p.omega_i) + s3(p.omega_j);
+    let body = (p.r_i + p.r_j) + (p.m_i + p.m_j);
+    let old = (s3(p.old.shear) + p.old.ks) + s3(p.old.damping);
+    (kin + spin) + (body + old)
+}
+
+/// The inputs of block `b` of `ends` (a function, not a closure: see `engine::simd`).
+#[inline(always)]
+fn gathered_block<R: Real, P: PairParts>(
+    v: &PairView,
+    hist: &HistoryCols,
+    src: &[u32],
+    ends: &[[u32; 2]],
+    b: usize,
+    uniform: Option<&LawCoeffs<R>>,
+) -> PairIn<R> {
+    let w = R::WIDTH;
+    let mut gi = [0u32; LANES];
+    let mut gj = [0u32; LANES];
+    for (k, e) in ends[b * w..(b + 1) * w].iter().enumerate() {
+        [gi[k], gj[k]] = *e;
+    }
+    let s = if P::HISTORY {
+        &src[b * w..(b + 1) * w]
+    } else {
+        &[]
+    };
+    gather_pairs::<R, P>(v, hist, s, (&gi[..w], &gj[..w]), uniform)
+}
+
+impl<P: PairParts> Kernel for ForceFloors<'_, P> {
+    type Out = (f64, f64, f64);
+    #[inline(always)]
+    fn run<L: Real>(self) -> (f64, f64, f64) {
+        let ForceFloors {
+            v,
+            nl,
+            hist,
+            src,
+            touching,
+            ..
+        } = self;
+        let w = L::WIDTH;
+        let full = touching.len() / w * w;
+        let ends: Vec<[u32; 2]> = touching[..full]
+            .iter()
+            .map(|&k| [nl.i[k as usize], nl.j[k as usize]])
+            .collect();
+        let one_material = (v.table.len() == 1).then(|| *v.table.get(0, 0));
+        let lanes = one_material.map(|c| LawCoeffs::<L>::splat(&c));
+        let blocks = full / w;
+        let u = lanes.as_ref();
+        let t = std::time::Instant::now();
+        let mut acc = L::splat(0.0);
+        for b in 0..blocks {
+            acc = acc + sum_in(&gathered_block::<L, P>(v, hist, src, &ends, b, u));
+        }
+        let gathers_s = t.elapsed().as_secs_f64();
+        let mut inputs: Vec<PairIn<L>> = Vec::with_capacity(blocks);
+        for b in 0..blocks {
+            inputs.push(gathered_block::<L, P>(v, hist, src, &ends, b, u));
+        }
+        let mut out = vec![PairResult::<SimdReal>::default(); full.div_ceil(LANES)];
+        let t = std::time::Instant::now();
+        for (b, p) in inputs.iter().enumerate() {
+            let c0 = b * w;
+            let r = pair_law::<L, P, false>(p, v);
+            store::<L, P>(&mut out[c0 / LANES], c0 % LANES, &r);
+        }
+        let law_s = t.elapsed().as_secs_f64();
+        let kept: f64 = out.iter().map(|o| o.force[0].as_array()[0]).sum();
+        let mut sum = 0.0;
+        for l in 0..w {
+            sum += acc.lane(l);
+        }
+        (gathers_s, law_s, sum + kept)
+    }
+}

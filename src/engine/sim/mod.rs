@@ -21,12 +21,14 @@ pub mod config;
 pub mod ingredients;
 pub mod ledger;
 mod pairs;
+mod roofline;
 pub mod walls;
 
 pub use config::{Precision, SimConfig};
 pub use ingredients::Ingredients;
 use ledger::Mark;
 pub use ledger::{ContactRecord, EnergyLedger, StageTimes, StepStats};
+pub use roofline::{PassFloors, Roofline};
 pub use walls::Wall;
 
 use crate::engine::contact::material::{Material, PairTable};

@@ -1,0 +1,64 @@
+//! `cargo run --release --example roofline -- [SCENE] [ROUNDS] [--scalar]`: the roofline of
+//! the filter and the force pass on a `bagnold bench` scene's prepared state (default
+//! seed-collisional, 2000 rounds), on one thread: each pass as the step runs it beside
+//! its memory half (only its scattered loads) and its arithmetic half (only the work on
+//! values in lanes), timed in turn, medians (`Simulation::roofline`). A pass at its bound
+//! costs about its larger half ("over bound" ≈ 1); "over sum" ≈ 1 means its loads and its
+//! arithmetic do not overlap.
+
+use bagnold::shear::bench::prepare_scene;
+
+fn main() {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let scalar = args.iter().any(|a| a == "--scalar");
+    args.retain(|a| a != "--scalar");
+    let name = args.first().cloned().unwrap_or("seed-collisional".into());
+    let rounds: usize = match args.get(1).map(|s| s.parse()) {
+        None => 2000,
+        Some(Ok(r)) => r,
+        Some(Err(_)) => {
+            eprintln!("error: ROUNDS must be a whole number, got {:?}", args[1]);
+            std::process::exit(2);
+        }
+    };
+    let mut scene = match prepare_scene(&name) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    };
+    scene.set_simd(!scalar);
+    let r = match scene.sim().roofline(rounds) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    };
+    println!(
+        "{name}: {} particles, {} lanes ({}), {} rounds, one thread; µs per pass (ns per block)",
+        r.particles, r.lanes, r.simd_path, r.rounds
+    );
+    println!(
+        "| pass | pairs | blocks | scattered loads / block | pass | memory half | arithmetic half | over bound | over sum |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (pass, f) in [("filter", &r.filter), ("force", &r.force)] {
+        let ns = |us: f64| 1e3 * us / f.blocks.max(1) as f64;
+        println!(
+            "| {pass} | {} | {} | {} | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} | {:.2} |",
+            f.pairs,
+            f.blocks,
+            f.scattered_loads_per_block,
+            f.pass_us,
+            ns(f.pass_us),
+            f.memory_us,
+            ns(f.memory_us),
+            f.arithmetic_us,
+            ns(f.arithmetic_us),
+            f.over_bound(),
+            f.over_sum()
+        );
+    }
+}
