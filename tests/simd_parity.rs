@@ -213,9 +213,12 @@ fn force_pass_matches_scalar_bitwise() {
         .map(|c| if c % 7 == 0 { nt as u32 } else { c })
         .collect();
     let old = (&cols, &src[..]);
+    let mut rec = Vec::new();
+    bagnold::engine::kernel::fill_records(&p.hot().pos, &p.cold().radius, 1, &mut rec);
     for parallel_min in [usize::MAX, 1] {
         let view = PairView {
             pos: &p.hot().pos,
+            rec: &rec,
             vel: &p.hot().vel,
             omega: &p.hot().omega,
             radius: &p.cold().radius,

@@ -51,9 +51,10 @@ pub fn filter<L: Real>(
     filter_with::<L>(nl, pos, radius, dom, parallel_min, &mut Vec::new(), out)
 }
 
-/// [`filter`] with its scratch: `rec` becomes each particle's (x, y, z, r) as one record,
-/// so a block of pairs loads 8 records and transposes them (on the AVX paths) instead of
-/// gathering four columns per side ([`Real::gather4`]; the same values, the same bits).
+/// [`filter`] with its scratch: `rec` becomes each particle's (x, y, z, r) as one record
+/// ([`fill_records`]), so a block of pairs loads 8 records and transposes them (on the
+/// AVX paths) instead of gathering four columns per side ([`Real::gather4`]; the same
+/// values, the same bits).
 pub fn filter_with<L: Real>(
     nl: &NeighborList,
     pos: &Vec3Cols,
@@ -63,6 +64,14 @@ pub fn filter_with<L: Real>(
     rec: &mut Vec<[f64; 4]>,
     out: &mut Vec<u32>,
 ) {
+    fill_records(pos, radius, parallel_min, rec);
+    filter_records::<L>(nl, rec, dom, parallel_min, out)
+}
+
+/// `rec[k]` = particle k's (x, y, z, r): the filter's records, which the force pass
+/// reads too ([`super::PairView::rec`]). In parallel chunks from `parallel_min`
+/// particles.
+pub fn fill_records(pos: &Vec3Cols, radius: &[f64], parallel_min: usize, rec: &mut Vec<[f64; 4]>) {
     let np = radius.len();
     rec.resize(np, [0.0; 4]);
     let fill = |k0: usize, part: &mut [[f64; 4]]| {
@@ -77,7 +86,16 @@ pub fn filter_with<L: Real>(
             .enumerate()
             .for_each(|(c, part)| fill(c * CHUNK, part));
     }
-    let rec = &rec[..];
+}
+
+/// [`filter_with`] on records already filled ([`fill_records`]).
+pub fn filter_records<L: Real>(
+    nl: &NeighborList,
+    rec: &[[f64; 4]],
+    dom: &Domain,
+    parallel_min: usize,
+    out: &mut Vec<u32>,
+) {
     let range = |start: usize, end: usize, out: &mut Vec<u32>| {
         L::launch(Touching {
             nl,

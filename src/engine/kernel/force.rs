@@ -233,9 +233,11 @@ fn gather_pairs<R: Real, P: PairParts>(
             }
         }
     };
+    let [xi, yi, zi, r_i] = R::gather4(v.rec, gi);
+    let [xj, yj, zj, r_j] = R::gather4(v.rec, gj);
     PairIn {
-        pos_i: lane3(v.pos, gi),
-        pos_j: lane3(v.pos, gj),
+        pos_i: [xi, yi, zi],
+        pos_j: [xj, yj, zj],
         vel_i: lane3(v.vel, gi),
         vel_j: lane3(v.vel, gj),
         // Spins are read only when they enter the law.
@@ -249,8 +251,8 @@ fn gather_pairs<R: Real, P: PairParts>(
         } else {
             [R::splat(0.0); 3]
         },
-        r_i: lane(v.radius, gi),
-        r_j: lane(v.radius, gj),
+        r_i,
+        r_j,
         m_i: lane(v.mass, gi),
         m_j: lane(v.mass, gj),
         old: ShearState {

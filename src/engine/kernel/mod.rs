@@ -24,7 +24,7 @@ pub mod force;
 pub mod parts;
 pub mod scatter;
 
-pub use filter::{filter, filter_with};
+pub use filter::{fill_records, filter, filter_records, filter_with};
 pub use force::forces;
 
 use parts::PairParts;
@@ -42,6 +42,10 @@ const CHUNK: usize = 1024;
 /// Everything the force pass reads.
 pub struct PairView<'a> {
     pub pos: &'a Vec3Cols,
+    /// Each particle's (x, y, z, r), the same values as `pos` and `radius`, as the filter
+    /// reads them ([`filter::fill_records`]): the law loads its positions and radii as
+    /// records (8 loads and a transpose per side) instead of gathering four columns.
+    pub rec: &'a [[f64; 4]],
     pub vel: &'a Vec3Cols,
     pub omega: &'a Vec3Cols,
     pub radius: &'a [f64],

@@ -44,8 +44,11 @@ impl Simulation {
         } else {
             (&h.vel, &h.omega)
         };
+        let pm = config.parallel_min;
+        kernel::fill_records(&h.pos, &c.radius, pm, filter_rec);
         let view = PairView {
             pos: &h.pos,
+            rec: filter_rec,
             vel,
             omega,
             radius: &c.radius,
@@ -56,8 +59,7 @@ impl Simulation {
             dt: config.dt,
             parallel_min: config.parallel_min,
         };
-        let pm = config.parallel_min;
-        kernel::filter_with::<L>(nlist, &h.pos, &c.radius, domain, pm, filter_rec, touching);
+        kernel::filter_records::<L>(nlist, filter_rec, domain, pm, touching);
         let tb = Mark::now(timing);
         hist_src.clear();
         if P::HISTORY {

@@ -25,8 +25,9 @@ pub struct PassFloors {
     pub pairs: usize,
     /// Full blocks of lanes the halves time (the pass also runs the tail through `f64`).
     pub blocks: usize,
-    /// Values loaded per block by scattered access: 8 records of 4 per side (filter);
-    /// one gather of `lanes` values per input column the parts read (force).
+    /// Values loaded per block by scattered access: 8 records of (x, y, z, r) per side
+    /// (both passes), and in the force pass one gather of `lanes` values per further
+    /// input column the parts read.
     pub scattered_loads_per_block: usize,
     /// The pass as the step runs it.
     pub pass_us: f64,
@@ -115,8 +116,10 @@ impl Simulation {
         } else {
             (&h.vel, &h.omega)
         };
+        let filter_rec = &*filter_rec;
         let view = PairView {
             pos: &h.pos,
+            rec: filter_rec,
             vel,
             omega,
             radius: &c.radius,
@@ -140,7 +143,7 @@ impl Simulation {
                 })
                 .collect()
         });
-        let mut filtered = Vec::new();
+        let (mut filtered, mut rec) = (Vec::new(), Vec::new());
         let (mut fp, mut fm, mut fa) = (Vec::new(), Vec::new(), Vec::new());
         let (mut pp, mut pm, mut pa) = (Vec::new(), Vec::new(), Vec::new());
         let mut keep = 0.0;
@@ -152,7 +155,7 @@ impl Simulation {
                 &c.radius,
                 domain,
                 usize::MAX,
-                filter_rec,
+                &mut rec,
                 &mut filtered,
             );
             fp.push(t.elapsed().as_secs_f64());
@@ -193,9 +196,9 @@ impl Simulation {
             "the filter finds the pass's touching pairs"
         );
         let us = |v: Vec<f64>| 1e6 * median(v);
-        // Per block: the position and velocity of both particles, their radii and masses,
-        // the spins with rotation, the shear state with friction, the dashpot forces
-        // where the parts keep them.
+        // Values per block: the records (x, y, z, r) and the velocities and masses of both
+        // particles, the spins with rotation, the shear state with friction, the dashpot
+        // forces where the parts keep them.
         let gathers = 16
             + if P::ROTATION { 6 } else { 0 }
             + if P::FRICTION { 4 } else { 0 }
