@@ -2,9 +2,10 @@
 //! the filter and the force pass on a `bagnold bench` scene's prepared state (default
 //! seed-collisional, 2000 rounds), on one thread: each pass as the step runs it beside
 //! its memory half (only its scattered loads) and its arithmetic half (only the work on
-//! values in lanes), timed in turn, medians (`Simulation::roofline`). A pass at its bound
-//! costs about its larger half ("over bound" ≈ 1); "over sum" ≈ 1 means its loads and its
-//! arithmetic do not overlap.
+//! values in lanes), and both halves in one loop on independent blocks (what the core
+//! sustains doing both at once), timed in turn, medians (`Simulation::roofline`). "pass /
+//! together" ≈ 1: the pass is at that bound; "pass / sum" ≈ 1: its loads and its
+//! arithmetic do not overlap; "pass / larger half" ≈ 1 would be a perfect overlap.
 
 use bagnold::shear::bench::prepare_scene;
 
@@ -41,13 +42,13 @@ fn main() {
         r.particles, r.lanes, r.simd_path, r.rounds
     );
     println!(
-        "| pass | pairs | blocks | scattered loads / block | pass | memory half | arithmetic half | over bound | over sum |"
+        "| pass | pairs | blocks | scattered loads / block | pass | memory half | arithmetic half | halves together | pass / larger half | pass / sum | pass / together |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (pass, f) in [("filter", &r.filter), ("force", &r.force)] {
         let ns = |us: f64| 1e3 * us / f.blocks.max(1) as f64;
         println!(
-            "| {pass} | {} | {} | {} | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} | {:.2} |",
+            "| {pass} | {} | {} | {} | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} | {:.2} | {:.2} |",
             f.pairs,
             f.blocks,
             f.scattered_loads_per_block,
@@ -57,8 +58,11 @@ fn main() {
             ns(f.memory_us),
             f.arithmetic_us,
             ns(f.arithmetic_us),
+            f.together_us,
+            ns(f.together_us),
             f.over_bound(),
-            f.over_sum()
+            f.over_sum(),
+            f.over_together()
         );
     }
 }

@@ -129,7 +129,8 @@ pub fn filter_records<L: Real>(
 /// transposed as the filter reads them, [`Real::gather4`], summed so none is dropped) and
 /// (2) only the distance test ([`near`] on lanes loaded from contiguous columns `cols` of
 /// the first pairs' x, y, z, r of i then of j, cycled through so they stay in L1). Each
-/// is timed once per launch; `Out` = (loads s, test s, a sum to keep).
+/// is timed once per launch, then (3) both in one loop, independent of each other; `Out` =
+/// (loads s, test s, both s, a sum to keep).
 pub(crate) struct FilterFloors<'a> {
     pub nl: &'a NeighborList,
     pub rec: &'a [[f64; 4]],
@@ -140,9 +141,9 @@ pub(crate) struct FilterFloors<'a> {
 }
 
 impl Kernel for FilterFloors<'_> {
-    type Out = (f64, f64, f64);
+    type Out = (f64, f64, f64, f64);
     #[inline(always)]
-    fn run<L: Real>(self) -> (f64, f64, f64) {
+    fn run<L: Real>(self) -> (f64, f64, f64, f64) {
         let FilterFloors { nl, rec, dom, cols } = self;
         let w = L::WIDTH;
         let n = nl.live();
@@ -183,10 +184,39 @@ impl Kernel for FilterFloors<'_> {
             }
         }
         let test_s = t.elapsed().as_secs_f64();
+        // Both halves in one loop, independent of each other: block b's record loads
+        // (summed) beside the test on cached lanes.
+        let t = std::time::Instant::now();
+        if cached > 0 {
+            let mut at = 0;
+            for b in (0..full).step_by(w) {
+                let [a, c, d, e] = L::gather4(rec, &gi[b..b + w]);
+                let [f, g, h, k] = L::gather4(rec, &gj[b..b + w]);
+                acc = acc + ((a + c) + (d + e)) + ((f + g) + (h + k));
+                let xi = [
+                    L::load(&cols[0], at),
+                    L::load(&cols[1], at),
+                    L::load(&cols[2], at),
+                ];
+                let xj = [
+                    L::load(&cols[4], at),
+                    L::load(&cols[5], at),
+                    L::load(&cols[6], at),
+                ];
+                let (ri, rj) = (L::load(&cols[3], at), L::load(&cols[7], at));
+                let mask = near(dom, 0.0, xi, ri, xj, rj);
+                hits += L::bitmask(mask).count_ones();
+                at += w;
+                if at == cached {
+                    at = 0;
+                }
+            }
+        }
+        let both_s = t.elapsed().as_secs_f64();
         let mut sum = 0.0;
         for l in 0..w {
             sum += acc.lane(l);
         }
-        (loads_s, test_s, sum + hits as f64)
+        (loads_s, test_s, both_s, sum + hits as f64)
     }
 }

@@ -453,7 +453,8 @@ pub fn forces<L: Real, P: PairParts, const MIXED: bool>(
 /// full blocks of `touching`, (1) only the gathers (`gather_pairs`, every input the law
 /// reads, summed so none is dropped) and (2) only the law and its stores (`pair_law` and
 /// `store` on inputs gathered beforehand into one contiguous array). Each is timed once
-/// per launch; `Out` = (gathers s, law s, a sum to keep).
+/// per launch, then (3) both in one loop, independent of each other; `Out` = (gathers s,
+/// law s, both s, a sum to keep).
 pub(crate) struct ForceFloors<'a, P: PairParts> {
     pub v: &'a PairView<'a>,
     pub nl: &'a NeighborList,
@@ -503,9 +504,9 @@ fn gathered_block<R: Real, P: PairParts>(
 }
 
 impl<P: PairParts> Kernel for ForceFloors<'_, P> {
-    type Out = (f64, f64, f64);
+    type Out = (f64, f64, f64, f64);
     #[inline(always)]
-    fn run<L: Real>(self) -> (f64, f64, f64) {
+    fn run<L: Real>(self) -> (f64, f64, f64, f64) {
         let ForceFloors {
             v,
             nl,
@@ -542,11 +543,22 @@ impl<P: PairParts> Kernel for ForceFloors<'_, P> {
             store::<L, P>(&mut out[c0 / LANES], c0 % LANES, &r);
         }
         let law_s = t.elapsed().as_secs_f64();
+        // Both halves in one loop, independent of each other: block b's gathers (summed)
+        // beside the law on block b's inputs gathered beforehand, so the core may run
+        // them side by side; what it sustains doing both.
+        let t = std::time::Instant::now();
+        for (b, p) in inputs.iter().enumerate() {
+            acc = acc + sum_in(&gathered_block::<L, P>(v, hist, src, &ends, b, u));
+            let c0 = b * w;
+            let r = pair_law::<L, P, false>(p, v);
+            store::<L, P>(&mut out[c0 / LANES], c0 % LANES, &r);
+        }
+        let both_s = t.elapsed().as_secs_f64();
         let kept: f64 = out.iter().map(|o| o.force[0].as_array()[0]).sum();
         let mut sum = 0.0;
         for l in 0..w {
             sum += acc.lane(l);
         }
-        (gathers_s, law_s, sum + kept)
+        (gathers_s, law_s, both_s, sum + kept)
     }
 }

@@ -35,6 +35,10 @@ pub struct PassFloors {
     pub memory_us: f64,
     /// Only its arithmetic (and its stores).
     pub arithmetic_us: f64,
+    /// Both halves in one loop, each block's loads beside the arithmetic on another
+    /// block's values (independent, so the core may overlap them): what the core
+    /// sustains doing the pass's two kinds of work at once, the pass's measured bound.
+    pub together_us: f64,
 }
 
 impl PassFloors {
@@ -46,6 +50,12 @@ impl PassFloors {
     /// The pass's time over the sum of its halves: 1 when nothing overlaps.
     pub fn over_sum(&self) -> f64 {
         self.pass_us / (self.memory_us + self.arithmetic_us)
+    }
+
+    /// The pass's time over its halves run together ([`Self::together_us`]): 1 when the
+    /// pass is at what the core sustains for its work.
+    pub fn over_together(&self) -> f64 {
+        self.pass_us / self.together_us
     }
 }
 
@@ -144,8 +154,8 @@ impl Simulation {
                 .collect()
         });
         let (mut filtered, mut rec) = (Vec::new(), Vec::new());
-        let (mut fp, mut fm, mut fa) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut pp, mut pm, mut pa) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut fp, mut fm, mut fa, mut fb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut pp, mut pm, mut pa, mut pb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut keep = 0.0;
         for _ in 0..rounds {
             let t = Instant::now();
@@ -159,7 +169,7 @@ impl Simulation {
                 &mut filtered,
             );
             fp.push(t.elapsed().as_secs_f64());
-            let (m, a, k) = L::launch(FilterFloors {
+            let (m, a, b, k) = L::launch(FilterFloors {
                 nl: nlist,
                 rec: filter_rec,
                 dom: domain,
@@ -167,6 +177,7 @@ impl Simulation {
             });
             fm.push(m);
             fa.push(a);
+            fb.push(b);
             keep += k;
             let t = Instant::now();
             kernel::forces::<L, P, false>(
@@ -178,7 +189,7 @@ impl Simulation {
                 pair_out,
             );
             pp.push(t.elapsed().as_secs_f64());
-            let (m, a, k) = L::launch(ForceFloors::<P> {
+            let (m, a, b, k) = L::launch(ForceFloors::<P> {
                 v: &view,
                 nl: nlist,
                 hist: &hist_prev.states,
@@ -188,6 +199,7 @@ impl Simulation {
             });
             pm.push(m);
             pa.push(a);
+            pb.push(b);
             keep += k;
         }
         std::hint::black_box(keep);
@@ -219,6 +231,7 @@ impl Simulation {
                 pass_us: us(fp),
                 memory_us: us(fm),
                 arithmetic_us: us(fa),
+                together_us: us(fb),
             },
             force: PassFloors {
                 pairs: touching.len(),
@@ -227,6 +240,7 @@ impl Simulation {
                 pass_us: us(pp),
                 memory_us: us(pm),
                 arithmetic_us: us(pa),
+                together_us: us(pb),
             },
         })
     }
