@@ -215,10 +215,22 @@ fn force_pass_matches_scalar_bitwise() {
     let old = (&cols, &src[..]);
     let mut rec = Vec::new();
     bagnold::engine::kernel::fill_records(&p.hot().pos, &p.cold().radius, 1, &mut rec);
+    let (mut motion, mut spin) = (Vec::new(), Vec::new());
+    let (h, c) = (p.hot(), p.cold());
+    bagnold::engine::kernel::fill_motion_records(
+        &h.vel,
+        Some(&h.omega),
+        &c.mass,
+        1,
+        &mut motion,
+        &mut spin,
+    );
     for parallel_min in [usize::MAX, 1] {
         let view = PairView {
             pos: &p.hot().pos,
             rec: &rec,
+            motion: &motion,
+            spin: &spin,
             vel: &p.hot().vel,
             omega: &p.hot().omega,
             radius: &p.cold().radius,

@@ -88,6 +88,53 @@ pub fn fill_records(pos: &Vec3Cols, radius: &[f64], parallel_min: usize, rec: &m
     }
 }
 
+/// The force pass's motion records ([`super::PairView::motion`], [`super::PairView::spin`]):
+/// `motion[k]` = particle k's (vx, vy, vz, m) and, with `omega`, `spin[k]` = its
+/// (ωx, ωy, ωz, 0) (else `spin` is emptied). In parallel chunks from `parallel_min`
+/// particles.
+pub fn fill_motion_records(
+    vel: &Vec3Cols,
+    omega: Option<&Vec3Cols>,
+    mass: &[f64],
+    parallel_min: usize,
+    motion: &mut Vec<[f64; 4]>,
+    spin: &mut Vec<[f64; 4]>,
+) {
+    let np = mass.len();
+    motion.resize(np, [0.0; 4]);
+    let fill_m = |k0: usize, part: &mut [[f64; 4]]| {
+        for (k, r) in (k0..).zip(part.iter_mut()) {
+            *r = [vel.x[k], vel.y[k], vel.z[k], mass[k]];
+        }
+    };
+    let fill_w = |w: &Vec3Cols, k0: usize, part: &mut [[f64; 4]]| {
+        for (k, r) in (k0..).zip(part.iter_mut()) {
+            *r = [w.x[k], w.y[k], w.z[k], 0.0];
+        }
+    };
+    if np < parallel_min {
+        fill_m(0, motion);
+    } else {
+        motion
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, part)| fill_m(c * CHUNK, part));
+    }
+    match omega {
+        None => spin.clear(),
+        Some(w) => {
+            spin.resize(np, [0.0; 4]);
+            if np < parallel_min {
+                fill_w(w, 0, spin);
+            } else {
+                spin.par_chunks_mut(CHUNK)
+                    .enumerate()
+                    .for_each(|(c, part)| fill_w(w, c * CHUNK, part));
+            }
+        }
+    }
+}
+
 /// [`filter_with`] on records already filled ([`fill_records`]).
 pub fn filter_records<L: Real>(
     nl: &NeighborList,

@@ -235,26 +235,27 @@ fn gather_pairs<R: Real, P: PairParts>(
     };
     let [xi, yi, zi, r_i] = R::gather4(v.rec, gi);
     let [xj, yj, zj, r_j] = R::gather4(v.rec, gj);
+    let [vxi, vyi, vzi, m_i] = R::gather4(v.motion, gi);
+    let [vxj, vyj, vzj, m_j] = R::gather4(v.motion, gj);
+    // Spins are read only when they enter the law.
+    let (omega_i, omega_j) = if P::ROTATION {
+        let [wxi, wyi, wzi, _] = R::gather4(v.spin, gi);
+        let [wxj, wyj, wzj, _] = R::gather4(v.spin, gj);
+        ([wxi, wyi, wzi], [wxj, wyj, wzj])
+    } else {
+        ([R::splat(0.0); 3], [R::splat(0.0); 3])
+    };
     PairIn {
         pos_i: [xi, yi, zi],
         pos_j: [xj, yj, zj],
-        vel_i: lane3(v.vel, gi),
-        vel_j: lane3(v.vel, gj),
-        // Spins are read only when they enter the law.
-        omega_i: if P::ROTATION {
-            lane3(v.omega, gi)
-        } else {
-            [R::splat(0.0); 3]
-        },
-        omega_j: if P::ROTATION {
-            lane3(v.omega, gj)
-        } else {
-            [R::splat(0.0); 3]
-        },
+        vel_i: [vxi, vyi, vzi],
+        vel_j: [vxj, vyj, vzj],
+        omega_i,
+        omega_j,
         r_i,
         r_j,
-        m_i: lane(v.mass, gi),
-        m_j: lane(v.mass, gj),
+        m_i,
+        m_j,
         old: ShearState {
             shear: if P::FRICTION {
                 lane3(&hist.shear, src)

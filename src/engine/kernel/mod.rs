@@ -24,7 +24,7 @@ pub mod force;
 pub mod parts;
 pub mod scatter;
 
-pub use filter::{fill_records, filter, filter_records, filter_with};
+pub use filter::{fill_motion_records, fill_records, filter, filter_records, filter_with};
 pub use force::forces;
 
 use parts::PairParts;
@@ -46,6 +46,11 @@ pub struct PairView<'a> {
     /// reads them ([`filter::fill_records`]): the law loads its positions and radii as
     /// records (8 loads and a transpose per side) instead of gathering four columns.
     pub rec: &'a [[f64; 4]],
+    /// Each particle's (vx, vy, vz, m) from `vel` and `mass`, and with rotation its
+    /// (ωx, ωy, ωz, 0) from `omega` ([`filter::fill_motion_records`]; `spin` may be empty
+    /// without rotation): read as records too.
+    pub motion: &'a [[f64; 4]],
+    pub spin: &'a [[f64; 4]],
     pub vel: &'a Vec3Cols,
     pub omega: &'a Vec3Cols,
     pub radius: &'a [f64],

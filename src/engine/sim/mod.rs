@@ -104,6 +104,12 @@ pub struct Simulation {
     /// The filter's records of x, y, z, r per particle (see `kernel::filter_with`).
     #[serde(skip)]
     filter_rec: Vec<[f64; 4]>,
+    /// The force pass's (vx, vy, vz, m) and (ωx, ωy, ωz, 0) per particle (see
+    /// `kernel::fill_motion_records`).
+    #[serde(skip)]
+    motion_rec: Vec<[f64; 4]>,
+    #[serde(skip)]
+    spin_rec: Vec<[f64; 4]>,
     #[serde(skip)]
     hist_src: Vec<u32>,
     #[serde(skip)]
@@ -254,6 +260,8 @@ impl Simulation {
             hist_prev: PairHistory::default(),
             touching: Vec::new(),
             filter_rec: Vec::new(),
+            motion_rec: Vec::new(),
+            spin_rec: Vec::new(),
             hist_src: Vec::new(),
             pair_out: PairForces::default(),
             config,

@@ -24,6 +24,8 @@ impl Simulation {
             hist_prev,
             touching,
             filter_rec,
+            motion_rec,
+            spin_rec,
             hist_src,
             pair_out,
             table,
@@ -46,9 +48,15 @@ impl Simulation {
         };
         let pm = config.parallel_min;
         kernel::fill_records(&h.pos, &c.radius, pm, filter_rec);
+        let ta2 = Mark::now(timing);
+        let spins = P::ROTATION.then_some(omega);
+        kernel::fill_motion_records(vel, spins, &c.mass, pm, motion_rec, spin_rec);
+        let tb2 = Mark::now(timing);
         let view = PairView {
             pos: &h.pos,
             rec: filter_rec,
+            motion: motion_rec,
+            spin: spin_rec,
             vel,
             omega,
             radius: &c.radius,
@@ -89,8 +97,10 @@ impl Simulation {
             ),
         }
         let tc = Mark::now(timing);
-        times.filter_s += tb.since(ta);
-        times.force_s += tc.since(tb);
+        // The motion records are the force pass's.
+        let motion = tb2.since(ta2);
+        times.filter_s += tb.since(ta) - motion;
+        times.force_s += tc.since(tb) + motion;
         let record = *record_contacts;
         let h = &mut particles.hot;
         let h_len = h.pos.len();

@@ -112,6 +112,8 @@ impl Simulation {
             hist_prev,
             touching,
             filter_rec,
+            motion_rec,
+            spin_rec,
             hist_src,
             pair_out,
             table,
@@ -130,6 +132,8 @@ impl Simulation {
         let view = PairView {
             pos: &h.pos,
             rec: filter_rec,
+            motion: motion_rec,
+            spin: spin_rec,
             vel,
             omega,
             radius: &c.radius,
@@ -154,6 +158,7 @@ impl Simulation {
                 .collect()
         });
         let (mut filtered, mut rec) = (Vec::new(), Vec::new());
+        let (mut mrec, mut srec) = (Vec::new(), Vec::new());
         let (mut fp, mut fm, mut fa, mut fb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let (mut pp, mut pm, mut pa, mut pb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut keep = 0.0;
@@ -179,7 +184,10 @@ impl Simulation {
             fa.push(a);
             fb.push(b);
             keep += k;
+            // The pass as the step runs it: its motion records, then the law.
             let t = Instant::now();
+            let spins = P::ROTATION.then_some(omega);
+            kernel::fill_motion_records(vel, spins, &c.mass, usize::MAX, &mut mrec, &mut srec);
             kernel::forces::<L, P, false>(
                 &view,
                 nlist,
@@ -208,8 +216,8 @@ impl Simulation {
             "the filter finds the pass's touching pairs"
         );
         let us = |v: Vec<f64>| 1e6 * median(v);
-        // Values per block: the records (x, y, z, r) and the velocities and masses of both
-        // particles, the spins with rotation, the shear state with friction, the dashpot
+        // Values per block: the records (x, y, z, r) and (v, m) of both particles, their
+        // spins with rotation (records of (ω, 0)), the shear state with friction, the dashpot
         // forces where the parts keep them.
         let gathers = 16
             + if P::ROTATION { 6 } else { 0 }
