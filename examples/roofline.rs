@@ -1,5 +1,6 @@
 //! `cargo run --release --example roofline -- [SCENE] [ROUNDS] [--scalar]`: the roofline of
-//! the filter and the force pass on a `bagnold bench` scene's prepared state (default
+//! the filter and the force pass (µs; the records each reads, filled once a step before it,
+//! apart) on a `bagnold bench` scene's prepared state (default
 //! seed-collisional, 2000 rounds), on one thread: each pass as the step runs it beside
 //! its memory half (only its scattered loads) and its arithmetic half (only the work on
 //! values in lanes), and both halves in one loop on independent blocks (what the core
@@ -42,16 +43,17 @@ fn main() {
         r.particles, r.lanes, r.simd_path, r.rounds
     );
     println!(
-        "| pass | pairs | blocks | scattered loads / block | pass | memory half | arithmetic half | halves together | pass / larger half | pass / sum | pass / together |"
+        "| pass | pairs | blocks | scattered loads / block | records fill | pass | memory half | arithmetic half | halves together | pass / larger half | pass / sum | pass / together |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (pass, f) in [("filter", &r.filter), ("force", &r.force)] {
         let ns = |us: f64| 1e3 * us / f.blocks.max(1) as f64;
         println!(
-            "| {pass} | {} | {} | {} | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} | {:.2} | {:.2} |",
+            "| {pass} | {} | {} | {} | {:.2} | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} ({:.1}) | {:.2} | {:.2} | {:.2} |",
             f.pairs,
             f.blocks,
             f.scattered_loads_per_block,
+            f.records_us,
             f.pass_us,
             ns(f.pass_us),
             f.memory_us,

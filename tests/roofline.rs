@@ -26,7 +26,7 @@ fn roofline_counts_the_passes_and_leaves_the_state() {
     assert_eq!(r.force.scattered_loads_per_block, 29 * LANES);
     for f in [&r.filter, &r.force] {
         assert!(f.pass_us > 0.0 && f.memory_us > 0.0 && f.arithmetic_us > 0.0);
-        assert!(f.together_us > 0.0);
+        assert!(f.together_us > 0.0 && f.records_us > 0.0);
     }
 }
 

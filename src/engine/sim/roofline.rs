@@ -29,7 +29,10 @@ pub struct PassFloors {
     /// (both passes), and in the force pass one gather of `lanes` values per further
     /// input column the parts read.
     pub scattered_loads_per_block: usize,
-    /// The pass as the step runs it.
+    /// Filling the records the pass reads (once a step, before it; O(particles)): the
+    /// filter's (x, y, z, r), the force pass's (v, m) and (ω, 0).
+    pub records_us: f64,
+    /// The pass as the step runs it, after its records.
     pub pass_us: f64,
     /// Only its scattered loads.
     pub memory_us: f64,
@@ -162,17 +165,14 @@ impl Simulation {
         let (mut fp, mut fm, mut fa, mut fb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let (mut pp, mut pm, mut pa, mut pb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut keep = 0.0;
+        let (mut fr, mut pr) = (Vec::new(), Vec::new());
         for _ in 0..rounds {
+            // The records each pass reads, filled once a step before it (timed apart).
             let t = Instant::now();
-            kernel::filter_with::<L>(
-                nlist,
-                &h.pos,
-                &c.radius,
-                domain,
-                usize::MAX,
-                &mut rec,
-                &mut filtered,
-            );
+            kernel::fill_records(&h.pos, &c.radius, usize::MAX, &mut rec);
+            fr.push(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            kernel::filter_records::<L>(nlist, &rec, domain, usize::MAX, &mut filtered);
             fp.push(t.elapsed().as_secs_f64());
             let (m, a, b, k) = L::launch(FilterFloors {
                 nl: nlist,
@@ -184,10 +184,11 @@ impl Simulation {
             fa.push(a);
             fb.push(b);
             keep += k;
-            // The pass as the step runs it: its motion records, then the law.
             let t = Instant::now();
             let spins = P::ROTATION.then_some(omega);
             kernel::fill_motion_records(vel, spins, &c.mass, usize::MAX, &mut mrec, &mut srec);
+            pr.push(t.elapsed().as_secs_f64());
+            let t = Instant::now();
             kernel::forces::<L, P, false>(
                 &view,
                 nlist,
@@ -236,6 +237,7 @@ impl Simulation {
                 pairs: live,
                 blocks: live / w,
                 scattered_loads_per_block: 2 * 4 * w,
+                records_us: us(fr),
                 pass_us: us(fp),
                 memory_us: us(fm),
                 arithmetic_us: us(fa),
@@ -245,6 +247,7 @@ impl Simulation {
                 pairs: touching.len(),
                 blocks: touching.len() / w,
                 scattered_loads_per_block: gathers * w,
+                records_us: us(pr),
                 pass_us: us(pp),
                 memory_us: us(pm),
                 arithmetic_us: us(pa),
