@@ -227,14 +227,9 @@ fn force_pass_matches_scalar_bitwise() {
     );
     for parallel_min in [usize::MAX, 1] {
         let view = PairView {
-            pos: &p.hot().pos,
             rec: &rec,
             motion: &motion,
             spin: &spin,
-            vel: &p.hot().vel,
-            omega: &p.hot().omega,
-            radius: &p.cold().radius,
-            mass: &p.cold().mass,
             material: &material,
             table: &table,
             domain: dom,

@@ -200,9 +200,11 @@ fn lane3<R: Real>(c: &Vec3Cols, g: &[u32]) -> V3<R> {
     [R::gather(&c.x, g), R::gather(&c.y, g), R::gather(&c.z, g)]
 }
 
-/// Gather the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes,
-/// once per block; their old histories at `src` of `hist` (unread without one: the
-/// shear state with friction, the dashpot forces when the parts keep them).
+/// Load the inputs of the `R::WIDTH` pairs of particles `(gi[l], gj[l])` into lanes, once
+/// per block: the particles from their records ([`Real::gather4`] of `v.rec`, `v.motion`
+/// and, with rotation, `v.spin`), their old histories gathered at `src` of `hist` (unread
+/// without one: the shear state with friction, the dashpot forces when the parts keep
+/// them).
 /// `uniform`: the coefficients when every pair has the same (one material).
 #[inline(always)]
 fn gather_pairs<R: Real, P: PairParts>(
@@ -451,8 +453,8 @@ pub fn forces<L: Real, P: PairParts, const MIXED: bool>(
 }
 
 /// The force pass's two halves apart, for the roofline (`Simulation::roofline`): over the
-/// full blocks of `touching`, (1) only the gathers (`gather_pairs`, every input the law
-/// reads, summed so none is dropped) and (2) only the law and its stores (`pair_law` and
+/// full blocks of `touching`, (1) only the loads (`gather_pairs`: the records and the
+/// history's gathers, every input the law reads, summed so none is dropped) and (2) only the law and its stores (`pair_law` and
 /// `store` on inputs gathered beforehand into one contiguous array). Each is timed once
 /// per launch, then (3) both in one loop, independent of each other; `Out` = (gathers s,
 /// law s, both s, a sum to keep).

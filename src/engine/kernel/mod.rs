@@ -39,22 +39,17 @@ use crate::engine::store::Vec3Cols;
 /// Work items per parallel task (a multiple of [`LANES`]).
 const CHUNK: usize = 1024;
 
-/// Everything the force pass reads.
+/// Everything the force pass reads. The particles come as records, 8 loads and a
+/// transpose per side of a block instead of a gather per column (on this machine kind a
+/// hardware gather costs several times a record's values; see docs/performance.md).
 pub struct PairView<'a> {
-    pub pos: &'a Vec3Cols,
-    /// Each particle's (x, y, z, r), the same values as `pos` and `radius`, as the filter
-    /// reads them ([`filter::fill_records`]): the law loads its positions and radii as
-    /// records (8 loads and a transpose per side) instead of gathering four columns.
+    /// Each particle's (x, y, z, r), as the filter reads them ([`filter::fill_records`]).
     pub rec: &'a [[f64; 4]],
-    /// Each particle's (vx, vy, vz, m) from `vel` and `mass`, and with rotation its
-    /// (ωx, ωy, ωz, 0) from `omega` ([`filter::fill_motion_records`]; `spin` may be empty
-    /// without rotation): read as records too.
+    /// Each particle's (vx, vy, vz, m) and, with rotation, its (ωx, ωy, ωz, 0)
+    /// ([`filter::fill_motion_records`]; `spin` is not read without rotation and may be
+    /// empty).
     pub motion: &'a [[f64; 4]],
     pub spin: &'a [[f64; 4]],
-    pub vel: &'a Vec3Cols,
-    pub omega: &'a Vec3Cols,
-    pub radius: &'a [f64],
-    pub mass: &'a [f64],
     pub material: &'a [u16],
     pub table: &'a PairTable,
     /// The box, held by value: the force pass reads its lengths for every block, and a

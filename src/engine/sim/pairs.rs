@@ -53,14 +53,9 @@ impl Simulation {
         kernel::fill_motion_records(vel, spins, &c.mass, pm, motion_rec, spin_rec);
         let tb2 = Mark::now(timing);
         let view = PairView {
-            pos: &h.pos,
             rec: filter_rec,
             motion: motion_rec,
             spin: spin_rec,
-            vel,
-            omega,
-            radius: &c.radius,
-            mass: &c.mass,
             material: &c.material,
             table,
             domain: *domain,

@@ -133,14 +133,9 @@ impl Simulation {
         };
         let filter_rec = &*filter_rec;
         let view = PairView {
-            pos: &h.pos,
             rec: filter_rec,
             motion: motion_rec,
             spin: spin_rec,
-            vel,
-            omega,
-            radius: &c.radius,
-            mass: &c.mass,
             material: &c.material,
             table,
             domain: *domain,
