@@ -187,6 +187,33 @@ pub(crate) struct FilterFloors<'a> {
     pub cols: &'a [Vec<f64>; 8],
 }
 
+/// The records of block `b`'s pairs, every value summed (the filter's loads alone).
+#[inline(always)]
+fn loaded<L: Real>(rec: &[[f64; 4]], gi: &[u32], gj: &[u32], b: usize) -> L {
+    let w = L::WIDTH;
+    let [a, c, d, e] = L::gather4(rec, &gi[b..b + w]);
+    let [f, g, h, k] = L::gather4(rec, &gj[b..b + w]);
+    ((a + c) + (d + e)) + ((f + g) + (h + k))
+}
+
+/// The distance test on the cached pairs from `at` (the filter's arithmetic alone): the
+/// lanes in range.
+#[inline(always)]
+fn tested<L: Real>(cols: &[Vec<f64>; 8], dom: &Domain, at: usize) -> u32 {
+    let xi = [
+        L::load(&cols[0], at),
+        L::load(&cols[1], at),
+        L::load(&cols[2], at),
+    ];
+    let xj = [
+        L::load(&cols[4], at),
+        L::load(&cols[5], at),
+        L::load(&cols[6], at),
+    ];
+    let (ri, rj) = (L::load(&cols[3], at), L::load(&cols[7], at));
+    L::bitmask(near(dom, 0.0, xi, ri, xj, rj)).count_ones()
+}
+
 impl Kernel for FilterFloors<'_> {
     type Out = (f64, f64, f64, f64);
     #[inline(always)]
@@ -199,35 +226,20 @@ impl Kernel for FilterFloors<'_> {
         let t = std::time::Instant::now();
         let mut acc = L::splat(0.0);
         for b in (0..full).step_by(w) {
-            let [a, c, d, e] = L::gather4(rec, &gi[b..b + w]);
-            let [f, g, h, k] = L::gather4(rec, &gj[b..b + w]);
-            acc = acc + ((a + c) + (d + e)) + ((f + g) + (h + k));
+            acc = acc + loaded::<L>(rec, gi, gj, b);
         }
         let loads_s = t.elapsed().as_secs_f64();
         let cached = cols[0].len() / w * w;
         let mut hits = 0u32;
+        // The cached pairs cycled through (they stay in L1), one block per block of the
+        // list.
+        let next = |at: usize| if at + w == cached { 0 } else { at + w };
         let t = std::time::Instant::now();
         if cached > 0 {
             let mut at = 0;
             for _ in (0..full).step_by(w) {
-                // Written out, not as closures (see `engine::simd`).
-                let xi = [
-                    L::load(&cols[0], at),
-                    L::load(&cols[1], at),
-                    L::load(&cols[2], at),
-                ];
-                let xj = [
-                    L::load(&cols[4], at),
-                    L::load(&cols[5], at),
-                    L::load(&cols[6], at),
-                ];
-                let (ri, rj) = (L::load(&cols[3], at), L::load(&cols[7], at));
-                let mask = near(dom, 0.0, xi, ri, xj, rj);
-                hits += L::bitmask(mask).count_ones();
-                at += w;
-                if at == cached {
-                    at = 0;
-                }
+                hits += tested::<L>(cols, dom, at);
+                at = next(at);
             }
         }
         let test_s = t.elapsed().as_secs_f64();
@@ -237,26 +249,9 @@ impl Kernel for FilterFloors<'_> {
         if cached > 0 {
             let mut at = 0;
             for b in (0..full).step_by(w) {
-                let [a, c, d, e] = L::gather4(rec, &gi[b..b + w]);
-                let [f, g, h, k] = L::gather4(rec, &gj[b..b + w]);
-                acc = acc + ((a + c) + (d + e)) + ((f + g) + (h + k));
-                let xi = [
-                    L::load(&cols[0], at),
-                    L::load(&cols[1], at),
-                    L::load(&cols[2], at),
-                ];
-                let xj = [
-                    L::load(&cols[4], at),
-                    L::load(&cols[5], at),
-                    L::load(&cols[6], at),
-                ];
-                let (ri, rj) = (L::load(&cols[3], at), L::load(&cols[7], at));
-                let mask = near(dom, 0.0, xi, ri, xj, rj);
-                hits += L::bitmask(mask).count_ones();
-                at += w;
-                if at == cached {
-                    at = 0;
-                }
+                acc = acc + loaded::<L>(rec, gi, gj, b);
+                hits += tested::<L>(cols, dom, at);
+                at = next(at);
             }
         }
         let both_s = t.elapsed().as_secs_f64();
