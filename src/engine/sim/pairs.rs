@@ -3,7 +3,7 @@
 //! scatter.
 
 use super::ledger::{ContactRecord, Mark};
-use super::{Precision, Simulation};
+use super::{Precision, SimConfig, Simulation};
 use crate::engine::domain::Domain;
 use crate::engine::kernel::force::geometry;
 use crate::engine::kernel::parts::PairParts;
@@ -11,7 +11,7 @@ use crate::engine::kernel::scatter::scatter;
 use crate::engine::kernel::{self, PairView};
 use crate::engine::kernel::{lane3, PairForces};
 use crate::engine::real::Real;
-use crate::engine::store::Vec3Cols;
+use crate::engine::store::{Hot, Vec3Cols};
 
 impl Simulation {
     /// Pair forces of the current state, with lane type `L` and the model's parts `P`
@@ -41,11 +41,7 @@ impl Simulation {
         let timing = *stage_timing;
         let ta = Mark::now(timing);
         let (h, c) = (&particles.hot, &particles.cold);
-        let (vel, omega) = if config.predict_velocity {
-            (&h.vel_pred, &h.omega_pred)
-        } else {
-            (&h.vel, &h.omega)
-        };
+        let (vel, omega) = law_velocities(h, config);
         let pm = config.parallel_min;
         kernel::fill_records(&h.pos, &c.radius, pm, filter_rec);
         let ta2 = Mark::now(timing);
@@ -135,6 +131,16 @@ impl Simulation {
             bookkeeping();
         }
         times.scatter_s += tc.elapsed();
+    }
+}
+
+/// The velocities and spins the law reads: the predicted ones with
+/// `SimConfig::predict_velocity`, else the half-step ones.
+pub(super) fn law_velocities<'a>(h: &'a Hot, config: &SimConfig) -> (&'a Vec3Cols, &'a Vec3Cols) {
+    if config.predict_velocity {
+        (&h.vel_pred, &h.omega_pred)
+    } else {
+        (&h.vel, &h.omega)
     }
 }
 

@@ -126,11 +126,7 @@ impl Simulation {
             ..
         } = self;
         let (h, c) = (&particles.hot, &particles.cold);
-        let (vel, omega) = if config.predict_velocity {
-            (&h.vel_pred, &h.omega_pred)
-        } else {
-            (&h.vel, &h.omega)
-        };
+        let (vel, omega) = super::pairs::law_velocities(h, config);
         let filter_rec = &*filter_rec;
         let view = PairView {
             rec: filter_rec,
