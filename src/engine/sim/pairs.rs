@@ -44,10 +44,13 @@ impl Simulation {
         let (vel, omega) = law_velocities(h, config);
         let pm = config.parallel_min;
         kernel::fill_records(&h.pos, &c.radius, pm, filter_rec);
-        let ta2 = Mark::now(timing);
-        let spins = P::ROTATION.then_some(omega);
-        kernel::fill_motion_records(vel, spins, &c.mass, pm, motion_rec, spin_rec);
-        let tb2 = Mark::now(timing);
+        kernel::filter_records::<L>(nlist, filter_rec, domain, pm, touching);
+        let tb = Mark::now(timing);
+        // The force pass's motion records, only when a pair touches.
+        if !touching.is_empty() {
+            let spins = P::ROTATION.then_some(omega);
+            kernel::fill_motion_records(vel, spins, &c.mass, pm, motion_rec, spin_rec);
+        }
         let view = PairView {
             rec: filter_rec,
             motion: motion_rec,
@@ -58,8 +61,6 @@ impl Simulation {
             dt: config.dt,
             parallel_min: config.parallel_min,
         };
-        kernel::filter_records::<L>(nlist, filter_rec, domain, pm, touching);
-        let tb = Mark::now(timing);
         hist_src.clear();
         if P::HISTORY {
             hist.sources(touching, hist_src);
@@ -88,10 +89,8 @@ impl Simulation {
             ),
         }
         let tc = Mark::now(timing);
-        // The motion records are the force pass's.
-        let motion = tb2.since(ta2);
-        times.filter_s += tb.since(ta) - motion;
-        times.force_s += tc.since(tb) + motion;
+        times.filter_s += tb.since(ta);
+        times.force_s += tc.since(tb);
         let record = *record_contacts;
         let h = &mut particles.hot;
         let h_len = h.pos.len();
