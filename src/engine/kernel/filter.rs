@@ -68,15 +68,18 @@ pub fn filter_with<L: Real>(
     filter_records::<L>(nl, rec, dom, parallel_min, out)
 }
 
-/// `rec[k]` = particle k's (x, y, z, r): the filter's records, which the force pass
-/// reads too ([`super::PairView::rec`]). In parallel chunks from `parallel_min`
-/// particles.
-pub fn fill_records(pos: &Vec3Cols, radius: &[f64], parallel_min: usize, rec: &mut Vec<[f64; 4]>) {
-    let np = radius.len();
+/// `rec[k] = at(k)` for every particle k < `np`, in parallel chunks from `parallel_min`
+/// particles: the one fill of every record table the pair passes read.
+fn fill_each(
+    rec: &mut Vec<[f64; 4]>,
+    np: usize,
+    parallel_min: usize,
+    at: impl Fn(usize) -> [f64; 4] + Sync,
+) {
     rec.resize(np, [0.0; 4]);
     let fill = |k0: usize, part: &mut [[f64; 4]]| {
         for (k, r) in (k0..).zip(part.iter_mut()) {
-            *r = [pos.x[k], pos.y[k], pos.z[k], radius[k]];
+            *r = at(k);
         }
     };
     if np < parallel_min {
@@ -86,6 +89,15 @@ pub fn fill_records(pos: &Vec3Cols, radius: &[f64], parallel_min: usize, rec: &m
             .enumerate()
             .for_each(|(c, part)| fill(c * CHUNK, part));
     }
+}
+
+/// `rec[k]` = particle k's (x, y, z, r): the filter's records, which the force pass
+/// reads too ([`super::PairView::rec`]). In parallel chunks from `parallel_min`
+/// particles.
+pub fn fill_records(pos: &Vec3Cols, radius: &[f64], parallel_min: usize, rec: &mut Vec<[f64; 4]>) {
+    fill_each(rec, radius.len(), parallel_min, |k| {
+        [pos.x[k], pos.y[k], pos.z[k], radius[k]]
+    });
 }
 
 /// The force pass's motion records ([`super::PairView::motion`], [`super::PairView::spin`]):
@@ -101,37 +113,12 @@ pub fn fill_motion_records(
     spin: &mut Vec<[f64; 4]>,
 ) {
     let np = mass.len();
-    motion.resize(np, [0.0; 4]);
-    let fill_m = |k0: usize, part: &mut [[f64; 4]]| {
-        for (k, r) in (k0..).zip(part.iter_mut()) {
-            *r = [vel.x[k], vel.y[k], vel.z[k], mass[k]];
-        }
-    };
-    let fill_w = |w: &Vec3Cols, k0: usize, part: &mut [[f64; 4]]| {
-        for (k, r) in (k0..).zip(part.iter_mut()) {
-            *r = [w.x[k], w.y[k], w.z[k], 0.0];
-        }
-    };
-    if np < parallel_min {
-        fill_m(0, motion);
-    } else {
-        motion
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, part)| fill_m(c * CHUNK, part));
-    }
+    fill_each(motion, np, parallel_min, |k| {
+        [vel.x[k], vel.y[k], vel.z[k], mass[k]]
+    });
     match omega {
         None => spin.clear(),
-        Some(w) => {
-            spin.resize(np, [0.0; 4]);
-            if np < parallel_min {
-                fill_w(w, 0, spin);
-            } else {
-                spin.par_chunks_mut(CHUNK)
-                    .enumerate()
-                    .for_each(|(c, part)| fill_w(w, c * CHUNK, part));
-            }
-        }
+        Some(w) => fill_each(spin, np, parallel_min, |k| [w.x[k], w.y[k], w.z[k], 0.0]),
     }
 }
 
