@@ -6,7 +6,10 @@
 //! values in lanes), and both halves in one loop on independent blocks (what the core
 //! sustains doing both at once), timed in turn, medians (`Simulation::roofline`). "pass /
 //! together" ≈ 1: the pass is at that bound; "pass / sum" ≈ 1: its loads and its
-//! arithmetic do not overlap; "pass / larger half" ≈ 1 would be a perfect overlap.
+//! arithmetic do not overlap; "pass / larger half" ≈ 1 would be a perfect overlap. Then
+//! the integration beside its loads and stores alone, the kinematic power beside its
+//! loads and its chain of subtractions, and the scatter beside its particle side and the
+//! bookkeeping that runs with it.
 
 use bagnold::shear::bench::prepare_scene;
 
@@ -67,4 +70,36 @@ fn main() {
             f.over_together()
         );
     }
+    let i = &r.integration;
+    println!();
+    println!("| stage | work | pass | floor | pass / floor | note |");
+    println!("|---|---|---|---|---|---|");
+    println!(
+        "| integration (kick–drift + kick) | {} reads + {} writes per particle | {:.2} | {:.2} (traffic alone) | {:.2} | {:.1} GB/s |",
+        i.reads_per_particle,
+        i.writes_per_particle,
+        i.pass_us,
+        i.memory_us,
+        i.over_memory(),
+        i.gb_per_s(r.particles)
+    );
+    let w = &r.kinematic_power;
+    println!(
+        "| kinematic power (one call) | {} particles | {:.2} | {:.2} (loads and products) / {:.2} (chain) | {:.2} | ns per particle: {:.2} |",
+        w.particles,
+        w.pass_us,
+        w.loads_us,
+        w.chain_us,
+        w.over_bound(),
+        1e3 * w.pass_us / w.particles.max(1) as f64
+    );
+    let s = &r.scatter;
+    println!(
+        "| scatter | {} contacts | {:.2} | {:.2} (particle side) | {:.2} | bookkeeping beside it {:.2} |",
+        s.contacts,
+        s.pass_us,
+        s.particle_side_us,
+        s.over_particle_side(),
+        s.bookkeeping_us
+    );
 }

@@ -168,6 +168,132 @@ pub fn kinematic_power(p: &Particles, kinematic: &[u32], par: bool) -> f64 {
     parts[1..].iter().fold(parts[0], |a, &b| a + b)
 }
 
+/// The roofline's floors of the integration and of the kinematic power
+/// ([`crate::engine::sim::Simulation::roofline`]): the same memory traffic with the
+/// arithmetic taken out, one thread.
+pub mod floors {
+    use crate::engine::store::Particles;
+
+    /// Values read and written per particle by one [`super::kick_drift`] and one
+    /// [`super::half_kick`] (a read-modify-write counts once each way).
+    pub fn values_moved(rotation: bool, predict: bool) -> (usize, usize) {
+        // Kick–drift per axis: x and v read and written, F and 1/m read. A kick per axis:
+        // the velocity (or spin) read and written, the force (or torque) and the inverse
+        // mass (or inertia) read; a prediction writes instead of updating.
+        let (mut r, mut w) = (3 * 4 + 3 * 3, 3 * 2 + 3);
+        if rotation {
+            (r, w) = (r + 2 * 3 * 3, w + 2 * 3);
+        }
+        if predict {
+            let axes = if rotation { 6 } else { 3 };
+            (r, w) = (r + 3 * axes, w + axes);
+        }
+        (r, w)
+    }
+
+    /// [`super::kick_drift`] then [`super::half_kick`] over the same columns, each product
+    /// `a · b · s` replaced by `a + b`: the two passes' loads and stores, nothing else
+    /// (the columns are left holding sums, so run it on a copy).
+    pub fn integration_traffic(p: &mut Particles, rotation: bool, predict: bool) {
+        let (h, c) = (&mut p.hot, &p.cold);
+        let add = |d: &mut [f64], a: &[f64], b: &[f64]| {
+            for ((d, a), b) in d.iter_mut().zip(a).zip(b) {
+                *d += a + b;
+            }
+        };
+        for (x, v, f) in [
+            (&mut h.pos.x, &mut h.vel.x, &h.force.x),
+            (&mut h.pos.y, &mut h.vel.y, &h.force.y),
+            (&mut h.pos.z, &mut h.vel.z, &h.force.z),
+        ] {
+            for (((x, v), f), m) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(&c.inv_mass) {
+                *v += f + m;
+                *x += *v;
+            }
+        }
+        if rotation {
+            add(&mut h.omega.x, &h.torque.x, &c.inv_inertia);
+            add(&mut h.omega.y, &h.torque.y, &c.inv_inertia);
+            add(&mut h.omega.z, &h.torque.z, &c.inv_inertia);
+        }
+        if predict {
+            let predict = |d: &mut [f64], v: &[f64], a: &[f64], b: &[f64]| {
+                for (((d, v), a), b) in d.iter_mut().zip(v).zip(a).zip(b) {
+                    *d = v + a + b;
+                }
+            };
+            predict(&mut h.vel_pred.x, &h.vel.x, &h.force.x, &c.inv_mass);
+            predict(&mut h.vel_pred.y, &h.vel.y, &h.force.y, &c.inv_mass);
+            predict(&mut h.vel_pred.z, &h.vel.z, &h.force.z, &c.inv_mass);
+            if rotation {
+                predict(&mut h.omega_pred.x, &h.omega.x, &h.torque.x, &c.inv_inertia);
+                predict(&mut h.omega_pred.y, &h.omega.y, &h.torque.y, &c.inv_inertia);
+                predict(&mut h.omega_pred.z, &h.omega.z, &h.torque.z, &c.inv_inertia);
+            }
+        }
+        add(&mut h.vel.x, &h.force.x, &c.inv_mass);
+        add(&mut h.vel.y, &h.force.y, &c.inv_mass);
+        add(&mut h.vel.z, &h.force.z, &c.inv_mass);
+        if rotation {
+            add(&mut h.omega.x, &h.torque.x, &c.inv_inertia);
+            add(&mut h.omega.y, &h.torque.y, &c.inv_inertia);
+            add(&mut h.omega.z, &h.torque.z, &c.inv_inertia);
+        }
+    }
+
+    /// Particle `i`'s two terms of the kinematic power, F·v and T·ω, as
+    /// [`super::kinematic_power`] forms them.
+    #[inline(always)]
+    fn terms(p: &Particles, i: usize) -> [f64; 2] {
+        let h = &p.hot;
+        [
+            h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i],
+            h.torque.x[i] * h.omega.x[i]
+                + h.torque.y[i] * h.omega.y[i]
+                + h.torque.z[i] * h.omega.z[i],
+        ]
+    }
+
+    /// The kinematic power's loads and products alone: every listed particle's terms,
+    /// summed into eight independent sums (particles taken eight at a time), so no
+    /// subtraction waits on the last.
+    pub fn power_loads(p: &Particles, kinematic: &[u32]) -> f64 {
+        let mut acc = [0.0; 8];
+        let blocks = kinematic.chunks_exact(8);
+        let tail = blocks.remainder();
+        for b in blocks {
+            for l in 0..8 {
+                let [a, t] = terms(p, b[l] as usize);
+                acc[l] -= a;
+                acc[l] -= t;
+            }
+        }
+        for (l, &i) in tail.iter().enumerate() {
+            let [a, t] = terms(p, i as usize);
+            acc[l] -= a;
+            acc[l] -= t;
+        }
+        acc.iter().sum()
+    }
+
+    /// Every listed particle's two terms, in list order (the input of [`power_chain`]).
+    pub fn power_terms(p: &Particles, kinematic: &[u32], out: &mut Vec<[f64; 2]>) {
+        out.clear();
+        out.extend(kinematic.iter().map(|&i| terms(p, i as usize)));
+    }
+
+    /// The kinematic power's chain alone: its two dependent subtractions per particle in
+    /// list order, on terms read from one contiguous array.
+    pub fn power_chain(terms: &[[f64; 2]]) -> f64 {
+        let mut w = 0.0;
+        for t in terms {
+            w -= t[0];
+            w -= t[1];
+        }
+        w
+    }
+}
+
 /// PFC's local (non-viscous) damping (Cundall 1987; PFC3D's ball `damp`): every free
 /// particle's force component F_k becomes F_k − α |F_k| sign(v_k), and with `rotation` its
 /// torque component T_k − α |T_k| sign(ω_k), v and ω as they are when the forces are

@@ -97,3 +97,32 @@ fn scatter_range<const TORQUE: bool>(
         }
     }
 }
+
+/// The roofline's floor of the scatter: the same zeroing and the same additions to the
+/// same particles in the same order, each adding a constant instead of a lane of the force
+/// pass's output (the particle side alone; the columns are left holding counts, so run it
+/// on a copy). Serial, as one thread runs the scatter.
+pub fn scatter_traffic<const TORQUE: bool>(
+    out: &PairForces,
+    force: &mut Vec3Cols,
+    torque: &mut Vec3Cols,
+) {
+    let (mut f, mut t) = (force.cols_mut(), torque.cols_mut());
+    for col in f.iter_mut().chain(t.iter_mut()) {
+        col.fill(0.0);
+    }
+    let add = |cols: &mut [&mut [f64]; 3], p: usize, v: f64| {
+        for col in cols.iter_mut() {
+            col[p] += v;
+        }
+    };
+    for &[i, j] in &out.ends {
+        let (i, j) = (i as usize, j as usize);
+        add(&mut f, i, 1.0);
+        add(&mut f, j, -1.0);
+        if TORQUE {
+            add(&mut t, i, 1.0);
+            add(&mut t, j, 1.0);
+        }
+    }
+}

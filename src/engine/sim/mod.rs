@@ -28,7 +28,7 @@ pub use config::{Precision, SimConfig};
 pub use ingredients::Ingredients;
 use ledger::Mark;
 pub use ledger::{ContactRecord, EnergyLedger, StageTimes, StepStats};
-pub use roofline::{PassFloors, Roofline};
+pub use roofline::{ChainFloors, PassFloors, Roofline, ScatterFloors, StreamFloors};
 pub use walls::Wall;
 
 use crate::engine::contact::material::{Material, PairTable};

@@ -4,14 +4,23 @@
 //! A pass that costs about the larger half is at its bound; one that costs about the sum
 //! does not overlap its loads with its arithmetic; one that costs more than the sum pays
 //! for something neither half has (the visiting, the tail, the dispatch).
+//!
+//! Beside them, the rest of a one-thread step that is not the neighbour list: the
+//! integration (a stream over the particle columns) beside the same loads and stores with
+//! the arithmetic taken out; the kinematic power (a sum in a fixed order) beside its loads
+//! and products alone and its chain of subtractions alone; the scatter beside its
+//! particle side alone (the same additions of constants), and the bookkeeping that runs
+//! with it (the history's columns, the ledger's sums).
 
 use std::marker::PhantomData;
 use std::time::Instant;
 
 use super::{Precision, Simulation};
+use crate::engine::integrator;
 use crate::engine::kernel::filter::FilterFloors;
 use crate::engine::kernel::force::ForceFloors;
 use crate::engine::kernel::parts::PairParts;
+use crate::engine::kernel::scatter::{scatter, scatter_traffic};
 use crate::engine::kernel::{self, PairView};
 use crate::engine::real::Real;
 use crate::engine::simd::with_lanes;
@@ -62,6 +71,75 @@ impl PassFloors {
     }
 }
 
+/// The integration, kick–drift and kick, µs per step (medians over the rounds).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StreamFloors {
+    /// f64 values read and written per particle (a read-modify-write counts both ways).
+    pub reads_per_particle: usize,
+    pub writes_per_particle: usize,
+    /// The two passes as the step runs them.
+    pub pass_us: f64,
+    /// The same loads and stores over the same columns, an add for each product.
+    pub memory_us: f64,
+}
+
+impl StreamFloors {
+    /// The pass over its loads and stores alone: 1 when it is bound by its traffic.
+    pub fn over_memory(&self) -> f64 {
+        self.pass_us / self.memory_us
+    }
+
+    /// The bytes the pass moves per second, for `particles` particles (GB/s).
+    pub fn gb_per_s(&self, particles: usize) -> f64 {
+        let bytes = 8 * (self.reads_per_particle + self.writes_per_particle) * particles;
+        1e-3 * bytes as f64 / self.pass_us
+    }
+}
+
+/// The kinematic power, −Σ (F·v + T·ω) over the kinematic particles in list order, µs per
+/// call (the ledger's step calls it twice).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ChainFloors {
+    /// Kinematic particles summed over.
+    pub particles: usize,
+    /// The sum as the step runs it.
+    pub pass_us: f64,
+    /// Only the loads and products: the terms summed eight ways, so no subtraction waits
+    /// on the last.
+    pub loads_us: f64,
+    /// Only the running sum: two dependent subtractions per particle, on terms read from
+    /// one contiguous array.
+    pub chain_us: f64,
+}
+
+impl ChainFloors {
+    /// The sum over its larger half: 1 when the core overlaps the loads with the chain.
+    pub fn over_bound(&self) -> f64 {
+        self.pass_us / self.loads_us.max(self.chain_us)
+    }
+}
+
+/// The scatter stage on one thread, µs per step.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ScatterFloors {
+    /// Touching pairs scattered.
+    pub contacts: usize,
+    /// The forces and torques added to their particles, as the step runs it.
+    pub pass_us: f64,
+    /// Its particle side alone: the same zeroing and additions, of constants.
+    pub particle_side_us: f64,
+    /// What the stage runs beside the scatter: the pass's histories into columns, the
+    /// touching pairs kept, the ledger's per-contact sums.
+    pub bookkeeping_us: f64,
+}
+
+impl ScatterFloors {
+    /// The scatter over its particle side: what reading the pass's lanes adds.
+    pub fn over_particle_side(&self) -> f64 {
+        self.pass_us / self.particle_side_us
+    }
+}
+
 /// [`Simulation::roofline`]'s result.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Roofline {
@@ -73,6 +151,9 @@ pub struct Roofline {
     pub rounds: usize,
     pub filter: PassFloors,
     pub force: PassFloors,
+    pub integration: StreamFloors,
+    pub kinematic_power: ChainFloors,
+    pub scatter: ScatterFloors,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -81,10 +162,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 impl Simulation {
-    /// The roofline of the filter and the force pass on this state, on one thread:
-    /// `rounds` rounds, each timing the pass and its two halves once in turn (so a change
-    /// of the machine's speed falls on all three alike), medians reported. Runs on a copy:
-    /// the simulation is left as it was. The law in `f64` only.
+    /// The roofline of the filter and the force pass on this state, on one thread, and
+    /// of the integration, the kinematic power and the scatter: `rounds` rounds, each
+    /// timing every pass and its floors once in turn (so a change of the machine's speed
+    /// falls on all alike), medians reported. Runs on a copy: the simulation is left as it
+    /// was. The law in `f64` only.
     pub fn roofline(&self, rounds: usize) -> Result<Roofline> {
         if self.config.precision != Precision::F64 {
             return Err(Error::invalid(
@@ -123,6 +205,8 @@ impl Simulation {
             domain,
             config,
             simd_path,
+            kinematic,
+            stats,
             ..
         } = self;
         let (h, c) = (&particles.hot, &particles.cold);
@@ -157,7 +241,17 @@ impl Simulation {
         let (mut pp, mut pm, mut pa, mut pb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut keep = 0.0;
         let (mut fr, mut pr) = (Vec::new(), Vec::new());
-        for _ in 0..rounds {
+        // The integration and its floor on a copy of the particles (both move them), the
+        // scatter and its floor into copies of the force columns.
+        let mut moved = particles.clone();
+        let (rotation, predict, dt) = (config.rotation, config.predict_velocity, config.dt);
+        let (mut force, mut torque) = (h.force.clone(), h.torque.clone());
+        let (mut terms, mut hist_cols, mut kept) =
+            (Vec::new(), hist_prev.states.clone(), Vec::new());
+        let (mut ip, mut im) = (Vec::new(), Vec::new());
+        let (mut wp, mut wl, mut wc) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut sp, mut ss, mut sb) = (Vec::new(), Vec::new(), Vec::new());
+        for round in 0..rounds {
             // The records each pass reads, filled once a step before it (timed apart).
             let t = Instant::now();
             kernel::fill_records(&h.pos, &c.radius, usize::MAX, &mut rec);
@@ -201,8 +295,64 @@ impl Simulation {
             pa.push(a);
             pb.push(b);
             keep += k;
+            // The pass and its floor in turn first (the one run second finds the columns
+            // in the cache when they fit in L3 but not in L2).
+            let mut integration = |floor: bool| {
+                let t = Instant::now();
+                if floor {
+                    integrator::floors::integration_traffic(&mut moved, rotation, predict);
+                    im.push(t.elapsed().as_secs_f64());
+                } else {
+                    integrator::kick_drift(&mut moved, dt, rotation, predict, false);
+                    integrator::half_kick(&mut moved, dt, rotation, false);
+                    ip.push(t.elapsed().as_secs_f64());
+                }
+            };
+            let odd = round % 2 == 1;
+            integration(odd);
+            integration(!odd);
+            let t = Instant::now();
+            keep += integrator::kinematic_power(particles, kinematic, false);
+            wp.push(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            keep += integrator::floors::power_loads(particles, kinematic);
+            wl.push(t.elapsed().as_secs_f64());
+            integrator::floors::power_terms(particles, kinematic, &mut terms);
+            let t = Instant::now();
+            keep += integrator::floors::power_chain(&terms);
+            wc.push(t.elapsed().as_secs_f64());
+            // The scatter compiled as the step has it (torques with friction and rotation),
+            // and its floor, in turn first as the integration's.
+            let torques = P::FRICTION && P::ROTATION;
+            let mut scattered = |floor: bool| {
+                let t = Instant::now();
+                match (floor, torques) {
+                    (false, true) => scatter::<true>(pair_out, &mut force, &mut torque, usize::MAX),
+                    (false, false) => {
+                        scatter::<false>(pair_out, &mut force, &mut torque, usize::MAX)
+                    }
+                    (true, true) => scatter_traffic::<true>(pair_out, &mut force, &mut torque),
+                    (true, false) => scatter_traffic::<false>(pair_out, &mut force, &mut torque),
+                }
+                let e = t.elapsed().as_secs_f64();
+                if floor {
+                    ss.push(e)
+                } else {
+                    sp.push(e)
+                }
+                force.x().first().copied().unwrap_or(0.0)
+            };
+            keep += scattered(odd) + scattered(!odd);
+            let t = Instant::now();
+            if P::HISTORY {
+                pair_out.collect_history::<P>(&mut hist_cols);
+                kept.clear();
+                kept.extend_from_slice(touching);
+            }
+            stats.add_pairs::<P>(pair_out);
+            sb.push(t.elapsed().as_secs_f64());
         }
-        std::hint::black_box(keep);
+        std::hint::black_box((keep, &moved, &hist_cols, &kept, &*stats));
         assert_eq!(
             &filtered, touching,
             "the filter finds the pass's touching pairs"
@@ -243,6 +393,27 @@ impl Simulation {
                 memory_us: us(pm),
                 arithmetic_us: us(pa),
                 together_us: us(pb),
+            },
+            integration: {
+                let (r, w) = integrator::floors::values_moved(rotation, predict);
+                StreamFloors {
+                    reads_per_particle: r,
+                    writes_per_particle: w,
+                    pass_us: us(ip),
+                    memory_us: us(im),
+                }
+            },
+            kinematic_power: ChainFloors {
+                particles: kinematic.len(),
+                pass_us: us(wp),
+                loads_us: us(wl),
+                chain_us: us(wc),
+            },
+            scatter: ScatterFloors {
+                contacts: pair_out.len(),
+                pass_us: us(sp),
+                particle_side_us: us(ss),
+                bookkeeping_us: us(sb),
             },
         })
     }
