@@ -145,15 +145,12 @@ pub const POWER_CHUNK: usize = 2048;
 /// parallel with `par`. Up to `POWER_CHUNK` particles (every seed cell) it is the plain
 /// sum in list order.
 pub fn kinematic_power(p: &Particles, kinematic: &[u32], par: bool) -> f64 {
-    let h = &p.hot;
     let part = |ids: &[u32]| {
         let mut w = 0.0;
         for &i in ids {
-            let i = i as usize;
-            w -= h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i];
-            w -= h.torque.x[i] * h.omega.x[i]
-                + h.torque.y[i] * h.omega.y[i]
-                + h.torque.z[i] * h.omega.z[i];
+            let [fv, tw] = power_terms(p, i as usize);
+            w -= fv;
+            w -= tw;
         }
         w
     };
@@ -168,10 +165,21 @@ pub fn kinematic_power(p: &Particles, kinematic: &[u32], par: bool) -> f64 {
     parts[1..].iter().fold(parts[0], |a, &b| a + b)
 }
 
+/// Particle `i`'s two terms of the kinematic power, F·v and T·ω.
+#[inline(always)]
+fn power_terms(p: &Particles, i: usize) -> [f64; 2] {
+    let h = &p.hot;
+    [
+        h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i],
+        h.torque.x[i] * h.omega.x[i] + h.torque.y[i] * h.omega.y[i] + h.torque.z[i] * h.omega.z[i],
+    ]
+}
+
 /// The roofline's floors of the integration and of the kinematic power
 /// ([`crate::engine::sim::Simulation::roofline`]): the same memory traffic with the
 /// arithmetic taken out, one thread.
 pub mod floors {
+    use super::power_terms as terms;
     use crate::engine::store::Particles;
 
     /// Values read and written per particle by one [`super::kick_drift`] and one
@@ -239,19 +247,6 @@ pub mod floors {
             add(&mut h.omega.y, &h.torque.y, &c.inv_inertia);
             add(&mut h.omega.z, &h.torque.z, &c.inv_inertia);
         }
-    }
-
-    /// Particle `i`'s two terms of the kinematic power, F·v and T·ω, as
-    /// [`super::kinematic_power`] forms them.
-    #[inline(always)]
-    fn terms(p: &Particles, i: usize) -> [f64; 2] {
-        let h = &p.hot;
-        [
-            h.force.x[i] * h.vel.x[i] + h.force.y[i] * h.vel.y[i] + h.force.z[i] * h.vel.z[i],
-            h.torque.x[i] * h.omega.x[i]
-                + h.torque.y[i] * h.omega.y[i]
-                + h.torque.z[i] * h.omega.z[i],
-        ]
     }
 
     /// The kinematic power's loads and products alone: every listed particle's terms,

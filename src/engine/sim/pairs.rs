@@ -99,7 +99,7 @@ impl Simulation {
         let out = &*pair_out;
         let mut scatter_pass = || {
             // A constant: one of the two scatters is compiled into this pass.
-            if P::FRICTION && P::ROTATION {
+            if scatters_torques::<P>() {
                 scatter::<true>(out, force, torque, pm);
             } else {
                 scatter::<false>(out, force, torque, pm);
@@ -131,6 +131,11 @@ impl Simulation {
         }
         times.scatter_s += tc.elapsed();
     }
+}
+
+/// Whether the scatter adds torques: only friction makes them, only rotation uses them.
+pub(super) const fn scatters_torques<P: PairParts>() -> bool {
+    P::FRICTION && P::ROTATION
 }
 
 /// The velocities and spins the law reads: the predicted ones with

@@ -321,9 +321,9 @@ impl Simulation {
             let t = Instant::now();
             keep += integrator::floors::power_chain(&terms);
             wc.push(t.elapsed().as_secs_f64());
-            // The scatter compiled as the step has it (torques with friction and rotation),
-            // and its floor, in turn first as the integration's.
-            let torques = P::FRICTION && P::ROTATION;
+            // The scatter compiled as the step has it, and its floor, in turn first as the
+            // integration's.
+            let torques = super::pairs::scatters_torques::<P>();
             let mut scattered = |floor: bool| {
                 let t = Instant::now();
                 match (floor, torques) {
