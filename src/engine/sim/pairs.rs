@@ -2,9 +2,10 @@
 //! [`crate::engine::kernel`]), with the history and the energy sums booked beside the
 //! scatter.
 
-use super::ledger::{ContactRecord, Mark};
+use super::ledger::{ContactRecord, Mark, StepStats};
 use super::{Precision, SimConfig, Simulation};
 use crate::engine::domain::Domain;
+use crate::engine::history::PairHistory;
 use crate::engine::kernel::force::geometry;
 use crate::engine::kernel::parts::PairParts;
 use crate::engine::kernel::scatter::scatter;
@@ -111,11 +112,8 @@ impl Simulation {
                 // lose theirs. The ones this pass read are kept aside (an edit between
                 // steps recomputes this pass from them), their buffers reused.
                 std::mem::swap(hist, hist_prev);
-                out.collect_history::<P>(&mut hist.states);
-                hist.pairs.clear();
-                hist.pairs.extend_from_slice(touching);
             }
-            stats.add_pairs::<P>(out);
+            keep_pass::<P>(out, touching, hist, stats);
             if record {
                 contact_records(out, pos, radius, domain, contacts);
             }
@@ -131,6 +129,23 @@ impl Simulation {
         }
         times.scatter_s += tc.elapsed();
     }
+}
+
+/// What a force pass leaves for the next (the serial part of the scatter stage): with
+/// history, its histories as `hist`'s columns and its touching pairs as `hist`'s pairs;
+/// its counts and ledger terms added to `stats`.
+pub(super) fn keep_pass<P: PairParts>(
+    out: &PairForces,
+    touching: &[u32],
+    hist: &mut PairHistory,
+    stats: &mut StepStats,
+) {
+    if P::HISTORY {
+        out.collect_history::<P>(&mut hist.states);
+        hist.pairs.clear();
+        hist.pairs.extend_from_slice(touching);
+    }
+    stats.add_pairs::<P>(out);
 }
 
 /// Whether the scatter adds torques: only friction makes them, only rotation uses them.

@@ -246,8 +246,8 @@ impl Simulation {
         let mut moved = particles.clone();
         let (rotation, predict, dt) = (config.rotation, config.predict_velocity, config.dt);
         let (mut force, mut torque) = (h.force.clone(), h.torque.clone());
-        let (mut terms, mut hist_cols, mut kept) =
-            (Vec::new(), hist_prev.states.clone(), Vec::new());
+        // The pass's histories kept into a copy, as the step keeps them.
+        let (mut terms, mut kept) = (Vec::new(), hist_prev.clone());
         let (mut ip, mut im) = (Vec::new(), Vec::new());
         let (mut wp, mut wl, mut wc) = (Vec::new(), Vec::new(), Vec::new());
         let (mut sp, mut ss, mut sb) = (Vec::new(), Vec::new(), Vec::new());
@@ -344,15 +344,10 @@ impl Simulation {
             };
             keep += scattered(odd) + scattered(!odd);
             let t = Instant::now();
-            if P::HISTORY {
-                pair_out.collect_history::<P>(&mut hist_cols);
-                kept.clear();
-                kept.extend_from_slice(touching);
-            }
-            stats.add_pairs::<P>(pair_out);
+            super::pairs::keep_pass::<P>(pair_out, touching, &mut kept, stats);
             sb.push(t.elapsed().as_secs_f64());
         }
-        std::hint::black_box((keep, &moved, &hist_cols, &kept, &*stats));
+        std::hint::black_box((keep, &moved, &kept, &*stats));
         assert_eq!(
             &filtered, touching,
             "the filter finds the pass's touching pairs"
