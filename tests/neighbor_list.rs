@@ -5,6 +5,10 @@
 //!   pairs a brute-force O(N²) minimum-image search finds within rᵢ + rⱼ + skin, on random
 //!   polydisperse packings periodic in all axes, in x and y only, and in none; exact
 //!   equality of the pair sets (no tolerance: both use the same distance test);
+//! - in the sheared seed cells (the list rebuilt for the particles' departures from a
+//!   shear flow fitted at each build, the filter testing only the listed pairs that can
+//!   have closed), the force pass's contacts are the touching pairs of an O(N²) search
+//!   after every step: exact equality of the pair sets;
 //! - a sliding contact's stored shear force is bitwise identical, step by step, with and
 //!   without a forced rebuild and random reorder of all particles in the middle of the
 //!   contact (history is keyed by particle ids and the law is symmetric under i ↔ j).
@@ -225,4 +229,69 @@ fn history_survives_rebuild_and_reorder_bitwise() {
     // The contact slid (the issue asks for a sliding contact).
     let ia = a.index_of(0).unwrap();
     assert!(a.particles().hot().omega.get(ia) != [0.0, 5.0, 0.0]);
+}
+
+/// The pairs that touch now, by an O(N²) minimum-image search with the filter's test
+/// (`within::near` with no margin), pairs of two kinematic particles left out as the list
+/// leaves them out.
+fn touching_brute_force(sim: &Simulation) -> BTreeSet<(u32, u32)> {
+    let (p, dom) = (sim.particles(), sim.domain());
+    let (h, c) = (p.hot(), p.cold());
+    let mut out = BTreeSet::new();
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            if c.kind[i] == Kind::Kinematic && c.kind[j] == Kind::Kinematic {
+                continue;
+            }
+            let d = dom.min_image([
+                h.pos.x()[i] - h.pos.x()[j],
+                h.pos.y()[i] - h.pos.y()[j],
+                h.pos.z()[i] - h.pos.z()[j],
+            ]);
+            let cut = c.radius[i] + c.radius[j] + 0.0;
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                out.insert((i as u32, j as u32));
+            }
+        }
+    }
+    out
+}
+
+/// In the sheared seed cells, the list is rebuilt only when the particles' departures
+/// from a fitted shear flow may have brought an unlisted pair into contact, and the filter
+/// tests only the listed pairs the motion since the build can have closed: the force
+/// pass's contacts are every touching pair all the same. Checked against the O(N²) search
+/// after every step through 1 500 steps of each seed cell (≈ 55 rebuilds in the
+/// collisional one, ≈ 4 list lifetimes of the dense one); exact equality of the pair sets.
+#[test]
+fn sheared_cells_contacts_are_every_touching_pair() {
+    for scene in ["seed-collisional", "seed-dense"] {
+        let mut cell = bagnold::shear::bench::prepare(scene).unwrap();
+        cell.sim_mut().record_contacts = true;
+        let builds = cell.sim().neighbor_builds();
+        for step in 0..1500 {
+            cell.step().unwrap();
+            let sim = cell.sim();
+            let found: BTreeSet<(u32, u32)> = sim
+                .contacts()
+                .iter()
+                .map(|c| (c.i.min(c.j), c.i.max(c.j)))
+                .collect();
+            let want = touching_brute_force(sim);
+            assert_eq!(
+                found.len(),
+                sim.contacts().len(),
+                "{scene} step {step}: a pair twice"
+            );
+            assert!(
+                found == want,
+                "{scene} step {step}: missed {:?}, extra {:?}",
+                want.difference(&found).collect::<Vec<_>>(),
+                found.difference(&want).collect::<Vec<_>>()
+            );
+        }
+        let rebuilt = cell.sim().neighbor_builds() - builds;
+        assert!(rebuilt >= 2, "{scene}: {rebuilt} rebuilds in 1 500 steps");
+        eprintln!("{scene}: {rebuilt} rebuilds in 1 500 steps");
+    }
 }

@@ -27,6 +27,11 @@ pub struct Args {
     /// run time when the scene has none (the cost of compiled-in but unused parts).
     #[arg(long)]
     widest_step: bool,
+    /// Rebuild the neighbour list for the particles' departures from the shear flow the
+    /// scene imposes, not from one fitted to them at each build (what the fit saves; the
+    /// same prepared state).
+    #[arg(long)]
+    imposed_flow: bool,
 }
 
 /// `f64` or `mixed`, as a profile's `time.precision`.
@@ -52,6 +57,7 @@ pub fn run(a: Args) -> bagnold::Result<()> {
                 scene.set_precision(p);
             }
             scene.set_widest_step(a.widest_step);
+            scene.set_imposed_flow_only(a.imposed_flow);
             let steps = a
                 .steps
                 .unwrap_or(if scene.sim().particles().len() > 10_000 {
@@ -68,10 +74,11 @@ pub fn run(a: Args) -> bagnold::Result<()> {
             );
         } else {
             println!(
-                "{:<17} {:>7} particles  {} thread(s)  {:>7} steps  {:>8.3} s  {:.3e} particle-steps/s  ({:.2} contacts/particle, {} rebuilds; model: {}{})",
+                "{:<17} {:>7} particles  {} thread(s)  {:>7} steps  {:>8.3} s  {:.3e} particle-steps/s  ({:.2} contacts/particle, {} rebuilds; model: {}{}{})",
                 r.scene, r.particles, r.threads, r.steps, r.wall_s, r.particle_steps_per_s,
                 r.contacts_per_particle, r.neighbor_builds, r.model,
-                if r.widest_step { ", widest step" } else { "" }
+                if r.widest_step { ", widest step" } else { "" },
+                if r.imposed_flow { ", imposed flow" } else { "" }
             );
             println!(
                 "    kernels: {}, law in {} (build targets {})",

@@ -73,6 +73,13 @@ impl Scene {
     pub fn set_widest_step(&mut self, on: bool) {
         self.sim_mut().set_widest_step(on);
     }
+
+    /// Rebuild the list for departures from the imposed flow itself, not a fitted one
+    /// (see `Simulation::set_imposed_flow_only`), from the next build on: the prepared
+    /// state is the same either way, so the two time the same particles.
+    pub fn set_imposed_flow_only(&mut self, on: bool) {
+        self.sim_mut().set_imposed_flow_only(on);
+    }
 }
 
 /// Build and prepare any scene: [`SCENES`] through [`prepare`], or [`GAS_SCENES`].
@@ -157,6 +164,9 @@ pub struct BenchResult {
     pub model: String,
     /// The step ran with every step part compiled in (`--widest-step`).
     pub widest_step: bool,
+    /// The list was rebuilt for departures from the imposed flow, not a fitted one
+    /// (`--imposed-flow`).
+    pub imposed_flow: bool,
     /// Share of the wall time per stage of the step, in a second window of `steps` steps
     /// with the stage timers on (the throughput's window has them off).
     pub stages: StageShares,
@@ -276,6 +286,7 @@ pub fn time_steps(name: &str, scene: &mut Scene, steps: u64) -> Result<BenchResu
         neighbor_builds: builds,
         model: sim.ingredients().names_on().join(" "),
         widest_step: sim.widest_step,
+        imposed_flow: sim.imposed_flow_only,
         stages,
     })
 }

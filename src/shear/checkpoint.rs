@@ -93,8 +93,9 @@ pub const FILE: &str = "checkpoint.bagnold";
 /// have the law's `precision`; 10: `ShearCellSpec`'s platforms have `frozen`, `ShearCell`
 /// the `frozen_reach`, `Sample` its `contacts`; 11: `SimConfig` has `local_damping`, the
 /// ledger and `StepStats` their local-damping terms; 12: `ShearCellSpec` has the servo's
-/// `servo_inertia_strain`).
-pub const FORMAT_VERSION: u32 = 12;
+/// `servo_inertia_strain`; 13: `Simulation` keeps the flow its neighbour list's rebuild test
+/// was fitted to at the last build, `list_flow`).
+pub const FORMAT_VERSION: u32 = 13;
 
 const MAGIC: &[u8; 8] = b"BAGNOLDC";
 

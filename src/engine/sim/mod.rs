@@ -122,8 +122,15 @@ pub struct Simulation {
     pub(crate) times: StageTimes,
     /// Total force each wall exerts on the particles, from the last force pass.
     pub(crate) wall_force: Vec<[f64; 3]>,
-    /// The flow the scene imposes, used only to rebuild the neighbour list less often.
+    /// The flow the scene imposes, used only to rebuild the neighbour list less often: its
+    /// form is fitted to the particles at each build (`list_flow`).
     pub(crate) reference_flow: Option<HorizontalFlow>,
+    /// The flow the rebuild test takes out until the next build: `reference_flow`'s form
+    /// fitted to the particles at the last build ([`HorizontalFlow::fitted`]).
+    list_flow: Option<HorizontalFlow>,
+    /// The rebuild test takes out `reference_flow` itself, not a fit (for the bench of
+    /// what the fit saves, [`Self::set_imposed_flow_only`]).
+    pub(crate) imposed_flow_only: bool,
     built_at: f64,
     /// Indices of the kinematic particles (refreshed at every reorder).
     kinematic: Vec<u32>,
@@ -272,6 +279,8 @@ impl Simulation {
             times: StageTimes::default(),
             wall_force: vec![[0.0; 3]; nw],
             reference_flow: None,
+            list_flow: None,
+            imposed_flow_only: false,
             kinematic: Vec::new(),
             built_at: 0.0,
             record_contacts: false,
@@ -402,6 +411,13 @@ impl Simulation {
             return Err(e);
         }
         self.built_at = self.time;
+        let (h, c) = (&self.particles.hot, &self.particles.cold);
+        self.list_flow = match self.reference_flow {
+            Some(f) if !self.imposed_flow_only => {
+                Some(f.fitted(&h.pos, &h.vel, &c.kind, self.config.parallel_min))
+            }
+            f => f,
+        };
         let t3 = Mark::now(self.stage_timing);
         self.hist.restore(&self.nlist, &saved);
         if let Some(saved) = saved_prev {
@@ -465,6 +481,19 @@ impl Simulation {
         }
     }
 
+    /// Rebuild the neighbour list for the particles' departures from the flow the scene
+    /// imposes ([`Self::reference_flow`]) itself, not from one of its form fitted at each
+    /// build (from now on: the test holds for any such flow at any step). Another
+    /// schedule of rebuilds, so other bits, the same results statistically; for the bench
+    /// of what the fit saves.
+    #[doc(hidden)]
+    pub fn set_imposed_flow_only(&mut self, on: bool) {
+        self.imposed_flow_only = on;
+        if on {
+            self.list_flow = self.reference_flow;
+        }
+    }
+
     /// Run every step with all step parts compiled in (gravity, walls, ledger), each
     /// skipped at run time when the simulation does not have it, instead of the step
     /// compiled for this simulation's parts. Bitwise the same results; for the bench of
@@ -508,7 +537,7 @@ impl Simulation {
         let motion = self.nlist.motion::<L>(
             &self.particles.hot.pos,
             &self.domain,
-            self.reference_flow.as_ref(),
+            self.list_flow.as_ref(),
             self.time - self.built_at,
             self.config.parallel_min,
         );
@@ -795,13 +824,16 @@ impl Simulation {
         &self.nlist
     }
 
-    /// The flow a scene imposes, if any (used only to rebuild the list less often).
+    /// The flow a scene imposes, if any (its form, fitted at each build, is used only to
+    /// rebuild the list less often).
     pub fn reference_flow(&self) -> Option<&HorizontalFlow> {
         self.reference_flow.as_ref()
     }
 
-    /// Set the flow the scene imposes: the neighbour list is rebuilt for the particles'
-    /// departures from it only (the results do not depend on it beyond rounding).
+    /// Set the flow the scene imposes: from the next build on, the neighbour list is
+    /// rebuilt for the particles' departures from a flow of its form fitted to them at
+    /// each build ([`HorizontalFlow::fitted`]; its `z0` kept); `None`: from all their
+    /// motion. The results do not depend on it beyond rounding.
     pub fn set_reference_flow(&mut self, flow: Option<HorizontalFlow>) {
         self.reference_flow = flow;
     }
