@@ -88,7 +88,10 @@ impl HorizontalFlow {
         let n = z.len();
         let chunk = |c: usize| sums(c * BUILD_CHUNK, ((c + 1) * BUILD_CHUNK).min(n));
         let parts: Vec<LineSums> = if n >= parallel_min {
-            (0..n.div_ceil(BUILD_CHUNK)).into_par_iter().map(chunk).collect()
+            (0..n.div_ceil(BUILD_CHUNK))
+                .into_par_iter()
+                .map(chunk)
+                .collect()
         } else {
             (0..n.div_ceil(BUILD_CHUNK)).map(chunk).collect()
         };
@@ -305,9 +308,10 @@ mod tests {
         }
     }
 
-    /// Noisy velocities about a line: the fit is within a few standard errors of it
-    /// (σ/√n ≈ 0.03 for u0, ≈ 1 for the gradient over a 0.1 m column), and it is the
-    /// same bits serially and in parallel chunks (fixed chunks summed in order).
+    /// Noisy velocities about a line: the fit is within 7 standard errors of it (uniform
+    /// noise of σ = 0.58 m/s on 20 000 particles over a 0.1 m column: ≈ 0.007 m/s for u0
+    /// at z0, ≈ 0.14 /s for the gradient), and it is the same bits serially and in
+    /// parallel chunks (fixed chunks summed in order).
     #[test]
     fn a_noisy_fit_is_near_the_line_and_the_same_on_every_path() {
         let line = |z: f64| [2.0 + 30.0 * (z - 0.01), 0.0];
