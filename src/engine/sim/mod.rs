@@ -411,13 +411,7 @@ impl Simulation {
             return Err(e);
         }
         self.built_at = self.time;
-        let (h, c) = (&self.particles.hot, &self.particles.cold);
-        self.list_flow = match self.reference_flow {
-            Some(f) if !self.imposed_flow_only => {
-                Some(f.fitted(&h.pos, &h.vel, &c.kind, self.config.parallel_min))
-            }
-            f => f,
-        };
+        self.fit_list_flow();
         let t3 = Mark::now(self.stage_timing);
         self.hist.restore(&self.nlist, &saved);
         if let Some(saved) = saved_prev {
@@ -830,12 +824,28 @@ impl Simulation {
         self.reference_flow.as_ref()
     }
 
-    /// Set the flow the scene imposes: from the next build on, the neighbour list is
-    /// rebuilt for the particles' departures from a flow of its form fitted to them at
-    /// each build ([`HorizontalFlow::fitted`]; its `z0` kept); `None`: from all their
-    /// motion. The results do not depend on it beyond rounding.
+    /// Set the flow the scene imposes: the neighbour list is rebuilt for the particles'
+    /// departures from a flow of its form fitted to them now and at each build
+    /// ([`HorizontalFlow::fitted`]; its `z0` kept); `None`: from all their motion. The
+    /// results do not depend on it beyond rounding.
     pub fn set_reference_flow(&mut self, flow: Option<HorizontalFlow>) {
         self.reference_flow = flow;
+        // Fitted now too, as at a build, so the list already built follows it: two
+        // simulations of the same particles given the same flow test the same motion.
+        self.fit_list_flow();
+    }
+
+    /// The flow the rebuild test takes out: `reference_flow`'s form fitted to the
+    /// particles as they are now (or `reference_flow` itself with
+    /// [`Self::set_imposed_flow_only`]).
+    fn fit_list_flow(&mut self) {
+        let (h, c) = (&self.particles.hot, &self.particles.cold);
+        self.list_flow = match self.reference_flow {
+            Some(f) if !self.imposed_flow_only => {
+                Some(f.fitted(&h.pos, &h.vel, &c.kind, self.config.parallel_min))
+            }
+            f => f,
+        };
     }
 
     /// Whether each force pass records its contacts ([`Simulation::contacts`]).
