@@ -4,13 +4,16 @@
 //! impact, an under-resolved gas); this file has the edges of the paper's range. Times
 //! are release builds on the 2-core machine, measured under load.
 //!
-//! - **A time step above the stable limit** (`time.impact_speed_m_per_s = 1` m/s at
-//!   V = 58 m/s, 5 steps per contact: dt = 1.5× the limit). Naive: positions run to
+//! - **A time step above the stable limit** (`time.impact_speed_m_per_s = 0.2` m/s at
+//!   V = 58 m/s, 5 steps per contact: dt = 2.0× the limit). Naive: positions run to
 //!   infinity and NaN is written to every output. bagnold: exit 3, the message names dt
 //!   and the limit it computed (2/ω of the stiffest Hertz–Mindlin mode at the Hertz
 //!   maximum overlap of an impact at V), and every file the run leaves (snapshots every
-//!   100 steps, the collection; checkpoints every 500 steps are removed) holds only finite
-//!   numbers. ~2.5 s.
+//!   10 steps, the collection; checkpoints every 100 steps are removed) holds only finite
+//!   numbers. At 1 m/s (1.5× the limit) whether a run stops is a rare event: of six
+//!   packings (`particles.seed` 1–6) two stopped within 20 000 steps, with the list's
+//!   imposed flow as with the fitted one (other seeds); at 0.2 m/s all twelve stopped, at
+//!   steps 175–612 (2026-12-25). ~1 s.
 //! - **75 kPa, the top of the paper's range** (`table3-a` at V = 118·√3 = 204.4 m/s, the
 //!   paper plan's point, the default 35 steps per contact). Naive: the fastest impacts overlap past
 //!   Hertz's range and the ledger drifts. Held to: the run finishes; the largest overlap
@@ -157,10 +160,10 @@ fn state_is_finite(cell: &ShearCell) -> bool {
 #[test]
 fn a_time_step_above_the_stable_limit_stops_naming_both_and_writes_no_nan() {
     let over = [
-        "time.impact_speed_m_per_s=1",
+        "time.impact_speed_m_per_s=0.2",
         "time.steps_per_contact=5",
-        "output.snapshots_every_steps=100",
-        "checkpoint.every_steps=500",
+        "output.snapshots_every_steps=10",
+        "checkpoint.every_steps=100",
         "measure.sample_every_strain=0.001",
         "output.progress=false",
     ];
@@ -173,7 +176,7 @@ fn a_time_step_above_the_stable_limit_stops_naming_both_and_writes_no_nan() {
     let cell = ShearCell::from_profile(&p).unwrap();
     let (dt, limit) = (cell.sim().config().dt, cell.stable_dt_s());
     assert!(
-        dt > 1.2 * limit,
+        dt > 1.8 * limit,
         "dt {dt:e} vs limit {limit:e}: not above it"
     );
 
