@@ -231,30 +231,17 @@ fn history_survives_rebuild_and_reorder_bitwise() {
     assert!(a.particles().hot().omega.get(ia) != [0.0, 5.0, 0.0]);
 }
 
-/// The pairs that touch now, by an O(N²) minimum-image search with the filter's test
-/// (`within::near` with no margin), pairs of two kinematic particles left out as the list
-/// leaves them out.
+/// The pairs that touch now, by the O(N²) minimum-image search with no skin (the filter's
+/// test, `within::near` with no margin), pairs of two kinematic particles left out as the
+/// list leaves them out.
 fn touching_brute_force(sim: &Simulation) -> BTreeSet<(u32, u32)> {
-    let (p, dom) = (sim.particles(), sim.domain());
-    let (h, c) = (p.hot(), p.cold());
-    let mut out = BTreeSet::new();
-    for i in 0..p.len() {
-        for j in i + 1..p.len() {
-            if c.kind[i] == Kind::Kinematic && c.kind[j] == Kind::Kinematic {
-                continue;
-            }
-            let d = dom.min_image([
-                h.pos.x()[i] - h.pos.x()[j],
-                h.pos.y()[i] - h.pos.y()[j],
-                h.pos.z()[i] - h.pos.z()[j],
-            ]);
-            let cut = c.radius[i] + c.radius[j] + 0.0;
-            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
-                out.insert((i as u32, j as u32));
-            }
-        }
-    }
-    out
+    let (p, kind) = (sim.particles(), &sim.particles().cold().kind);
+    brute_force(p, sim.domain(), 0.0)
+        .into_iter()
+        .filter(|&(i, j)| {
+            !(kind[i as usize] == Kind::Kinematic && kind[j as usize] == Kind::Kinematic)
+        })
+        .collect()
 }
 
 /// In the sheared seed cells, the list is rebuilt only when the particles' departures

@@ -75,8 +75,8 @@ impl Scene {
     }
 
     /// Rebuild the list for departures from the imposed flow itself, not a fitted one
-    /// (see `Simulation::set_imposed_flow_only`), from the next build on: the prepared
-    /// state is the same either way, so the two time the same particles.
+    /// (see `Simulation::set_imposed_flow_only`: on at once, off from the next build): the
+    /// prepared state is the same either way, so the two time the same particles.
     pub fn set_imposed_flow_only(&mut self, on: bool) {
         self.sim_mut().set_imposed_flow_only(on);
     }

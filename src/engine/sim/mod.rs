@@ -477,7 +477,8 @@ impl Simulation {
 
     /// Rebuild the neighbour list for the particles' departures from the flow the scene
     /// imposes ([`Self::reference_flow`]) itself, not from one of its form fitted at each
-    /// build (from now on: the test holds for any such flow at any step). Another
+    /// build: on from now (the test holds for any such flow at any step), off from the next
+    /// build (the flow in use until then is a bound as well). Another
     /// schedule of rebuilds, so other bits, the same results statistically; for the bench
     /// of what the fit saves.
     #[doc(hidden)]
